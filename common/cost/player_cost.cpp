@@ -1,0 +1,65 @@
+#include "cost/player_cost.hpp"
+
+namespace og {
+
+double PlayerCost::value(const XRef& x, const VehControl& u, int self) const {
+  double sum = 0.0;
+  for (const auto& [w, term] : terms_) sum += w * term->value(x, u, self);
+  return sum;
+}
+
+double PlayerCost::quadratise(const XRef& x, const VehControl& u, int self, QuadRefs q) const {
+  q.lx.setZero();
+  q.lxx.setZero();
+  q.lu.setZero();
+  q.luu.setZero();
+  double sum = 0.0;
+  for (const auto& [w, term] : terms_) sum += w * term->accumulate(x, u, self, w, q);
+  return sum;
+}
+
+PlayerCost make_independent_cost(const Scenario& s) {
+  using Src = ScalarTerm::Source;
+  const CostConfig& c = s.costs;
+  const VehicleParams& v = s.vehicle;
+  PlayerCost pc;
+  pc.add(c.w_heading, std::make_shared<SquareTerm>("heading", Src::State, PHI, 0.0));
+  pc.add(c.w_speed, std::make_shared<SquareTerm>("speed", Src::State, V, c.v_ref));
+  pc.add(c.w_road, std::make_shared<ExpBarrierTerm>("road_lower", Src::State, PY,
+                                                    s.geometry.road_y_min, true));
+  pc.add(c.w_road, std::make_shared<ExpBarrierTerm>("road_upper", Src::State, PY,
+                                                    s.geometry.road_y_max, false));
+  pc.add(c.w_min_speed,
+         std::make_shared<ExpBarrierTerm>("min_speed", Src::State, V, c.v_min, true));
+  if (s.num_vehicles() > 1) {
+    pc.add(c.w_proximity, std::make_shared<ProximityTerm>(c.d_prox, c.proximity_cap));
+  }
+  if (!s.geometry.obstacles.empty()) {
+    pc.add(c.w_obstacle, std::make_shared<ObstacleTerm>(s.geometry.obstacles));
+  }
+  pc.add(c.w_steer, std::make_shared<SquareTerm>("steer", Src::Control, STEER, 0.0));
+  pc.add(c.w_accel, std::make_shared<SquareTerm>("accel", Src::Control, ACC, 0.0));
+  pc.add(c.w_barrier, std::make_shared<ControlBoxBarrierTerm>("accel_box", ACC, v.a_min,
+                                                              v.a_max, c.barrier_q1,
+                                                              c.barrier_q2));
+  pc.add(c.w_barrier, std::make_shared<ControlBoxBarrierTerm>("steer_box", STEER, v.delta_min,
+                                                              v.delta_max, c.barrier_q1,
+                                                              c.barrier_q2));
+  return pc;
+}
+
+PlayerCost make_player_cost(const Scenario& s, int player, int option) {
+  PlayerCost pc = make_independent_cost(s);
+  const OptionSpec& o = s.vehicles.at(player).options.at(option);
+  const double y = s.geometry.booth_y.at(o.booth);
+  if (s.costs.lane_form == LaneCostForm::Tracking) {
+    pc.add(o.weight, std::make_shared<SquareTerm>("lane", ScalarTerm::Source::State, PY, y,
+                                                  s.costs.px_lb));
+  } else {
+    pc.add(o.weight,
+           std::make_shared<LaneRewardTerm>("lane", y, s.costs.reward_width, s.costs.px_lb));
+  }
+  return pc;
+}
+
+}  // namespace og

@@ -1,0 +1,223 @@
+#include "game/ilq_solver.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "game/lq_game.hpp"
+
+namespace og {
+
+struct IlqSolver::Engine {
+  virtual ~Engine() = default;
+  virtual const SubgameSolution& solve(const JointState& x0, const SubgameSolution* warm) = 0;
+  virtual int num_players() const = 0;
+};
+
+namespace {
+
+// NP players with fixed-size Eigen types for NP <= 4 (Eigen::Dynamic beyond).
+// All buffers are sized in the constructor; solve() allocates nothing.
+template <int NP>
+class Engine final : public IlqSolver::Engine {
+  static constexpr int NX = dim_mul(kNx, NP);
+  using Lq = LqGame<NX, kNu, NP>;
+  using VecX = typename Lq::VecX;
+  using MatX = typename Lq::MatX;
+
+ public:
+  Engine(const IlqSettings& s, std::vector<PlayerCost> costs)
+      : set_(s), costs_(std::move(costs)), np_(static_cast<int>(costs_.size())),
+        nx_(kNx * np_), K_(s.solver.horizon), ws_(nx_, np_) {
+    stages_.resize(K_);
+    sols_.resize(K_);
+    for (auto& st : stages_) Lq::resize_stage(st, nx_, np_);
+    for (auto& so : sols_) Lq::resize_solution(so, nx_, np_);
+    op_.init(nx_, np_, K_);
+    cand_.init(nx_, np_, K_);
+    best_cand_.init(nx_, np_, K_);
+    out_.xs.assign(K_ + 1, JointState::Zero(nx_));
+    out_.us.assign(K_, JointControl::Zero(kNu * np_));
+    out_.cost = Eigen::VectorXd::Zero(np_);
+    out_.Z0.assign(np_, Eigen::MatrixXd::Zero(nx_, nx_));
+    out_.Z1 = out_.Z0;
+    out_.zeta0.assign(np_, Eigen::VectorXd::Zero(nx_));
+    out_.zeta1 = out_.zeta0;
+  }
+
+  int num_players() const override { return np_; }
+
+  const SubgameSolution& solve(const JointState& x0, const SubgameSolution* warm) override {
+    // First operating point: zero controls (cold) or the previous plan shifted
+    // (read before out_ is reset: `warm` may be this solver's own last result).
+    const bool use_warm = set_.solver.warm_start && warm && warm->ok &&
+                          static_cast<int>(warm->us.size()) == K_;
+    for (int k = 0; k < K_; ++k) {
+      for (int i = 0; i < np_; ++i) {
+        VehControl u = VehControl::Zero();
+        if (use_warm) u = warm->us[std::min(k + 1, K_ - 1)].segment<kNu>(kNu * i);
+        op_.u[k][i] = set_.vehicle.clip(u);
+      }
+    }
+    out_.ok = false;
+    out_.error.clear();
+    out_.iterations = 0;
+    const VecX x0f = x0;
+    if (!x0f.allFinite()) return fail("initial state is not finite");
+    for (auto& so : sols_) {
+      for (int i = 0; i < np_; ++i) {
+        so.P[i].setZero();
+        so.alpha[i].setZero();
+      }
+    }
+    rollout(x0f, 0.0, op_, op_);  // P = alpha = 0: plain rollout of op_.u
+    if (!std::isfinite(op_.social)) return fail("initial rollout is not finite");
+
+    double best_social = std::numeric_limits<double>::infinity();
+    double prev_social = op_.social;
+    for (int it = 0; it < set_.solver.iterations; ++it) {
+      linearise();
+      if (!Lq::solve(stages_, sols_, set_.keep_control_gradient, ws_)) {
+        if (std::isfinite(best_social)) break;  // keep the best point found so far
+        return fail("LQ game step is singular or not finite");
+      }
+      // line search over the step scalings: the lowest social cost wins
+      best_cand_.social = std::numeric_limits<double>::infinity();
+      for (double s : set_.solver.step_scalings) {
+        rollout(x0f, s, op_, cand_);
+        if (cand_.social < best_cand_.social) std::swap(cand_, best_cand_);
+      }
+      if (!std::isfinite(best_cand_.social)) {
+        if (std::isfinite(best_social)) break;
+        return fail("every line-search rollout diverged");
+      }
+      std::swap(op_, best_cand_);
+      out_.iterations = it + 1;
+      if (op_.social < best_social) {
+        best_social = op_.social;
+        store(op_);
+      }
+      if (set_.solver.stop_tolerance > 0.0 &&
+          std::abs(op_.social - prev_social) <=
+              set_.solver.stop_tolerance * std::max(1.0, std::abs(prev_social))) {
+        break;
+      }
+      prev_social = op_.social;
+    }
+    if (!std::isfinite(best_social)) return fail("no iteration produced a finite plan");
+    out_.ok = true;
+    return out_;
+  }
+
+ private:
+  struct Trajectory {
+    std::vector<VecX> x;                     // K + 1
+    std::vector<std::vector<VehControl>> u;  // K x np
+    Eigen::VectorXd cost;
+    double social = 0.0;
+    void init(int nx, int np, int K) {
+      x.assign(K + 1, VecX::Zero(nx));
+      u.assign(K, std::vector<VehControl>(np, VehControl::Zero()));
+      cost = Eigen::VectorXd::Zero(np);
+    }
+  };
+
+  const SubgameSolution& fail(const char* why) {
+    out_.ok = false;
+    out_.error = why;
+    return out_;
+  }
+
+  // Rolls the strategies about `ref` out from x0 with step scaling s.
+  void rollout(const VecX& x0, double s, const Trajectory& ref, Trajectory& t) {
+    t.x[0] = x0;
+    t.cost.setZero();
+    for (int k = 0; k < K_; ++k) {
+      dx_ = t.x[k] - ref.x[k];
+      for (int i = 0; i < np_; ++i) {
+        VehControl u = ref.u[k][i];
+        u.noalias() -= sols_[k].P[i] * dx_;
+        u -= s * sols_[k].alpha[i];
+        t.u[k][i] = set_.vehicle.clip(u);
+      }
+      for (int i = 0; i < np_; ++i) t.cost(i) += costs_[i].value(t.x[k], t.u[k][i], i);
+      for (int i = 0; i < np_; ++i) {
+        t.x[k + 1].template segment<kNx>(kNx * i) =
+            vehicle_step(set_.vehicle, t.x[k].template segment<kNx>(kNx * i), t.u[k][i],
+                         set_.dt);
+      }
+    }
+    t.social = t.cost.sum();
+    if (!std::isfinite(t.social) || !t.x[K_].allFinite()) {
+      t.social = std::numeric_limits<double>::infinity();
+    }
+  }
+
+  // Linear dynamics and quadratic costs about the operating point op_.
+  void linearise() {
+    for (int k = 0; k < K_; ++k) {
+      auto& st = stages_[k];
+      st.A.setZero();
+      for (int i = 0; i < np_; ++i) {
+        vehicle_step_jacobians(set_.vehicle, op_.x[k].template segment<kNx>(kNx * i),
+                               op_.u[k][i], set_.dt, Ablk_, Bblk_);
+        st.A.template block<kNx, kNx>(kNx * i, kNx * i) = Ablk_;
+        st.B[i].setZero();
+        st.B[i].template block<kNx, kNu>(kNx * i, 0) = Bblk_;
+        QuadRefs q{st.l[i], st.Q[i], st.r[i], st.R[i]};
+        costs_[i].quadratise(op_.x[k], op_.u[k][i], i, q);
+      }
+    }
+  }
+
+  void store(const Trajectory& t) {
+    for (int k = 0; k <= K_; ++k) out_.xs[k] = t.x[k];
+    for (int k = 0; k < K_; ++k) {
+      for (int i = 0; i < np_; ++i) out_.us[k].segment<kNu>(kNu * i) = t.u[k][i];
+    }
+    out_.cost = t.cost;
+    out_.social_cost = t.social;
+    for (int i = 0; i < np_; ++i) {
+      out_.Z0[i] = sols_[0].Z[i];
+      out_.zeta0[i] = sols_[0].zeta[i];
+      out_.Z1[i] = sols_[K_ > 1 ? 1 : 0].Z[i];
+      out_.zeta1[i] = sols_[K_ > 1 ? 1 : 0].zeta[i];
+    }
+  }
+
+  IlqSettings set_;
+  std::vector<PlayerCost> costs_;
+  int np_, nx_, K_;
+  std::vector<typename Lq::Stage> stages_;
+  std::vector<typename Lq::Solution> sols_;
+  typename Lq::Workspace ws_;
+  Trajectory op_, cand_, best_cand_;
+  VecX dx_{VecX::Zero(nx_)};
+  VehA Ablk_;
+  VehB Bblk_;
+  SubgameSolution out_;
+};
+
+std::unique_ptr<IlqSolver::Engine> make_engine(const IlqSettings& s, std::vector<PlayerCost> c) {
+  switch (c.size()) {
+    case 1: return std::make_unique<Engine<1>>(s, std::move(c));
+    case 2: return std::make_unique<Engine<2>>(s, std::move(c));
+    case 3: return std::make_unique<Engine<3>>(s, std::move(c));
+    case 4: return std::make_unique<Engine<4>>(s, std::move(c));
+    default: return std::make_unique<Engine<Eigen::Dynamic>>(s, std::move(c));
+  }
+}
+
+}  // namespace
+
+IlqSolver::IlqSolver(const IlqSettings& settings, std::vector<PlayerCost> costs)
+    : engine_(make_engine(settings, std::move(costs))) {}
+IlqSolver::~IlqSolver() = default;
+IlqSolver::IlqSolver(IlqSolver&&) noexcept = default;
+IlqSolver& IlqSolver::operator=(IlqSolver&&) noexcept = default;
+
+const SubgameSolution& IlqSolver::solve(const JointState& x0, const SubgameSolution* warm) {
+  return engine_->solve(x0, warm);
+}
+int IlqSolver::num_players() const { return engine_->num_players(); }
+
+}  // namespace og

@@ -1,0 +1,177 @@
+// The time-varying discrete LQ game and its feedback Nash solution by the
+// coupled Riccati recursion (Basar & Olsder, ch. 6; Fridovich-Keil et al. 2020).
+//
+// Stage k, in deviation coordinates:
+//   x+ = A x + sum_j B_j u_j
+//   cost_i = 1/2 x'Q_i x + l_i'x + 1/2 u_i'R_i u_i + r_i'u_i   (own control only)
+// Strategies u_i = -P_i x - alpha_i. Value of player i from stage k on:
+//   V_i(x) = 1/2 x'Z_i x + zeta_i'x + const,  Z_K = 0, zeta_K = 0.
+// For each k = K-1 .. 0 (primes denote k+1):
+//   [R_i + B_i'Z_i'B_i] P_i + B_i'Z_i' sum_{j!=i} B_j P_j     = B_i'Z_i' A
+//   [R_i + B_i'Z_i'B_i] a_i + B_i'Z_i' sum_{j!=i} B_j a_j     = B_i'zeta_i' + r_i
+//   F = A - sum_j B_j P_j,  beta = -sum_j B_j a_j
+//   Z_i    = F'Z_i'F + Q_i + P_i'R_i P_i
+//   zeta_i = F'(zeta_i' + Z_i' beta) + l_i + P_i'(R_i a_i - r_i)
+// With keep_control_gradient = false, r_i is dropped from both affine lines
+// (model.md section 8, departure 2).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <cmath>
+#include <vector>
+
+namespace og {
+
+constexpr int dim_mul(int a, int b) {
+  return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a * b;
+}
+
+// NX: state size, NU: control size of each player (fixed), NP: number of
+// players. Eigen::Dynamic is allowed for NX and NP.
+template <int NX, int NU, int NP>
+struct LqGame {
+  static constexpr int NUT = dim_mul(NU, NP);
+  static constexpr int NX1 = NX == Eigen::Dynamic ? Eigen::Dynamic : NX + 1;
+  using MatX = Eigen::Matrix<double, NX, NX>;
+  using VecX = Eigen::Matrix<double, NX, 1>;
+  using MatB = Eigen::Matrix<double, NX, NU>;
+  using MatU = Eigen::Matrix<double, NU, NU>;
+  using VecU = Eigen::Matrix<double, NU, 1>;
+  using MatP = Eigen::Matrix<double, NU, NX>;
+  using MatS = Eigen::Matrix<double, NUT, NUT>;
+  using MatY = Eigen::Matrix<double, NUT, NX>;
+  using VecY = Eigen::Matrix<double, NUT, 1>;
+
+  // Problem data per stage k and player i (index k * np + i).
+  struct Stage {
+    MatX A;
+    std::vector<MatB> B;  // per player
+    std::vector<MatX> Q;  // per player
+    std::vector<VecX> l;
+    std::vector<MatU> R;
+    std::vector<VecU> r;
+  };
+  // Solution per stage: strategies and the value at the START of stage k.
+  struct Solution {
+    std::vector<MatP> P;  // per player
+    std::vector<VecU> alpha;
+    std::vector<MatX> Z;
+    std::vector<VecX> zeta;
+  };
+
+  // Workspace sized once for nx, np; solve() then does not allocate.
+  struct Workspace {
+    MatS S;
+    MatY Y;
+    VecY y;
+    MatX F;
+    VecX beta;
+    MatX Zn;
+    VecX zn;
+    Eigen::Matrix<double, NUT, NX1> rhs;  // [Y | y]
+    Eigen::Matrix<double, NUT, NX1> sol;  // [P | alpha], stacked over players
+    MatB ZB;
+    MatX ZF;
+    MatS Sinv;
+    Eigen::PartialPivLU<MatS> lu;
+    Workspace(int nx, int np)
+        : S(NU * np, NU * np), Y(NU * np, nx), y(NU * np), F(nx, nx), beta(nx), Zn(nx, nx),
+          zn(nx), rhs(NU * np, nx + 1), sol(NU * np, nx + 1), ZB(nx, NU), ZF(nx, nx),
+          Sinv(NU * np, NU * np), lu(NU * np) {}
+  };
+
+  static void resize_stage(Stage& s, int nx, int np) {
+    s.A.resize(nx, nx);
+    s.B.assign(np, MatB(nx, NU));
+    s.Q.assign(np, MatX(nx, nx));
+    s.l.assign(np, VecX(nx));
+    s.R.assign(np, MatU());
+    s.r.assign(np, VecU());
+  }
+  static void resize_solution(Solution& s, int nx, int np) {
+    s.P.assign(np, MatP(NU, nx));
+    s.alpha.assign(np, VecU());
+    s.Z.assign(np, MatX(nx, nx));
+    s.zeta.assign(np, VecX(nx));
+  }
+
+  // Solves the game backwards over stages[0..K-1] into sol[0..K-1].
+  // Returns false if a stage's Nash system is singular or a number is not finite.
+  static bool solve(const std::vector<Stage>& stages, std::vector<Solution>& sol,
+                    bool keep_control_gradient, Workspace& w) {
+    const int K = static_cast<int>(stages.size());
+    if (K == 0) return true;
+    const int np = static_cast<int>(stages[0].B.size());
+    const int nx = static_cast<int>(stages[0].A.rows());
+    for (int k = K - 1; k >= 0; --k) {
+      const Stage& st = stages[k];
+      Solution& out = sol[k];
+      for (int i = 0; i < np; ++i) {
+        // next-stage value of player i
+        if (k == K - 1) {
+          w.Zn.setZero(nx, nx);
+          w.zn.setZero(nx);
+        } else {
+          w.Zn = sol[k + 1].Z[i];
+          w.zn = sol[k + 1].zeta[i];
+        }
+        // row block i of the coupled system
+        w.ZB.noalias() = w.Zn * st.B[i];  // Z_i' B_i, so B_i' Z_i' = ZB' (Z symmetric)
+        for (int j = 0; j < np; ++j) {
+          w.S.template block<NU, NU>(NU * i, NU * j).noalias() = w.ZB.transpose() * st.B[j];
+        }
+        w.S.template block<NU, NU>(NU * i, NU * i) += st.R[i];
+        w.Y.template middleRows<NU>(NU * i).noalias() = w.ZB.transpose() * st.A;
+        w.y.template segment<NU>(NU * i).noalias() = st.B[i].transpose() * w.zn;
+        if (keep_control_gradient) w.y.template segment<NU>(NU * i) += st.r[i];
+      }
+      // The systems are tiny (2N x 2N): an explicit inverse with coefficient-
+      // wise products beats the blocked solvers Eigen picks by default.
+      w.lu.compute(w.S);
+      const double det = w.lu.determinant();
+      if (!std::isfinite(det) || det == 0.0) return false;
+      w.Sinv = w.lu.inverse();
+      w.rhs.leftCols(nx) = w.Y;
+      w.rhs.col(nx) = w.y;
+      w.sol.noalias() = w.Sinv.lazyProduct(w.rhs);
+      w.F = st.A;
+      w.beta.setZero(nx);
+      for (int j = 0; j < np; ++j) {
+        out.P[j] = w.sol.template block<NU, NX>(NU * j, 0, NU, nx);
+        out.alpha[j] = w.sol.template block<NU, 1>(NU * j, nx);
+        w.F.noalias() -= st.B[j] * out.P[j];
+        w.beta.noalias() -= st.B[j] * out.alpha[j];
+      }
+      for (int i = 0; i < np; ++i) {
+        const bool last = (k == K - 1);
+        if (last) {
+          out.Z[i] = st.Q[i];
+          out.zeta[i] = st.l[i];
+        } else {
+          const MatX& Zn = sol[k + 1].Z[i];
+          const VecX& zn = sol[k + 1].zeta[i];
+          w.ZF.noalias() = Zn.lazyProduct(w.F);
+          out.Z[i].noalias() = w.F.transpose().lazyProduct(w.ZF);
+          out.Z[i] += st.Q[i];
+          w.zn = zn;
+          w.zn.noalias() += Zn * w.beta;
+          out.zeta[i].noalias() = w.F.transpose() * w.zn;
+          out.zeta[i] += st.l[i];
+        }
+        out.Z[i].noalias() += out.P[i].transpose() * st.R[i] * out.P[i];
+        VecU ra = st.R[i] * out.alpha[i];
+        if (keep_control_gradient) ra -= st.r[i];
+        out.zeta[i].noalias() += out.P[i].transpose() * ra;
+        if (!out.Z[i].allFinite() || !out.zeta[i].allFinite()) return false;
+      }
+    }
+    return true;
+  }
+};
+
+// Dynamic-size instances for tests and small problems of any state size.
+template <int NU>
+using LqGameDyn = LqGame<Eigen::Dynamic, NU, Eigen::Dynamic>;
+
+}  // namespace og

@@ -1,0 +1,80 @@
+#include "game/subgames.hpp"
+
+#include <stdexcept>
+
+namespace og {
+
+OptionLayout::OptionLayout(std::vector<int> m) : m_(std::move(m)) {
+  const int n = num_players();
+  if (n == 0) throw std::invalid_argument("OptionLayout: no players");
+  offset_.resize(n);
+  stride_.resize(n);
+  int stride = 1;
+  for (int i = n - 1; i >= 0; --i) {
+    if (m_[i] < 1) throw std::invalid_argument("OptionLayout: a player has no option");
+    stride_[i] = stride;
+    stride *= m_[i];
+  }
+  for (int i = 0; i < n; ++i) {
+    offset_[i] = total_;
+    total_ += m_[i];
+  }
+  combos_.resize(stride);
+  for (int c = 0; c < stride; ++c) {
+    combos_[c].resize(n);
+    for (int i = 0; i < n; ++i) combos_[c][i] = (c / stride_[i]) % m_[i];
+  }
+}
+
+OptionLayout OptionLayout::from(const Scenario& s) {
+  std::vector<int> m;
+  for (const auto& v : s.vehicles) m.push_back(static_cast<int>(v.options.size()));
+  return OptionLayout(std::move(m));
+}
+
+int OptionLayout::combo_index(const std::vector<int>& l) const {
+  int c = 0;
+  for (int i = 0; i < num_players(); ++i) c += l[i] * stride_[i];
+  return c;
+}
+
+SubgameSet::SubgameSet(const Scenario& s) : layout_(OptionLayout::from(s)) {
+  IlqSettings set{s.solver, s.vehicle, s.dt, s.options.keep_control_gradient};
+  for (int c = 0; c < layout_.num_combos(); ++c) {
+    std::vector<PlayerCost> costs;
+    for (int i = 0; i < layout_.num_players(); ++i) {
+      costs.push_back(make_player_cost(s, i, layout_.combo(c)[i]));
+    }
+    solvers_.emplace_back(set, std::move(costs));
+  }
+  results_.assign(layout_.num_combos(), nullptr);
+}
+
+bool SubgameSet::solve_all(const JointState& x) {
+  for (int c = 0; c < num_combos(); ++c) results_[c] = &solvers_[c].solve(x, results_[c]);
+  return all_ok();
+}
+
+bool SubgameSet::all_ok() const {
+  for (const auto* r : results_) {
+    if (!r || !r->ok) return false;
+  }
+  return true;
+}
+
+std::string SubgameSet::failures() const {
+  std::string out;
+  for (int c = 0; c < num_combos(); ++c) {
+    const auto* r = results_[c];
+    if (r && r->ok) continue;
+    if (!out.empty()) out += "; ";
+    out += "subgame (";
+    for (int i = 0; i < layout_.num_players(); ++i) {
+      out += (i ? "," : "") + std::to_string(layout_.combo(c)[i] + 1);
+    }
+    out += "): " + (r ? r->error : std::string("not solved"));
+  }
+  return out;
+}
+
+}  // namespace og

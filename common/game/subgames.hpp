@@ -1,0 +1,59 @@
+// Subgames: one iLQ game per combination of options (l_1, ..., l_N), player
+// i's cost being c_I + c_D(l_i) (model.md section 4). For N players with M_i
+// options each there are prod_i M_i of them.
+#pragma once
+
+#include <vector>
+
+#include "game/ilq_solver.hpp"
+
+namespace og {
+
+// The option structure of a scenario: M_i per player, where each player's
+// opinion block sits in the stacked opinion vector z = (z^1, ..., z^N), and
+// the enumeration of option combinations (player 1's option varies slowest,
+// so two players with two options give (1,1), (1,2), (2,1), (2,2)).
+class OptionLayout {
+ public:
+  explicit OptionLayout(std::vector<int> options_per_player);
+  static OptionLayout from(const Scenario& s);
+
+  int num_players() const { return static_cast<int>(m_.size()); }
+  int num_options(int i) const { return m_[i]; }
+  int offset(int i) const { return offset_[i]; }  // first entry of z^i in z
+  int total() const { return total_; }            // sum_i M_i
+  int num_combos() const { return static_cast<int>(combos_.size()); }
+  const std::vector<int>& combo(int c) const { return combos_[c]; }  // l_i per player
+  int combo_index(const std::vector<int>& options) const;
+  // the combination equal to c except that player i chooses option l
+  int with_option(int c, int i, int l) const { return c + (l - combos_[c][i]) * stride_[i]; }
+
+ private:
+  std::vector<int> m_, offset_, stride_;
+  int total_ = 0;
+  std::vector<std::vector<int>> combos_;
+};
+
+class SubgameSet {
+ public:
+  explicit SubgameSet(const Scenario& s);
+
+  const OptionLayout& layout() const { return layout_; }
+  int num_combos() const { return layout_.num_combos(); }
+
+  // Solves every subgame from x (warm-started from the previous call when the
+  // scenario asks for it). Returns true if every subgame solved.
+  bool solve_all(const JointState& x);
+
+  const SubgameSolution& solution(int c) const { return *results_[c]; }
+  bool all_ok() const;
+  // A readable list of the subgames that failed and why ("" if none).
+  std::string failures() const;
+
+ private:
+  OptionLayout layout_;
+  std::vector<IlqSolver> solvers_;
+  std::vector<const SubgameSolution*> results_;
+};
+
+}  // namespace og

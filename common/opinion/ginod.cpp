@@ -1,0 +1,258 @@
+#include "opinion/ginod.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace og {
+
+Eigen::VectorXd softmax(const Eigen::Ref<const Eigen::VectorXd>& z) {
+  const double m = z.maxCoeff();
+  Eigen::VectorXd e = (z.array() - m).exp();
+  return e / e.sum();
+}
+
+int argmax_lowest(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  int best = 0;
+  for (int i = 1; i < v.size(); ++i) {
+    if (v(i) > v(best)) best = i;
+  }
+  return best;
+}
+
+double subgame_value(const SubgameSolution& g, int player, const JointState& x, int lookahead,
+                     bool value_half, Eigen::VectorXd* grad) {
+  const Eigen::VectorXd e = x - g.xs[lookahead];
+  const Eigen::VectorXd Ze = g.Z0[player] * e;
+  const double q = value_half ? 0.5 : 1.0;
+  if (grad) *grad = 2.0 * q * Ze + g.zeta0[player];  // Z symmetric
+  return q * e.dot(Ze) + g.zeta0[player].dot(e) + g.cost(player);
+}
+
+Eigen::MatrixXd subgame_values(const SubgameSet& games, const JointState& x, int lookahead,
+                               bool value_half) {
+  const int np = games.layout().num_players();
+  Eigen::MatrixXd V(np, games.num_combos());
+  for (int c = 0; c < games.num_combos(); ++c) {
+    for (int i = 0; i < np; ++i) {
+      V(i, c) = subgame_value(games.solution(c), i, x, lookahead, value_half);
+    }
+  }
+  return V;
+}
+
+// ------------------------------------------------------------ probabilities
+
+CombinationProbabilities::CombinationProbabilities(const OptionLayout& layout)
+    : layout_(layout),
+      p_(layout.num_combos()),
+      grad_(layout.total(), layout.num_combos()),
+      hess_(layout.num_combos(), Eigen::MatrixXd(layout.total(), layout.total())) {}
+
+void CombinationProbabilities::evaluate(const Eigen::VectorXd& z, bool with_hessians) {
+  const int n = layout_.num_players();
+  // per agent: softmax sigma^j and its Jacobian J^j = diag(sigma) - sigma sigma'
+  std::vector<Eigen::VectorXd> s(n);
+  std::vector<Eigen::MatrixXd> J(n);
+  for (int j = 0; j < n; ++j) {
+    s[j] = softmax(z.segment(layout_.offset(j), layout_.num_options(j)));
+    J[j] = Eigen::MatrixXd(s[j].asDiagonal()) - s[j] * s[j].transpose();
+  }
+  // product of sigma^j_{l_j} over j not in {a, b}
+  auto prod_except = [&](const std::vector<int>& l, int a, int b) {
+    double p = 1.0;
+    for (int j = 0; j < n; ++j) {
+      if (j != a && j != b) p *= s[j](l[j]);
+    }
+    return p;
+  };
+  for (int c = 0; c < layout_.num_combos(); ++c) {
+    const std::vector<int>& l = layout_.combo(c);
+    p_(c) = prod_except(l, -1, -1);
+    for (int a = 0; a < n; ++a) {
+      grad_.col(c).segment(layout_.offset(a), layout_.num_options(a)) =
+          J[a].row(l[a]).transpose() * prod_except(l, a, -1);
+    }
+    if (!with_hessians) continue;
+    Eigen::MatrixXd& H = hess_[c];
+    for (int a = 0; a < n; ++a) {
+      const int ma = layout_.num_options(a), oa = layout_.offset(a);
+      // d^2 sigma_l / dz_p dz_q = J[l,q] (delta_lp - sigma_p) - sigma_l J[p,q]
+      const int la = l[a];
+      Eigen::MatrixXd T(ma, ma);
+      for (int p = 0; p < ma; ++p) {
+        for (int q = 0; q < ma; ++q) {
+          T(p, q) = J[a](la, q) * ((la == p ? 1.0 : 0.0) - s[a](p)) - s[a](la) * J[a](p, q);
+        }
+      }
+      H.block(oa, oa, ma, ma) = T * prod_except(l, a, -1);
+      for (int b = 0; b < n; ++b) {
+        if (b == a) continue;
+        H.block(oa, layout_.offset(b), ma, layout_.num_options(b)) =
+            J[a].row(la).transpose() * J[b].row(l[b]) * prod_except(l, a, b);
+      }
+    }
+  }
+}
+
+double vhat(const CombinationProbabilities& probs, const Eigen::Ref<const Eigen::VectorXd>& v) {
+  return probs.p().dot(v);
+}
+
+Eigen::VectorXd vhat_gradient(const CombinationProbabilities& probs,
+                              const Eigen::Ref<const Eigen::VectorXd>& v) {
+  return probs.gradient() * v;
+}
+
+Eigen::MatrixXd vhat_hessian(const CombinationProbabilities& probs,
+                             const Eigen::Ref<const Eigen::VectorXd>& v) {
+  const int t = probs.layout().total();
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(t, t);
+  for (int c = 0; c < probs.layout().num_combos(); ++c) H += v(c) * probs.hessian(c);
+  return H;
+}
+
+Eigen::Matrix2d lemma3_gamma(const Eigen::Vector4d& v1, const Eigen::Vector4d& v2,
+                             const Eigen::Vector2d& zb1, const Eigen::Vector2d& zb2) {
+  const Eigen::Vector2d s1 = softmax(zb1), s2 = softmax(zb2);
+  const double phib1 = s1(0) * s1(1), phib2 = s2(0) * s2(1);
+  const double phia1 = (s1(0) - s1(1)) * phib1, phia2 = (s2(0) - s2(1)) * phib2;
+  // v = (V_11, V_12, V_21, V_22)
+  const double a1 = phia1 * (s2(0) * (v1(0) - v1(2)) + s2(1) * (v1(1) - v1(3)));
+  const double a2 = phia2 * (s1(0) * (v2(0) - v2(1)) + s1(1) * (v2(2) - v2(3)));
+  const double b1 = phib1 * phib2 * (-v1(0) - v1(3) + v1(1) + v1(2));
+  const double b2 = phib1 * phib2 * (-v2(0) - v2(3) + v2(1) + v2(2));
+  Eigen::Matrix2d G;
+  G << a1, b1, b2, a2;
+  return G;
+}
+
+Eigen::MatrixXd standardise_rows(const Eigen::MatrixXd& R, double eps,
+                                 const std::vector<Eigen::MatrixXd>* dR,
+                                 std::vector<Eigen::MatrixXd>* dS) {
+  const double n = static_cast<double>(R.cols());
+  Eigen::MatrixXd S(R.rows(), R.cols());
+  if (dR && dS) dS->assign(dR->size(), Eigen::MatrixXd(R.rows(), R.cols()));
+  for (int r = 0; r < R.rows(); ++r) {
+    const Eigen::RowVectorXd c = R.row(r).array() - R.row(r).mean();
+    const double var = c.squaredNorm() / n;
+    const double sd = std::sqrt(var + eps);
+    S.row(r) = c / sd;
+    if (!dR || !dS) continue;
+    for (std::size_t k = 0; k < dR->size(); ++k) {
+      const Eigen::RowVectorXd dc = (*dR)[k].row(r).array() - (*dR)[k].row(r).mean();
+      const double dvar = 2.0 * c.dot(dc) / n;
+      const double dsd = dvar / (2.0 * sd);
+      (*dS)[k].row(r) = dc / sd - c * (dsd / (sd * sd));
+    }
+  }
+  return S;
+}
+
+// --------------------------------------------------------------------- GiNOD
+
+Ginod::Ginod(const OptionLayout& layout, const GinodConfig& cfg, double dt)
+    : layout_(layout), cfg_(cfg), dt_(dt) {}
+
+Eigen::VectorXd Ginod::rhs_paper(int i, const Eigen::MatrixXd& rows,
+                                 const Eigen::VectorXd& dz, double lambda) const {
+  return rhs_form(GinodForm::Paper, i, rows, dz, lambda, nullptr, nullptr);
+}
+
+Eigen::VectorXd Ginod::rhs(int i, const Eigen::MatrixXd& rows, const Eigen::VectorXd& z,
+                           double lambda, const std::vector<Eigen::MatrixXd>* d_rows,
+                           Eigen::MatrixXd* d_rhs) const {
+  return rhs_form(cfg_.form, i, rows, z, lambda, d_rows, d_rhs);
+}
+
+namespace {
+
+// Argument of the paper form's saturation for own option l and group p.
+double paper_group_arg(const OptionLayout& lay, const Eigen::MatrixXd& rows, int l, int p,
+                       const Eigen::VectorXd& z) {
+  double arg = 0.0;
+  for (int j = 0; j < lay.num_players(); ++j) {
+    if (p >= lay.num_options(j)) continue;
+    const int col = lay.offset(j) + p;
+    arg -= rows(l, col) * z(col);
+  }
+  return arg;
+}
+
+}  // namespace
+
+Eigen::VectorXd Ginod::rhs_form(GinodForm form, int i, const Eigen::MatrixXd& rows,
+                                const Eigen::VectorXd& z, double lambda,
+                                const std::vector<Eigen::MatrixXd>* d_rows,
+                                Eigen::MatrixXd* d_rhs) const {
+  const int mi = layout_.num_options(i);
+  const Eigen::VectorXd zi = z.segment(layout_.offset(i), mi);
+  const bool deriv = d_rows && d_rhs;
+  const int nd = deriv ? static_cast<int>(d_rows->size()) : 0;
+  if (deriv) d_rhs->setZero(mi, nd);
+  Eigen::VectorXd out = -cfg_.damping * zi;
+  if (form == GinodForm::Operational) {
+    std::vector<Eigen::MatrixXd> dS;
+    const Eigen::MatrixXd S = standardise_rows(rows, cfg_.std_epsilon, deriv ? d_rows : nullptr,
+                                               deriv ? &dS : nullptr);
+    const Eigen::ArrayXd th = ((S * z).array() + cfg_.bias).tanh();
+    out += lambda * th.matrix();
+    for (int k = 0; k < nd; ++k) {
+      d_rhs->col(k) = lambda * ((1.0 - th.square()) * (dS[k] * z).array()).matrix();
+    }
+    return out;
+  }
+  for (int l = 0; l < mi; ++l) {
+    double sat = cfg_.bias;
+    for (int p = 0; p < mi; ++p) {
+      const double th = std::tanh(paper_group_arg(layout_, rows, l, p, z));
+      sat += th;
+      for (int k = 0; k < nd; ++k) {
+        const Eigen::MatrixXd& dr = (*d_rows)[k];
+        (*d_rhs)(l, k) += lambda * (1.0 - th * th) * paper_group_arg(layout_, dr, l, p, z);
+      }
+    }
+    out(l) += lambda * sat;
+  }
+  return out;
+}
+
+double Ginod::price_of_indecision(int i, const Eigen::Ref<const Eigen::VectorXd>& values_i,
+                                  const Eigen::VectorXd& z) const {
+  const int mi = layout_.num_options(i);
+  const Eigen::VectorXd zi = z.segment(layout_.offset(i), mi);
+  if (zi.norm() > cfg_.poi_opinion_norm_cutoff) return 1.0;
+  const Eigen::VectorXd si = softmax(zi);
+  double worst = -std::numeric_limits<double>::infinity();
+  Eigen::VectorXd v(mi);
+  for (int c = 0; c < layout_.num_combos(); ++c) {
+    if (layout_.combo(c)[i] != 0) continue;  // one c per combination of the others
+    for (int l = 0; l < mi; ++l) v(l) = values_i(layout_.with_option(c, i, l));
+    if (cfg_.poi_form == PoiForm::Operational) {
+      Eigen::MatrixXd row = v.transpose();
+      v = softmax(standardise_rows(row, cfg_.std_epsilon).row(0).transpose());
+    }
+    const double ratio = si.dot(v) / v.minCoeff();
+    if (std::isnan(ratio)) continue;
+    worst = std::max(worst, ratio);
+  }
+  if (!std::isfinite(worst)) return std::isinf(worst) && worst > 0 ? cfg_.poi_cap : 1.0;
+  return std::min(worst, cfg_.poi_cap);
+}
+
+OpinionUpdate Ginod::step(int i, const CombinationProbabilities& probs_at_zbar,
+                          const Eigen::MatrixXd& values, const Eigen::VectorXd& z,
+                          double lambda) const {
+  OpinionUpdate u;
+  const Eigen::VectorXd vi = values.row(i).transpose();
+  u.poi = price_of_indecision(i, vi, z);
+  const Eigen::MatrixXd H = vhat_hessian(probs_at_zbar, vi);
+  // the paper form acts on dz = z: an Euler step about the neutral opinion
+  const Eigen::VectorXd rhs_i =
+      rhs(i, H.middleRows(layout_.offset(i), layout_.num_options(i)), z, lambda);
+  u.z_next = z.segment(layout_.offset(i), layout_.num_options(i)) + dt_ * rhs_i;
+  u.lambda_next = lambda + dt_ * attention_rhs(lambda, u.poi);
+  return u;
+}
+
+}  // namespace og

@@ -1,0 +1,135 @@
+// Opinions, opinion-weighted values and GiNOD (model.md section 5; paper
+// eqs. 6-12).
+//
+//   softmax (eq. 6)            softmax()
+//   subgame values V^i_l       subgame_value(), subgame_values()
+//   Vhat^i (eq. 7)             CombinationProbabilities + vhat()
+//   Hessian of Vhat^i (eq. 9)  vhat_hessian(): sum_l V^i_l d^2 P_l / dz^2,
+//                              P_l(z) = prod_j softmax_{l_j}(z^j) in closed form
+//   Lemma 3 (2 x 2)            lemma3_gamma()
+//   GiNOD, paper eq. 10 and
+//   the operational form       Ginod::rhs()
+//   PoI (eq. 11)               Ginod::price_of_indecision()
+//   attention (eq. 12)         Ginod::attention_rhs()
+//   one Euler step of it all   Ginod::step()
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "game/subgames.hpp"
+
+namespace og {
+
+Eigen::VectorXd softmax(const Eigen::Ref<const Eigen::VectorXd>& z);
+
+// Index of the largest entry, ties to the lowest index.
+int argmax_lowest(const Eigen::Ref<const Eigen::VectorXd>& v);
+
+// V^i_l(x) = q e'Z e + zeta'e + cbar, e = x - xbar_l[L], with Z, zeta of
+// player i at k = 0, cbar its nominal cost; q = 1/2 (textbook) or 1 (authors).
+// grad, if given, receives dV/dx.
+double subgame_value(const SubgameSolution& g, int player, const JointState& x, int lookahead,
+                     bool value_half, Eigen::VectorXd* grad = nullptr);
+
+// V(i, c) for every player i and combination c.
+Eigen::MatrixXd subgame_values(const SubgameSet& games, const JointState& x, int lookahead,
+                               bool value_half);
+
+// P_c(z) = prod_j softmax_{l_j}(z^j) for every combination c, with its
+// gradient and Hessian in the stacked opinion z.
+class CombinationProbabilities {
+ public:
+  explicit CombinationProbabilities(const OptionLayout& layout);
+  void evaluate(const Eigen::VectorXd& z, bool with_hessians = true);
+
+  const Eigen::VectorXd& p() const { return p_; }            // per combination
+  const Eigen::MatrixXd& gradient() const { return grad_; }  // total x combos
+  const Eigen::MatrixXd& hessian(int c) const { return hess_[c]; }  // total x total
+  const OptionLayout& layout() const { return layout_; }
+
+ private:
+  OptionLayout layout_;
+  Eigen::VectorXd p_;
+  Eigen::MatrixXd grad_;
+  std::vector<Eigen::MatrixXd> hess_;
+};
+
+// Vhat^i = sum_c P_c V_c, V_c = values.row(i)
+double vhat(const CombinationProbabilities& probs, const Eigen::Ref<const Eigen::VectorXd>& v);
+Eigen::VectorXd vhat_gradient(const CombinationProbabilities& probs,
+                              const Eigen::Ref<const Eigen::VectorXd>& v);
+Eigen::MatrixXd vhat_hessian(const CombinationProbabilities& probs,
+                             const Eigen::Ref<const Eigen::VectorXd>& v);
+
+// Lemma 3's Gamma = [[a1, b1], [b2, a2]] for two players with two options:
+// v1, v2 = (V_11, V_12, V_21, V_22) of player 1 and 2, zb1, zb2 the opinions.
+Eigen::Matrix2d lemma3_gamma(const Eigen::Vector4d& v1, const Eigen::Vector4d& v2,
+                             const Eigen::Vector2d& zb1, const Eigen::Vector2d& zb2);
+
+// Row-wise standardisation r <- (r - mean(r)) / sqrt(var(r) + eps) (population
+// variance). With dR given (one matrix per direction), dS receives the
+// directional derivatives of the result.
+Eigen::MatrixXd standardise_rows(const Eigen::MatrixXd& R, double eps,
+                                 const std::vector<Eigen::MatrixXd>* dR = nullptr,
+                                 std::vector<Eigen::MatrixXd>* dS = nullptr);
+
+struct OpinionUpdate {
+  Eigen::VectorXd z_next;  // z^i_{k+1}
+  double lambda_next = 0.0;
+  double poi = 1.0;        // PoI^i_k
+};
+
+class Ginod {
+ public:
+  Ginod(const OptionLayout& layout, const GinodConfig& cfg, double dt);
+
+  const OptionLayout& layout() const { return layout_; }
+  const GinodConfig& config() const { return cfg_; }
+
+  // The configured form's right-hand side (below, rhs()):
+  //  operational (the authors'): z^i' = -d z^i + lambda tanh(std(rows) z + b),
+  //    std() standardising each row;
+  // Paper eq. 10: gains (alpha, beta, gamma, eta) = minus the entries of the
+  // Hessian rows of z^i (`rows`, M_i x total); the entries of option p of
+  // every agent form one group under tanh (p = own option: S1, others: S2);
+  // acting on dz. Options are matched across agents by index.
+  Eigen::VectorXd rhs_paper(int i, const Eigen::MatrixXd& rows, const Eigen::VectorXd& dz,
+                            double lambda) const;
+
+  // The configured form's right-hand side for agent i from the Hessian rows
+  // of z^i (M_i x total) at the opinion z. With d_rows (derivatives of the
+  // rows along some directions), d_rhs receives the right-hand side's
+  // derivatives along them (M_i x directions), z held fixed.
+  Eigen::VectorXd rhs(int i, const Eigen::MatrixXd& rows, const Eigen::VectorXd& z,
+                      double lambda, const std::vector<Eigen::MatrixXd>* d_rows = nullptr,
+                      Eigen::MatrixXd* d_rhs = nullptr) const;
+
+  // Eq. 11 in the configured form (operational or paper), capped, NaN -> 1,
+  // and 1 while ||z^i|| exceeds the cutoff.
+  double price_of_indecision(int i, const Eigen::Ref<const Eigen::VectorXd>& values_i,
+                             const Eigen::VectorXd& z) const;
+
+  double attention_rhs(double lambda, double poi) const {
+    return -cfg_.attention_decay * lambda + cfg_.attention_gain * (poi - 1.0);
+  }
+
+  // One Euler step for agent i: PoI from (z, x) through `values` (V at x_k),
+  // z-step with the Hessian at zbar (probs_at_zbar) and lambda_k, then the
+  // lambda-step.
+  OpinionUpdate step(int i, const CombinationProbabilities& probs_at_zbar,
+                     const Eigen::MatrixXd& values, const Eigen::VectorXd& z,
+                     double lambda) const;
+
+ private:
+  Eigen::VectorXd rhs_form(GinodForm form, int i, const Eigen::MatrixXd& rows,
+                           const Eigen::VectorXd& z, double lambda,
+                           const std::vector<Eigen::MatrixXd>* d_rows,
+                           Eigen::MatrixXd* d_rhs) const;
+
+  OptionLayout layout_;
+  GinodConfig cfg_;
+  double dt_;
+};
+
+}  // namespace og

@@ -1,0 +1,84 @@
+// The opinion-weighted QMDP planners (model.md section 6; paper eqs. 13, 14).
+//
+// L0 (eq. 13), ego i, over u in the control box:
+//   (u - ubar)'W(u - ubar) + sum_l P_l(z) [q e_l'Z^i_l e_l + zeta^i_l'e_l]
+//   e_l = f(x, u, opponents' first controls in subgame l) - xbar_l[L]
+// L1 (eq. 14), ego i, over (u0, u1):
+//   x1 = f(x, u0, opponents' first controls of the most likely subgame)
+//   z1 = one opinion step from z evaluated at x1 (the ego predicts every agent)
+//   x2_l = f(x1, u1, opponents' second controls of subgame l)
+//   (u0 - ubar0)'W(u0 - ubar0) + (u1 - ubar1)'W(u1 - ubar1)
+//     + sum_l P_l(z1) [q e_l'Z1^i_l e_l + zeta1^i_l'e_l],  e_l = x2_l - xbar_l[L+1]
+// ubar: the ego's nominal controls in the subgame of everyone's most likely
+// option. q = 1/2 or 1 as for the subgame values. Both objectives have
+// analytic gradients; NLopt (SLSQP, several starts) minimises them.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+#include "opinion/ginod.hpp"
+
+namespace og {
+
+// What an agent knows when it plans step k.
+struct PlanningInput {
+  const SubgameSet* games = nullptr;               // solved at x
+  JointState x;                                    // x_k
+  Eigen::VectorXd z;                               // z_k, stacked
+  Eigen::VectorXd zbar;                            // z_{k-1} (z_0 at k = 0)
+  Eigen::VectorXd lambda;                          // lambda_k per agent
+  const CombinationProbabilities* probs_z = nullptr;     // at z
+  const CombinationProbabilities* probs_zbar = nullptr;  // at zbar, with Hessians
+};
+
+struct PlanResult {
+  VehControl u = VehControl::Zero();
+  bool fallback = false;  // the safe control was used
+  std::string error;      // why, if fallback
+  double objective = 0.0;
+  int evaluations = 0;
+};
+
+class QmdpPlanner {
+ public:
+  explicit QmdpPlanner(const Scenario& s);
+
+  PlanResult plan(int ego, Policy policy, const PlanningInput& in) const;
+  PlanResult plan_l0(int ego, const PlanningInput& in) const;
+  PlanResult plan_l1(int ego, const PlanningInput& in) const;
+
+  // The documented safe control: brake at planner.fallback_accel (never
+  // below standstill within one step) and steer the heading back to zero.
+  VehControl safe_control(const VehState& x) const;
+
+  // The subgame whose controls are the ego's nominal ubar: everyone's most
+  // likely option (ties to the lowest index); with options.swap_nominal_index,
+  // two players with equal option counts and ego = player 2, the indices swapped.
+  int nominal_combo(int ego, const Eigen::VectorXd& z) const;
+
+  // The objectives, exposed for tests; grad may be null.
+  double l0_objective(int ego, const PlanningInput& in, const VehControl& u,
+                      VehControl* grad) const;
+  double l1_objective(int ego, const PlanningInput& in, const Eigen::Vector4d& u01,
+                      Eigen::Vector4d* grad) const;
+
+  // The opinions one step ahead as the L1 planner predicts them at the joint
+  // state x1, and their Jacobian with respect to the ego's state in x1.
+  Eigen::VectorXd predict_opinions(int ego, const PlanningInput& in, const JointState& x1,
+                                   Eigen::MatrixXd* dz1_dy) const;
+
+ private:
+  struct L0Model;
+  L0Model l0_model(int ego, const PlanningInput& in) const;
+  double l0_eval(const L0Model& m, const VehControl& u, VehControl* grad) const;
+  template <int N, class F>
+  PlanResult minimise(const F& f, const std::vector<Eigen::Matrix<double, N, 1>>& starts) const;
+
+  Scenario s_;
+  OptionLayout layout_;
+  Ginod ginod_;
+  double q_;  // 1/2 or 1
+};
+
+}  // namespace og

@@ -1,0 +1,294 @@
+// The episode record: trajectory.csv, the episode summary and summary.json.
+#include "record/record.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <stdexcept>
+
+namespace og {
+namespace {
+
+// Full precision, so a value read back from the CSV is the same double.
+void append_number(std::string& line, double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  line += buf;
+}
+
+// Numerically stable softmax of one agent's opinion.
+Eigen::VectorXd softmax_of(const Eigen::VectorXd& z) {
+  if (z.size() == 0) return z;
+  const Eigen::VectorXd e = (z.array() - z.maxCoeff()).exp().matrix();
+  return e / e.sum();
+}
+
+// Index of the booth lane whose centre is nearest to py (ties: lowest index).
+int nearest_booth(const Geometry& g, double py) {
+  int best = 0;
+  for (int b = 1; b < static_cast<int>(g.booth_y.size()); ++b) {
+    if (std::abs(py - g.booth_y[b]) < std::abs(py - g.booth_y[best])) best = b;
+  }
+  return best;
+}
+
+// Value at rank ceil(q n) of the sorted samples (nearest-rank percentile).
+double nearest_rank(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) return 0.0;
+  const auto n = static_cast<double>(sorted.size());
+  auto rank = static_cast<std::size_t>(std::ceil(q * n));
+  rank = std::clamp<std::size_t>(rank, 1, sorted.size());
+  return sorted[rank - 1];
+}
+
+double median(const std::vector<double>& sorted) {
+  if (sorted.empty()) return 0.0;
+  const std::size_t n = sorted.size();
+  return n % 2 == 1 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+// trajectory.csv
+
+std::vector<std::string> trajectory_columns(const Scenario& s) {
+  std::vector<std::string> cols = {"step", "t"};
+  static const char* const kVehicleFields[] = {"px", "py", "phi", "v", "a", "delta"};
+  for (int i = 0; i < s.num_vehicles(); ++i) {
+    const std::string car = "car" + std::to_string(i + 1) + "_";
+    for (const char* f : kVehicleFields) cols.push_back(car + f);
+  }
+  for (int i = 0; i < s.num_vehicles(); ++i) {
+    const std::string agent = "agent" + std::to_string(i + 1) + "_";
+    const auto m = s.vehicles[i].options.size();
+    for (std::size_t j = 0; j < m; ++j) cols.push_back(agent + "z" + std::to_string(j + 1));
+    cols.push_back(agent + "lambda");
+    cols.push_back(agent + "poi");
+  }
+  return cols;
+}
+
+TrajectoryWriter::TrajectoryWriter(const std::string& path, const Scenario& s)
+    : path_(path), vehicles_(s.num_vehicles()) {
+  for (const VehicleSpec& v : s.vehicles) options_.push_back(static_cast<int>(v.options.size()));
+  out_.open(path, std::ios::out | std::ios::trunc);
+  if (!out_) throw std::runtime_error("cannot open trajectory file '" + path + "' for writing");
+  std::string header;
+  for (const std::string& c : trajectory_columns(s)) {
+    if (!header.empty()) header += ',';
+    header += c;
+  }
+  out_ << header << '\n';
+  out_.flush();
+  if (!out_) throw std::runtime_error("cannot write trajectory file '" + path + "'");
+}
+
+void TrajectoryWriter::write(const StepRecord& row) {
+  // A row that does not match the scenario is a bug in the caller: refuse it
+  // rather than write a CSV whose columns do not line up.
+  const auto n = static_cast<std::size_t>(vehicles_);
+  if (row.x.size() != n || row.u.size() != n || row.z.size() != n || row.lambda.size() != n ||
+      row.poi.size() != n) {
+    throw std::invalid_argument("trajectory '" + path_ + "': step " + std::to_string(row.step) +
+                                " does not have one state, control, opinion, attention and PoI "
+                                "per vehicle (" + std::to_string(vehicles_) + " vehicles)");
+  }
+  std::string line = std::to_string(row.step);
+  line += ',';
+  append_number(line, row.t);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < kNx; ++k) {
+      line += ',';
+      append_number(line, row.x[i](k));
+    }
+    for (int k = 0; k < kNu; ++k) {
+      line += ',';
+      append_number(line, row.u[i](k));
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (row.z[i].size() != options_[i]) {
+      throw std::invalid_argument("trajectory '" + path_ + "': step " + std::to_string(row.step) +
+                                  ": agent " + std::to_string(i + 1) + " has " +
+                                  std::to_string(row.z[i].size()) + " opinion entries, expected " +
+                                  std::to_string(options_[i]));
+    }
+    for (Eigen::Index j = 0; j < row.z[i].size(); ++j) {
+      line += ',';
+      append_number(line, row.z[i](j));
+    }
+    line += ',';
+    append_number(line, row.lambda[i]);
+    line += ',';
+    append_number(line, row.poi[i]);
+  }
+  line += '\n';
+  out_ << line;
+  out_.flush();
+  if (!out_) throw std::runtime_error("cannot write trajectory file '" + path_ + "'");
+}
+
+// ---------------------------------------------------------------------------
+// Summary
+
+EpisodeSummary summarize(const Scenario& s, const EpisodeRecord& r) {
+  const int n = s.num_vehicles();
+  const Geometry& g = s.geometry;
+  for (const StepRecord& row : r.steps) {
+    if (static_cast<int>(row.x.size()) != n) {
+      throw std::invalid_argument("summarize: step " + std::to_string(row.step) + " has " +
+                                  std::to_string(row.x.size()) + " vehicle states, expected " +
+                                  std::to_string(n));
+    }
+  }
+  if (!r.final_state.empty() && static_cast<int>(r.final_state.size()) != n) {
+    throw std::invalid_argument("summarize: final_state has " +
+                                std::to_string(r.final_state.size()) + " entries, expected " +
+                                std::to_string(n));
+  }
+
+  // The joint states the checks run over: every recorded step, then the state
+  // after the last step (when the record has it).
+  std::vector<const std::vector<VehState>*> states;
+  for (const StepRecord& row : r.steps) states.push_back(&row.x);
+  if (!r.final_state.empty()) states.push_back(&r.final_state);
+
+  EpisodeSummary sum;
+  sum.scenario = s.name;
+  sum.steps = static_cast<int>(r.steps.size());
+  sum.dt = s.dt;
+  sum.partial = r.partial;
+  sum.min_distance = kNoPairDistance;
+
+  const int booths = static_cast<int>(g.booth_y.size());
+  std::vector<std::vector<int>> booth_votes(n, std::vector<int>(std::max(booths, 1), 0));
+  sum.vehicles.resize(n);
+  for (int i = 0; i < n; ++i) {
+    VehicleOutcome& o = sum.vehicles[i];
+    o.policy = s.vehicles[i].policy;
+    // With nothing recorded the car is where it started.
+    o.final_state = states.empty() ? s.vehicles[i].x0 : (*states.back())[i];
+  }
+
+  for (const auto* xs : states) {
+    for (int i = 0; i < n; ++i) {
+      const VehState& x = (*xs)[i];
+      VehicleOutcome& o = sum.vehicles[i];
+      if (x(PX) >= g.station_x_min && x(PX) <= g.station_x_max && booths > 0) {
+        ++booth_votes[i][nearest_booth(g, x(PY))];
+      }
+      if (x(PY) < g.road_y_min || x(PY) > g.road_y_max) o.left_road = true;
+      for (const Circle& c : g.obstacles) {
+        const double depth = c.radius - std::hypot(x(PX) - c.cx, x(PY) - c.cy);
+        o.max_penetration = std::max(o.max_penetration, depth);
+        if (depth > g.obstacle_tolerance) o.entered_obstacle = true;
+      }
+      for (int j = i + 1; j < n; ++j) {
+        const VehState& y = (*xs)[j];
+        sum.min_distance = std::min(sum.min_distance, std::hypot(x(PX) - y(PX), x(PY) - y(PY)));
+      }
+    }
+  }
+
+  for (int i = 0; i < n; ++i) {
+    VehicleOutcome& o = sum.vehicles[i];
+    // majority of the steps in the station's x range; ties go to the lowest index
+    const auto& votes = booth_votes[i];
+    const auto best = std::max_element(votes.begin(), votes.end());
+    if (*best > 0) o.booth = static_cast<int>(best - votes.begin()) + 1;
+    o.passed = o.final_state(PX) > g.pass_x;
+
+    for (const StepRecord& row : r.steps) {
+      if (static_cast<int>(row.z.size()) <= i || row.z[i].size() == 0) continue;
+      if (softmax_of(row.z[i]).maxCoeff() > s.ginod.formed_threshold) {
+        o.opinion_formed_step = row.step;
+        break;
+      }
+    }
+  }
+
+  sum.collision = n >= 2 && sum.min_distance < s.collision_distance;
+  sum.passed_all = n > 0;
+  for (const VehicleOutcome& o : sum.vehicles) {
+    sum.road_departure = sum.road_departure || o.left_road;
+    sum.obstacle_entered = sum.obstacle_entered || o.entered_obstacle;
+    sum.passed_all = sum.passed_all && o.passed;
+  }
+
+  std::vector<double> ms;
+  for (const StepRecord& row : r.steps) ms.push_back(row.plan_ms);
+  std::sort(ms.begin(), ms.end());
+  sum.step_ms_median = median(ms);
+  sum.step_ms_p99 = nearest_rank(ms, 0.99);
+  sum.step_ms_max = ms.empty() ? 0.0 : ms.back();
+  return sum;
+}
+
+// ---------------------------------------------------------------------------
+// summary.json
+
+void write_summary_json(const std::string& path, const EpisodeSummary& sum) {
+  using nlohmann::json;
+  json j;
+  j["scenario"] = sum.scenario;
+  j["steps"] = sum.steps;
+  j["dt"] = sum.dt;
+  json vehicles = json::array();
+  json formed = json::array();
+  for (const VehicleOutcome& o : sum.vehicles) {
+    json v;
+    v["booth"] = o.booth ? json(*o.booth) : json(nullptr);
+    v["final_state"] = {o.final_state(PX), o.final_state(PY), o.final_state(PHI),
+                        o.final_state(V)};
+    v["policy"] = to_string(o.policy);
+    v["passed"] = o.passed;
+    v["entered_obstacle"] = o.entered_obstacle;
+    v["max_penetration"] = o.max_penetration;
+    v["left_road"] = o.left_road;
+    vehicles.push_back(std::move(v));
+    formed.push_back(o.opinion_formed_step ? json(*o.opinion_formed_step) : json(nullptr));
+  }
+  j["vehicles"] = std::move(vehicles);
+  j["min_distance"] = sum.min_distance;
+  j["collision"] = sum.collision;
+  j["road_departure"] = sum.road_departure;
+  j["obstacle_entered"] = sum.obstacle_entered;
+  j["passed_all"] = sum.passed_all;
+  j["opinion_formed_step"] = std::move(formed);
+  j["step_time_ms"] = {{"median", sum.step_ms_median},
+                       {"p99", sum.step_ms_p99},
+                       {"max", sum.step_ms_max}};
+  j["partial"] = sum.partial;
+  std::set<std::string> seen;
+  for (const auto& [name, value] : sum.extra_counters) {
+    if (j.contains(name) || !seen.insert(name).second) {
+      throw std::invalid_argument("summary '" + path + "': extra counter '" + name +
+                                  "' clashes with another field");
+    }
+  }
+  for (const auto& [name, value] : sum.extra_counters) j[name] = value;  // non-finite -> null
+
+  // Atomic: readers see the old file or the complete new one, never a part.
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::out | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot open '" + tmp + "' for writing");
+    out << j.dump(2) << '\n';
+    out.flush();
+    if (!out) {
+      out.close();
+      std::remove(tmp.c_str());
+      throw std::runtime_error("cannot write '" + tmp + "'");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "'");
+  }
+}
+
+}  // namespace og

@@ -1,0 +1,109 @@
+// The episode record: what happened at every step, the summary derived from
+// it, and the files a run leaves behind (trajectory.csv, summary.json,
+// episode.png). The simulator and the world process share this code.
+#pragma once
+
+#include <Eigen/Core>
+#include <fstream>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "model/vehicle.hpp"
+#include "scenario/scenario.hpp"
+
+namespace og {
+
+// One row of trajectory.csv: the state at step k, the controls applied at k,
+// and every agent's opinion z_k, attention lambda_k and PoI_k.
+struct StepRecord {
+  int step = 0;
+  double t = 0.0;
+  std::vector<VehState> x;          // per vehicle
+  std::vector<VehControl> u;        // per vehicle, applied at this step
+  std::vector<Eigen::VectorXd> z;   // per agent, M_i entries
+  std::vector<double> lambda;       // per agent
+  std::vector<double> poi;          // per agent
+  double plan_ms = 0.0;             // planning compute time of this step (all agents)
+};
+
+struct EpisodeRecord {
+  std::vector<StepRecord> steps;
+  std::vector<VehState> final_state;  // x after the last step
+  bool partial = false;               // the episode did not run to its end
+};
+
+struct VehicleOutcome {
+  std::optional<int> booth;       // 1-based booth lane while crossing the station's x range
+  VehState final_state = VehState::Zero();
+  Policy policy = Policy::L0;
+  bool passed = false;            // final px > geometry.pass_x
+  bool entered_obstacle = false;  // deeper than geometry.obstacle_tolerance into a circle
+  double max_penetration = 0.0;   // m, deepest point inside any circle (0: never inside)  // inside a station circle at some step
+  bool left_road = false;         // outside [road_y_min, road_y_max] at some step
+  std::optional<int> opinion_formed_step;  // first step with max softmax(z) > threshold
+};
+
+// min_distance of an episode with fewer than two cars (no pair to measure):
+// a large finite number, so summary.json stays plain JSON (no Infinity).
+inline constexpr double kNoPairDistance = 1.0e9;
+
+struct EpisodeSummary {
+  std::string scenario;
+  int steps = 0;                // number of recorded steps (== scenario steps unless partial)
+  double dt = 0.0;
+  std::vector<VehicleOutcome> vehicles;
+  double min_distance = 0.0;    // kNoPairDistance with fewer than two cars
+  bool collision = false;       // min_distance < scenario.collision_distance
+  bool road_departure = false;  // any vehicle left the road
+  bool obstacle_entered = false;
+  bool passed_all = false;
+  double step_ms_median = 0.0, step_ms_p99 = 0.0, step_ms_max = 0.0;
+  bool partial = false;
+  // Further counters (e.g. from the world process), written as top-level
+  // numeric fields of summary.json; names must not clash with the fixed keys.
+  std::vector<std::pair<std::string, double>> extra_counters;
+};
+
+// Checks run over every recorded step plus final_state (when present); the
+// booth is the majority lane over the samples with px in [station_x_min,
+// station_x_max]; step_ms_p99 is the nearest-rank percentile. Throws
+// std::invalid_argument when the record's sizes do not match the scenario.
+EpisodeSummary summarize(const Scenario& s, const EpisodeRecord& r);
+
+// Streams trajectory.csv a row at a time, flushing each row, so a run that is
+// killed leaves every finished step on disk.
+class TrajectoryWriter {
+ public:
+  TrajectoryWriter(const std::string& path, const Scenario& s);  // writes the header
+  // Throws std::invalid_argument when the row does not match the scenario
+  // (vehicle count, opinion sizes), std::runtime_error when the write fails.
+  void write(const StepRecord& row);
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  std::ofstream out_;
+  int vehicles_;
+  std::vector<int> options_;
+};
+
+std::vector<std::string> trajectory_columns(const Scenario& s);
+
+// summary.json, written to a temporary file and renamed into place. Throws
+// std::runtime_error when it cannot be written, std::invalid_argument when an
+// extra counter's name clashes with a fixed key.
+void write_summary_json(const std::string& path, const EpisodeSummary& sum);
+
+// episode.png: road, booths and obstacles with the trajectories and vehicle
+// snapshots, and the opinions, their softmax, attention and PoI over time.
+// Returns false when gnuplot is missing or fails, with the reason in *error
+// (or on stderr when error is null). Never throws.
+bool plot_episode(const std::string& png_path, const Scenario& s, const EpisodeRecord& r,
+                  std::string* error = nullptr);
+
+// Whether the gnuplot executable plot_episode uses (OG_GNUPLOT) can be found.
+bool gnuplot_available();
+
+}  // namespace og

@@ -1,0 +1,38 @@
+// The single-process receding-horizon simulator (model.md section 7,
+// Algorithm 1): every agent and the world in one process, no DDS. Per step k:
+// solve all subgames from x_k; every agent computes its control from
+// (x_k, z_k, lambda_k); opinions and attentions step to k+1 (subgames at x_k,
+// zbar = z_{k-1}); the physics steps to x_{k+1}.
+#pragma once
+
+#include <functional>
+
+#include "planning/agent_planner.hpp"
+#include "record/record.hpp"
+
+namespace og {
+
+struct EpisodeResult {
+  EpisodeRecord record;
+  EpisodeSummary summary;
+  int fallbacks = 0;  // controls that fell back to the safe control
+};
+
+class Simulator {
+ public:
+  explicit Simulator(const Scenario& s);
+
+  // Runs s.steps steps. on_step sees every finished row (streaming, progress).
+  EpisodeResult run(const std::function<void(const StepRecord&)>& on_step = {});
+
+  const Scenario& scenario() const { return s_; }
+
+ private:
+  Scenario s_;
+  AgentPlanner planner_;
+};
+
+// A one-line progress report of a step, for the terminal.
+std::string progress_line(const Scenario& s, const StepRecord& r);
+
+}  // namespace og

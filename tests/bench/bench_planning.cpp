@@ -1,0 +1,102 @@
+// Timing of the planning core on the shipped scenarios:
+//   BM_SubgameSolve     one toll-station subgame, 36 iLQ iterations (target <= 1 ms)
+//   BM_AgentStepL0      one agent's full step: 4 subgames + GiNOD + L0 (target <= 5 ms)
+//   BM_PlannerL1        the L1 planner alone, subgames already solved (target <= 3 ms)
+//   BM_ThreeCarStep     a whole three-car simulator step (every agent)
+#include <benchmark/benchmark.h>
+
+#include "planning/agent_planner.hpp"
+#include "scenario/scenario.hpp"
+
+namespace {
+
+og::Scenario load(const char* name) {
+  return og::load_scenario_file(std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + name);
+}
+
+og::JointState initial_state(const og::Scenario& s) {
+  og::JointState x(og::kNx * s.num_vehicles());
+  for (int i = 0; i < s.num_vehicles(); ++i) x.segment<og::kNx>(og::kNx * i) = s.vehicles[i].x0;
+  return x;
+}
+
+// A state in the interesting part of the episode: lane costs active, close
+// to the station, the cars 4 m apart laterally.
+og::JointState mid_state(const og::Scenario& s) {
+  og::JointState x = initial_state(s);
+  for (int i = 0; i < s.num_vehicles(); ++i) x(og::kNx * i + og::PX) += 30.0;
+  return x;
+}
+
+og::OpinionState opinions(const og::Scenario& s) {
+  og::OpinionState o;
+  o.z = og::initial_opinions(s);
+  o.z = o.z.array() + 0.05 * Eigen::ArrayXd::LinSpaced(o.z.size(), -1.0, 1.0);
+  o.zbar = o.z;
+  o.lambda = Eigen::VectorXd::Constant(s.num_vehicles(), 1.0);
+  return o;
+}
+
+void BM_SubgameSolve(benchmark::State& st) {
+  const og::Scenario s = load("e1_homogeneous.yaml");
+  og::SubgameSet games(s);
+  const og::JointState x = mid_state(s);
+  for (auto _ : st) {
+    games.solve_all(x);  // 4 subgames
+    benchmark::DoNotOptimize(games.solution(0).social_cost);
+  }
+  st.SetItemsProcessed(st.iterations() * games.num_combos());
+  st.counters["ms_per_subgame"] = benchmark::Counter(
+      games.num_combos() * 1e3, benchmark::Counter::kIsIterationInvariantRate |
+                                    benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_SubgameSolve)->Unit(benchmark::kMillisecond);
+
+void BM_AgentStepL0(benchmark::State& st) {
+  const og::Scenario s = load("e1_homogeneous.yaml");
+  og::AgentPlanner p(s);
+  const og::JointState x = mid_state(s);
+  const og::OpinionState o = opinions(s);
+  for (auto _ : st) {
+    p.prepare(x, o);
+    benchmark::DoNotOptimize(p.control(0, og::Policy::L0).u);
+    benchmark::DoNotOptimize(p.opinion(0).z_next);
+  }
+}
+BENCHMARK(BM_AgentStepL0)->Unit(benchmark::kMillisecond);
+
+void BM_PlannerL1(benchmark::State& st) {
+  const og::Scenario s = load("e3_l1_vs_l0.yaml");
+  og::AgentPlanner p(s);
+  p.prepare(mid_state(s), opinions(s));
+  for (auto _ : st) benchmark::DoNotOptimize(p.control(0, og::Policy::L1).u);
+}
+BENCHMARK(BM_PlannerL1)->Unit(benchmark::kMillisecond);
+
+void BM_PlannerL0(benchmark::State& st) {
+  const og::Scenario s = load("e1_homogeneous.yaml");
+  og::AgentPlanner p(s);
+  p.prepare(mid_state(s), opinions(s));
+  for (auto _ : st) benchmark::DoNotOptimize(p.control(0, og::Policy::L0).u);
+}
+BENCHMARK(BM_PlannerL0)->Unit(benchmark::kMicrosecond);
+
+void BM_ThreeCarStep(benchmark::State& st) {
+  const og::Scenario s = load("three_cars.yaml");
+  og::AgentPlanner p(s);
+  const og::JointState x = mid_state(s);
+  const og::OpinionState o = opinions(s);
+  for (auto _ : st) {
+    p.prepare(x, o);
+    for (int i = 0; i < s.num_vehicles(); ++i) {
+      benchmark::DoNotOptimize(p.control(i, s.vehicles[i].policy).u);
+      benchmark::DoNotOptimize(p.opinion(i).z_next);
+    }
+  }
+  st.counters["subgames"] = p.games().num_combos();
+}
+BENCHMARK(BM_ThreeCarStep)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

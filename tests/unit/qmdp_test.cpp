@@ -1,0 +1,455 @@
+// The opinion-weighted QMDP planners (model.md section 6): the L0 and L1
+// objectives' gradients against finite differences, the L0 solve against a
+// brute-force grid, the L1 opinion prediction against finite differences and
+// against the agents' own GiNOD step / Lemma 3's closed form, the safe
+// fallback and the nominal subgame.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "planning/agent_planner.hpp"
+#include "planning/qmdp.hpp"
+#include "scenario/scenario.hpp"
+
+namespace og {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+std::string scenario_path(const std::string& file) {
+  return std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file;
+}
+
+Scenario load(const std::string& f) { return load_scenario_file(scenario_path(f)); }
+
+JointState initial_state(const Scenario& s) {
+  JointState x(kNx * s.num_vehicles());
+  for (int i = 0; i < s.num_vehicles(); ++i) x.segment<kNx>(kNx * i) = s.vehicles[i].x0;
+  return x;
+}
+
+VectorXd vec(std::initializer_list<double> v) {
+  VectorXd out(static_cast<int>(v.size()));
+  int i = 0;
+  for (double d : v) out(i++) = d;
+  return out;
+}
+
+// An AgentPlanner prepared at (x, z, zbar, lambda) and the PlanningInput it
+// builds, rebuilt here from the public pieces.
+struct Prepared {
+  Scenario s;
+  AgentPlanner planner;
+  CombinationProbabilities pz, pzbar;
+  PlanningInput in;
+  bool ok = false;
+  Prepared(const Scenario& sc, const JointState& x, const VectorXd& z, const VectorXd& zbar,
+           const VectorXd& lambda)
+      : s(sc), planner(sc), pz(planner.layout()), pzbar(planner.layout()) {
+    OpinionState o{z, zbar, lambda};
+    ok = planner.prepare(x, o);
+    pz.evaluate(z, false);
+    pzbar.evaluate(zbar, true);
+    in.games = &planner.games();
+    in.x = x;
+    in.z = z;
+    in.zbar = zbar;
+    in.lambda = lambda;
+    in.probs_z = &pz;
+    in.probs_zbar = &pzbar;
+  }
+  const QmdpPlanner& q() const { return planner.qmdp(); }
+};
+
+std::unique_ptr<Prepared> prepare(const Scenario& s, const JointState& x) {
+  // small non-uniform opinions, nominal opinion a little behind them
+  const VectorXd z = vec({0.02, -0.01, -0.015, 0.03});
+  const VectorXd zbar = vec({0.015, -0.005, -0.01, 0.02});
+  const VectorXd lambda = vec({1.5, 2.0});
+  auto p = std::make_unique<Prepared>(s, x, z, zbar, lambda);
+  EXPECT_TRUE(p->ok) << p->planner.failures();
+  return p;
+}
+
+JointState past_px_lb() {
+  JointState x(8);
+  x << 31.0, 4.6, 0.04, 3.1, 35.0, 2.4, -0.03, 2.9;
+  return x;
+}
+
+// E1 and E1 with value_half toggled, at the initial state and past px_lb.
+std::vector<std::unique_ptr<Prepared>> e1_cases() {
+  std::vector<std::unique_ptr<Prepared>> out;
+  const Scenario s = load("e1_homogeneous.yaml");
+  Scenario t = s;
+  t.options.value_half = !t.options.value_half;
+  for (const Scenario* sc : {&s, &t}) {
+    out.push_back(prepare(*sc, initial_state(*sc)));
+    out.push_back(prepare(*sc, past_px_lb()));
+  }
+  return out;
+}
+
+std::string label(const Prepared& p, int ego) {
+  return p.s.name + " value_half=" + std::to_string(p.s.options.value_half) + " px=" +
+         std::to_string(p.in.x(0)) + " ego=" + std::to_string(ego);
+}
+
+// ------------------------------------------------------------------ L0
+
+TEST(L0Objective, GradientMatchesFiniteDifferences) {
+  for (const auto& p : e1_cases()) {
+    for (int ego = 0; ego < 2; ++ego) {
+      for (const VehControl& u : {VehControl(0.0, 0.0), VehControl(0.7, -0.08),
+                                  VehControl(-1.6, 0.05), VehControl(0.2, 0.099)}) {
+        VehControl g;
+        const double J = p->q().l0_objective(ego, p->in, u, &g);
+        EXPECT_DOUBLE_EQ(J, p->q().l0_objective(ego, p->in, u, nullptr));
+        const double h = 1e-6;
+        for (int c = 0; c < 2; ++c) {
+          VehControl up = u, um = u;
+          up(c) += h;
+          um(c) -= h;
+          const double fd = (p->q().l0_objective(ego, p->in, up, nullptr) -
+                             p->q().l0_objective(ego, p->in, um, nullptr)) / (2 * h);
+          EXPECT_NEAR(g(c), fd, 1e-5 * (1.0 + std::abs(fd)) + 1e-9 * std::abs(J))
+              << label(*p, ego) << " component " << c;
+        }
+      }
+    }
+  }
+}
+
+TEST(L0Objective, IsTheOpinionWeightedQuadraticValue) {
+  // eq. 13 evaluated directly from the subgame solutions
+  for (const auto& p : e1_cases()) {
+    const Scenario& s = p->s;
+    const double q = s.options.value_half ? 0.5 : 1.0;
+    const int L = s.ginod.lookahead;
+    for (int ego = 0; ego < 2; ++ego) {
+      const VehControl u(0.3, -0.04);
+      const SubgameSolution& gn = p->in.games->solution(p->q().nominal_combo(ego, p->in.z));
+      const VehControl du = u - VehControl(gn.us[0].segment<2>(2 * ego));
+      double J = s.planner.w_a * du(0) * du(0) + s.planner.w_delta * du(1) * du(1);
+      for (int c = 0; c < p->in.games->num_combos(); ++c) {
+        const SubgameSolution& g = p->in.games->solution(c);
+        JointControl uj = g.us[0];
+        uj.segment<2>(2 * ego) = u;
+        const VectorXd e = joint_step(s.vehicle, p->in.x, uj, s.dt) - g.xs[L];
+        J += p->pz.p()(c) * (q * e.dot(g.Z0[ego] * e) + g.zeta0[ego].dot(e));
+      }
+      EXPECT_NEAR(p->q().l0_objective(ego, p->in, u, nullptr), J, 1e-9 * (1.0 + std::abs(J)))
+          << label(*p, ego);
+    }
+  }
+}
+
+TEST(PlanL0, NoWorseThanABruteForceGrid) {
+  for (const auto& p : e1_cases()) {
+    const VehicleParams& v = p->s.vehicle;
+    for (int ego = 0; ego < 2; ++ego) {
+      double grid_min = std::numeric_limits<double>::infinity();
+      const int n = 201;
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+          const VehControl u(v.a_min + (v.a_max - v.a_min) * i / (n - 1),
+                             v.delta_min + (v.delta_max - v.delta_min) * j / (n - 1));
+          grid_min = std::min(grid_min, p->q().l0_objective(ego, p->in, u, nullptr));
+        }
+      }
+      const PlanResult r = p->q().plan_l0(ego, p->in);
+      EXPECT_FALSE(r.fallback) << r.error;
+      EXPECT_GE(r.u(0), v.a_min);
+      EXPECT_LE(r.u(0), v.a_max);
+      EXPECT_GE(r.u(1), v.delta_min);
+      EXPECT_LE(r.u(1), v.delta_max);
+      EXPECT_NEAR(r.objective, p->q().l0_objective(ego, p->in, r.u, nullptr),
+                  1e-12 * (1.0 + std::abs(r.objective)));
+      EXPECT_LE(r.objective, grid_min + 1e-9 * (1.0 + std::abs(grid_min))) << label(*p, ego);
+      EXPECT_GT(r.evaluations, 0);
+      // plan() gives the same control, and so does the AgentPlanner
+      const PlanResult viaplan = p->q().plan(ego, Policy::L0, p->in);
+      EXPECT_FALSE(viaplan.fallback);
+      EXPECT_EQ(viaplan.u, r.u);
+      EXPECT_EQ(p->planner.control(ego, Policy::L0).u, r.u);
+    }
+  }
+}
+
+// ------------------------------------------------------------------ L1
+
+struct L1Variant {
+  L1OpinionStep step;
+  GinodForm form;
+  std::string name;
+};
+
+std::vector<L1Variant> l1_variants() {
+  return {{L1OpinionStep::Ginod, GinodForm::Operational, "ginod/operational"},
+          {L1OpinionStep::Ginod, GinodForm::Paper, "ginod/paper"},
+          {L1OpinionStep::Lemma3, GinodForm::Operational, "lemma3/operational"},
+          {L1OpinionStep::Lemma3, GinodForm::Paper, "lemma3/paper"}};
+}
+
+Scenario e3_variant(const L1Variant& v) {
+  Scenario s = load("e3_l1_vs_l0.yaml");
+  EXPECT_EQ(s.vehicles[0].policy, Policy::L1);
+  s.options.l1_opinion_step = v.step;
+  s.ginod.form = v.form;
+  return s;
+}
+
+JointState e3_past_px_lb() {
+  JointState x(8);
+  x << 26.0, 4.8, 0.03, 3.0, 30.0, 2.3, -0.02, 3.1;
+  return x;
+}
+
+TEST(L1Objective, GradientMatchesFiniteDifferences) {
+  for (const L1Variant& v : l1_variants()) {
+    const Scenario s = e3_variant(v);
+    for (const JointState& x : {initial_state(s), e3_past_px_lb()}) {
+      const auto p = prepare(s, x);
+      for (const Eigen::Vector4d& u : {Eigen::Vector4d(0.0, 0.0, 0.0, 0.0),
+                                       Eigen::Vector4d(0.6, -0.07, -1.2, 0.04),
+                                       Eigen::Vector4d(-1.8, 0.09, 0.9, -0.095)}) {
+        Eigen::Vector4d g;
+        const double J = p->q().l1_objective(0, p->in, u, &g);
+        EXPECT_DOUBLE_EQ(J, p->q().l1_objective(0, p->in, u, nullptr));
+        const double h = 1e-6;
+        for (int c = 0; c < 4; ++c) {
+          Eigen::Vector4d up = u, um = u;
+          up(c) += h;
+          um(c) -= h;
+          const double fd = (p->q().l1_objective(0, p->in, up, nullptr) -
+                             p->q().l1_objective(0, p->in, um, nullptr)) / (2 * h);
+          EXPECT_NEAR(g(c), fd, 1e-5 * (1.0 + std::abs(fd)) + 1e-9 * std::abs(J))
+              << v.name << " px=" << x(0) << " component " << c;
+        }
+      }
+    }
+  }
+}
+
+TEST(PlanL1, NoWorseThanItsStartingPoints) {
+  for (const L1Variant& v : l1_variants()) {
+    const Scenario s = e3_variant(v);
+    const auto p = prepare(s, e3_past_px_lb());
+    const PlanResult r = p->q().plan_l1(0, p->in);
+    ASSERT_FALSE(r.fallback) << r.error;
+    EXPECT_NEAR(r.objective, p->q().l1_objective(0, p->in, Eigen::Vector4d(0, 0, 0, 0), nullptr) +
+                                 0.0 * r.objective,
+                std::numeric_limits<double>::infinity());
+    const SubgameSolution& gn = p->in.games->solution(p->q().nominal_combo(0, p->in.z));
+    Eigen::Vector4d nominal;
+    nominal << gn.us[0].segment<2>(0), gn.us[1].segment<2>(0);
+    const PlanResult l0 = p->q().plan_l0(0, p->in);
+    Eigen::Vector4d from_l0;
+    from_l0 << l0.u, l0.u;
+    for (const Eigen::Vector4d& u0 : {nominal, from_l0, Eigen::Vector4d(0, 0, 0, 0)}) {
+      EXPECT_LE(r.objective, p->q().l1_objective(0, p->in, u0, nullptr) + 1e-12) << v.name;
+    }
+    const PlanResult viaplan = p->q().plan(0, Policy::L1, p->in);
+    EXPECT_FALSE(viaplan.fallback);
+    EXPECT_EQ(viaplan.u, r.u);
+  }
+}
+
+TEST(PredictOpinions, JacobianMatchesFiniteDifferences) {
+  for (const L1Variant& v : l1_variants()) {
+    const Scenario s = e3_variant(v);
+    for (const JointState& x : {initial_state(s), e3_past_px_lb()}) {
+      const auto p = prepare(s, x);
+      for (int ego = 0; ego < 2; ++ego) {
+        JointState x1 = joint_step(s.vehicle, x, VectorXd::Zero(4), s.dt);
+        x1(kNx * ego + PHI) += 0.02;
+        MatrixXd J;
+        const VectorXd z1 = p->q().predict_opinions(ego, p->in, x1, &J);
+        EXPECT_EQ(z1, p->q().predict_opinions(ego, p->in, x1, nullptr));
+        ASSERT_EQ(J.rows(), 4);
+        ASSERT_EQ(J.cols(), 4);
+        const double h = 1e-6;
+        for (int k = 0; k < kNx; ++k) {
+          JointState xp = x1, xm = x1;
+          xp(kNx * ego + k) += h;
+          xm(kNx * ego + k) -= h;
+          const VectorXd fd = (p->q().predict_opinions(ego, p->in, xp, nullptr) -
+                               p->q().predict_opinions(ego, p->in, xm, nullptr)) / (2 * h);
+          EXPECT_LT((J.col(k) - fd).cwiseAbs().maxCoeff(), 1e-7 * (1.0 + fd.cwiseAbs().maxCoeff()))
+              << v.name << " px=" << x(0) << " ego=" << ego << " state entry " << k;
+        }
+      }
+    }
+  }
+}
+
+TEST(PredictOpinions, GinodStepEqualsTheAgentsOwnOpinionStep) {
+  // at x1 = x the prediction is exactly the step every agent takes
+  for (GinodForm form : {GinodForm::Operational, GinodForm::Paper}) {
+    Scenario s = e3_variant({L1OpinionStep::Ginod, form, ""});
+    const auto p = prepare(s, e3_past_px_lb());
+    const VectorXd z1 = p->q().predict_opinions(0, p->in, p->in.x, nullptr);
+    for (int j = 0; j < 2; ++j) {
+      const OpinionUpdate u = p->planner.opinion(j);
+      EXPECT_LT((z1.segment(2 * j, 2) - u.z_next).cwiseAbs().maxCoeff(), 1e-12) << "agent " << j;
+    }
+  }
+}
+
+TEST(PredictOpinions, Lemma3StepIsTheCentredGammaClosedForm) {
+  // departure 6: z1 = z + dt (-d z + lambda tanh(M z + b)),
+  // M = (Gamma - mean(Gamma)) kron [[1,-1],[-1,1]], Gamma of Lemma 3 at (zbar, x1)
+  const Scenario s = e3_variant({L1OpinionStep::Lemma3, GinodForm::Operational, ""});
+  const auto p = prepare(s, e3_past_px_lb());
+  JointState x1 = p->in.x;
+  x1(0) += 0.6;
+  x1(1) -= 0.1;
+  const MatrixXd V = subgame_values(*p->in.games, x1, s.ginod.lookahead, s.options.value_half);
+  const Eigen::Vector4d v1 = V.row(0).transpose(), v2 = V.row(1).transpose();
+  const Eigen::Matrix2d G = lemma3_gamma(v1, v2, p->in.zbar.head<2>(), p->in.zbar.tail<2>());
+  const double mean = G.mean();
+  MatrixXd M(4, 4);
+  for (int a = 0; a < 2; ++a) {
+    for (int b = 0; b < 2; ++b) {
+      const double g = G(a, b) - mean;
+      M.block<2, 2>(2 * a, 2 * b) << g, -g, -g, g;
+    }
+  }
+  const VectorXd th = ((M * p->in.z).array() + s.ginod.bias).tanh();
+  const VectorXd z1 = p->q().predict_opinions(0, p->in, x1, nullptr);
+  for (int j = 0; j < 2; ++j) {
+    const VectorXd zj = p->in.z.segment(2 * j, 2);
+    const VectorXd want = zj + s.dt * (-s.ginod.damping * zj + p->in.lambda(j) * th.segment(2 * j, 2));
+    EXPECT_LT((z1.segment(2 * j, 2) - want).cwiseAbs().maxCoeff(), 1e-12) << "agent " << j;
+  }
+}
+
+// ------------------------------------------------------- fallback and nominal
+
+TEST(Plan, NonFiniteInputFallsBackToTheSafeControl) {
+  const Scenario s = load("e1_homogeneous.yaml");
+  const auto p = prepare(s, initial_state(s));
+  for (Policy pol : {Policy::L0, Policy::L1}) {
+    // NaN in the opponent's state: the ego's own state still drives the safe control
+    PlanningInput in = p->in;
+    in.x(kNx * 1 + PY) = std::nan("");
+    const PlanResult r = p->q().plan(0, pol, in);
+    EXPECT_TRUE(r.fallback);
+    EXPECT_FALSE(r.error.empty());
+    EXPECT_TRUE(r.u.allFinite());
+    EXPECT_EQ(r.u, p->q().safe_control(in.x.segment<4>(0)));
+    // NaN in the ego's own state
+    in = p->in;
+    in.x(PHI) = std::nan("");
+    const PlanResult r2 = p->q().plan(0, pol, in);
+    EXPECT_TRUE(r2.fallback);
+    EXPECT_TRUE(r2.u.allFinite());
+    EXPECT_EQ(r2.u, p->q().safe_control(VehState::Zero()));
+    // NaN opinion, NaN attention, no subgames
+    in = p->in;
+    in.z(1) = std::nan("");
+    EXPECT_TRUE(p->q().plan(1, pol, in).fallback);
+    EXPECT_EQ(p->q().plan(1, pol, in).u, p->q().safe_control(in.x.segment<4>(4)));
+    in = p->in;
+    in.lambda(0) = std::numeric_limits<double>::infinity();
+    EXPECT_TRUE(p->q().plan(1, pol, in).fallback);
+    in = p->in;
+    in.games = nullptr;
+    const PlanResult r3 = p->q().plan(0, pol, in);
+    EXPECT_TRUE(r3.fallback);
+    EXPECT_TRUE(r3.u.allFinite());
+  }
+  // an AgentPlanner that could not prepare hands out the safe control
+  AgentPlanner ap(s);
+  JointState bad = initial_state(s);
+  bad(0) = std::nan("");
+  OpinionState o{p->in.z, p->in.zbar, p->in.lambda};
+  EXPECT_FALSE(ap.prepare(bad, o));
+  const PlanResult r = ap.control(1, Policy::L0);
+  EXPECT_TRUE(r.fallback);
+  EXPECT_TRUE(r.u.allFinite());
+  // ... and holds the opinions
+  const OpinionUpdate u = ap.opinion(0);
+  EXPECT_EQ(u.z_next, p->in.z.head<2>());
+  EXPECT_EQ(u.lambda_next, p->in.lambda(0));
+}
+
+TEST(Plan, SafeControlBrakesWithoutReversingAndSteersBack) {
+  const Scenario s = load("e1_homogeneous.yaml");
+  const QmdpPlanner q(s);
+  // brake at fallback_accel, steer -gain * heading
+  VehControl u = q.safe_control(VehState(0, 0, 0.1, 3.0));
+  EXPECT_DOUBLE_EQ(u(ACC), s.planner.fallback_accel);
+  EXPECT_DOUBLE_EQ(u(STEER), -s.planner.fallback_heading_gain * 0.1);
+  // large heading: the steering saturates at the box
+  u = q.safe_control(VehState(0, 0, -1.0, 3.0));
+  EXPECT_DOUBLE_EQ(u(STEER), s.vehicle.delta_max);
+  // slow car: never below standstill within one step
+  for (double v : {0.0, 0.05, 0.1, 0.19}) {
+    const VehState x(0, 0, 0, v);
+    const VehState n = vehicle_step(s.vehicle, x, q.safe_control(x), s.dt);
+    EXPECT_GE(n(V), -1e-15) << "v=" << v;
+    EXPECT_LE(n(V), v);
+  }
+}
+
+TEST(NominalCombo, ArgmaxAndSwappedIndexForPlayerTwo) {
+  Scenario s = load("e1_homogeneous.yaml");
+  ASSERT_TRUE(s.options.swap_nominal_index);
+  const QmdpPlanner swapped(s);
+  s.options.swap_nominal_index = false;
+  const QmdpPlanner plain(s);
+  // most likely options: car 1 -> 0, car 2 -> 1; combination index = 2 l1 + l2
+  const VectorXd z = vec({0.3, -0.1, -0.2, 0.5});
+  EXPECT_EQ(plain.nominal_combo(0, z), 1);
+  EXPECT_EQ(plain.nominal_combo(1, z), 1);
+  EXPECT_EQ(swapped.nominal_combo(0, z), 1);
+  EXPECT_EQ(swapped.nominal_combo(1, z), 2);  // (l2, l1) = (1, 0)
+  // equal most likely options: the swap changes nothing
+  const VectorXd same = vec({0.3, -0.1, 0.2, -0.5});
+  EXPECT_EQ(swapped.nominal_combo(1, same), 0);
+  EXPECT_EQ(plain.nominal_combo(1, same), 0);
+  // ties go to the lowest index
+  const VectorXd tie = vec({0.1, 0.1, -0.3, -0.3});
+  EXPECT_EQ(plain.nominal_combo(0, tie), 0);
+  EXPECT_EQ(swapped.nominal_combo(1, tie), 0);
+  const VectorXd other = vec({-0.2, 0.4, 0.0, 0.0});
+  EXPECT_EQ(plain.nominal_combo(0, other), 2);
+  EXPECT_EQ(swapped.nominal_combo(1, other), 1);
+  // three players: no swap, even when asked for
+  Scenario t = load("three_cars.yaml");
+  t.options.swap_nominal_index = true;
+  const QmdpPlanner three(t);
+  VectorXd z3(9);
+  z3 << 0.0, 0.3, 0.1, 0.5, 0.0, 0.0, -1.0, -1.0, 0.2;  // options (1, 0, 2)
+  for (int ego = 0; ego < 3; ++ego) EXPECT_EQ(three.nominal_combo(ego, z3), 9 * 1 + 3 * 0 + 2);
+}
+
+TEST(NominalCombo, UbarOfPlayerTwoComesFromTheSwappedSubgame) {
+  // past px_lb the subgames differ, so which one provides ubar matters for L0
+  Scenario s = load("e1_homogeneous.yaml");
+  const JointState x = past_px_lb();
+  const auto p = prepare(s, x);  // z: car 1 -> option 0, car 2 -> option 1
+  ASSERT_EQ(p->q().nominal_combo(1, p->in.z), 2);
+  Scenario t = s;
+  t.options.swap_nominal_index = false;
+  const auto p2 = prepare(t, x);
+  ASSERT_EQ(p2->q().nominal_combo(1, p2->in.z), 1);
+  // W (u - ubar) is the only difference: J_swapped - J_plain at u is
+  // w (|u - ubar_2|^2 - |u - ubar_1|^2) with ubar from subgames 2 and 1
+  const VehControl u(0.1, 0.02);
+  const VehControl ub2 = p->in.games->solution(2).us[0].segment<2>(2);
+  const VehControl ub1 = p->in.games->solution(1).us[0].segment<2>(2);
+  const Eigen::Vector2d W(s.planner.w_a, s.planner.w_delta);
+  const double want = (u - ub2).dot(W.cwiseProduct(u - ub2)) - (u - ub1).dot(W.cwiseProduct(u - ub1));
+  const double got = p->q().l0_objective(1, p->in, u, nullptr) - p2->q().l0_objective(1, p2->in, u, nullptr);
+  EXPECT_NEAR(got, want, 1e-9 * (1.0 + std::abs(p->q().l0_objective(1, p->in, u, nullptr))));
+}
+
+}  // namespace
+}  // namespace og

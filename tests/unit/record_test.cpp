@@ -1,0 +1,494 @@
+// The episode record: trajectory.csv columns and values, the summary derived
+// from hand-made records, summary.json and episode.png.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "record/record.hpp"
+#include "scenario/scenario.hpp"
+
+namespace og {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+// Toll station of model.md section 2 (defaults: road -1.5..8.5, station x in
+// [50, 80], pass_x 85), booth 1 at y = 7 (upper), booth 2 at y = 0 (lower).
+std::string two_car_yaml(int options2 = 2) {
+  std::string opts2 = "[{booth: 1, weight: 15}, {booth: 2, weight: 15}]";
+  std::string z2 = "[0, 0]";
+  if (options2 == 1) {
+    opts2 = "[{booth: 2, weight: 15}]";
+    z2 = "[0]";
+  }
+  return R"(name: record_test
+dt: 0.2
+steps: 60
+geometry:
+  booth_y: [7.0, 0.0]
+  obstacle_row: {x_start: 50, x_spacing: 3.5, x_end: 80, y: 3.5, radius: 3.5}
+costs: {d_prox: 7.0, px_lb: 30.0}
+vehicles:
+  - x0: [0, 7.2, 0, 3]
+    options: [{booth: 1, weight: 15}, {booth: 2, weight: 15}]
+    z0: [0, 0]
+    policy: L1
+  - x0: [-3, -0.2, 0, 3]
+    options: )" + opts2 + R"(
+    z0: )" + z2 + R"(
+    policy: L0
+)";
+}
+
+Scenario two_cars() { return load_scenario_string(two_car_yaml(), "record_test"); }
+
+// A fresh, empty directory for one test's files.
+fs::path test_dir(const std::string& name) {
+  const fs::path d = fs::path(OG_BINARY_DIR) / "test_record_out" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+StepRecord make_row(int k, double dt, std::vector<VehState> x, std::vector<Eigen::VectorXd> z) {
+  StepRecord r;
+  r.step = k;
+  r.t = k * dt;
+  r.x = std::move(x);
+  for (std::size_t i = 0; i < r.x.size(); ++i) r.u.push_back(VehControl(0.1 * k, -0.01 * k));
+  r.z = std::move(z);
+  r.lambda.assign(r.x.size(), 0.0);
+  r.poi.assign(r.x.size(), 1.0);
+  r.plan_ms = k + 1.0;
+  return r;
+}
+
+// Two cars driving along +x at 10 m/s (2 m per step) for 60 steps: car 1 in
+// the upper lane (y = 7.2), car 2 three metres behind in the lower lane
+// (y = -0.2), both clear of the station circles. Hand-placed events:
+//   step 10: car 2 swerves up to y = 5 -> the closest approach, sqrt(9 + 4.84)
+//   step 30: car 2 at y = -2, off the road (below -1.5)
+// Agent 1's opinion grows as z = (0.1 k, 0): softmax max > 0.9 first at k = 22
+// (0.1 k > ln 9 = 2.197); agent 2 stays neutral.
+EpisodeRecord crossing_record(const Scenario& s) {
+  EpisodeRecord rec;
+  for (int k = 0; k < 60; ++k) {
+    VehState c1(2.0 * k, 7.2, 0.0, 10.0);
+    VehState c2(2.0 * k - 3.0, -0.2, 0.0, 10.0);
+    if (k == 10) c2(PY) = 5.0;
+    if (k == 30) c2(PY) = -2.0;
+    Eigen::VectorXd z1(2), z2(2);
+    z1 << 0.1 * k, 0.0;
+    z2 << 0.0, 0.0;
+    rec.steps.push_back(make_row(k, s.dt, {c1, c2}, {z1, z2}));
+  }
+  rec.final_state = {VehState(120.0, 7.2, 0.0, 10.0), VehState(117.0, -0.2, 0.0, 10.0)};
+  return rec;
+}
+
+// ---------------------------------------------------------------------------
+// trajectory.csv
+
+TEST(Trajectory, ColumnsForTwoCars) {
+  const std::vector<std::string> expected = {
+      "step",       "t",          "car1_px",       "car1_py",    "car1_phi",   "car1_v",
+      "car1_a",     "car1_delta", "car2_px",       "car2_py",    "car2_phi",   "car2_v",
+      "car2_a",     "car2_delta", "agent1_z1",     "agent1_z2",  "agent1_lambda",
+      "agent1_poi", "agent2_z1",  "agent2_z2",     "agent2_lambda", "agent2_poi"};
+  EXPECT_EQ(trajectory_columns(two_cars()), expected);
+}
+
+TEST(Trajectory, ColumnsFollowTheOptionCount) {
+  const Scenario s = load_scenario_string(two_car_yaml(1));
+  const auto cols = trajectory_columns(s);
+  ASSERT_EQ(cols.size(), 2u + 12u + 4u + 3u);
+  EXPECT_EQ(cols[18], "agent2_z1");
+  EXPECT_EQ(cols[19], "agent2_lambda");
+  EXPECT_EQ(cols.back(), "agent2_poi");
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) out.push_back(cell);
+  return out;
+}
+
+TEST(Trajectory, WriterRoundTripsValues) {
+  const Scenario s = two_cars();
+  const fs::path file = test_dir("writer") / "trajectory.csv";
+  std::vector<StepRecord> rows;
+  for (int k = 0; k < 3; ++k) {
+    Eigen::VectorXd z1(2), z2(2);
+    z1 << 1.0 / 3.0 + k, -1e-300;
+    z2 << 0.1, 12345.678901234567;
+    StepRecord r = make_row(k, s.dt, {VehState(std::acos(-1.0), 2.0 / 3.0, -0.1, 3.0 + k),
+                                      VehState(5.0, 1e-17, 0.0, 2.9999999999999996)},
+                            {z1, z2});
+    r.lambda = {0.7, std::exp(1.0)};
+    r.poi = {1.0, 9.999999999999998};
+    rows.push_back(r);
+  }
+  {
+    TrajectoryWriter w(file.string(), s);
+    EXPECT_EQ(w.path(), file.string());
+    for (const StepRecord& r : rows) w.write(r);
+  }
+  std::ifstream in(file);
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  const auto header = trajectory_columns(s);
+  EXPECT_EQ(split(line), header);
+  for (const StepRecord& r : rows) {
+    ASSERT_TRUE(std::getline(in, line));
+    const auto cells = split(line);
+    ASSERT_EQ(cells.size(), header.size());
+    std::vector<double> v;
+    for (const auto& c : cells) v.push_back(std::strtod(c.c_str(), nullptr));
+    EXPECT_EQ(cells[0], std::to_string(r.step));
+    EXPECT_EQ(v[1], r.t);
+    for (int i = 0; i < 2; ++i) {
+      for (int k = 0; k < 4; ++k) EXPECT_EQ(v[2 + 6 * i + k], r.x[i](k));
+      for (int k = 0; k < 2; ++k) EXPECT_EQ(v[6 + 6 * i + k], r.u[i](k));
+      EXPECT_EQ(v[14 + 4 * i], r.z[i](0));
+      EXPECT_EQ(v[15 + 4 * i], r.z[i](1));
+      EXPECT_EQ(v[16 + 4 * i], r.lambda[i]);
+      EXPECT_EQ(v[17 + 4 * i], r.poi[i]);
+    }
+  }
+  EXPECT_FALSE(std::getline(in, line)) << "one line per row, nothing more";
+}
+
+TEST(Trajectory, EveryRowIsOnDiskAfterWrite) {
+  const Scenario s = two_cars();
+  const fs::path file = test_dir("flush") / "trajectory.csv";
+  TrajectoryWriter w(file.string(), s);
+  const EpisodeRecord rec = crossing_record(s);
+  for (int k = 0; k < 5; ++k) {
+    w.write(rec.steps[k]);
+    std::ifstream in(file);  // read while the writer is still open
+    int lines = 0;
+    for (std::string l; std::getline(in, l);) ++lines;
+    EXPECT_EQ(lines, k + 2);
+  }
+}
+
+TEST(Trajectory, UnwritablePathNamesThePath) {
+  const std::string bad = "/nonexistent-dir-og/trajectory.csv";
+  try {
+    TrajectoryWriter w(bad, two_cars());
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr(bad));
+  }
+}
+
+TEST(Trajectory, RejectsRowsThatDoNotMatchTheScenario) {
+  const Scenario s = two_cars();
+  TrajectoryWriter w((test_dir("mismatch") / "t.csv").string(), s);
+  StepRecord r = crossing_record(s).steps[0];
+  r.z[1] = Eigen::VectorXd::Zero(3);
+  EXPECT_THROW(w.write(r), std::invalid_argument);
+  r.x.pop_back();
+  EXPECT_THROW(w.write(r), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------
+// summarize
+
+TEST(Summary, CrossingRecord) {
+  const Scenario s = two_cars();
+  const EpisodeRecord rec = crossing_record(s);
+  const EpisodeSummary sum = summarize(s, rec);
+  EXPECT_EQ(sum.scenario, "record_test");
+  EXPECT_EQ(sum.steps, 60);
+  EXPECT_EQ(sum.dt, 0.2);
+  ASSERT_EQ(sum.vehicles.size(), 2u);
+  // car 1 in the upper lane -> booth 1, car 2 in the lower lane -> booth 2
+  ASSERT_TRUE(sum.vehicles[0].booth.has_value());
+  ASSERT_TRUE(sum.vehicles[1].booth.has_value());
+  EXPECT_EQ(*sum.vehicles[0].booth, 1);
+  EXPECT_EQ(*sum.vehicles[1].booth, 2);
+  EXPECT_EQ(sum.vehicles[0].policy, Policy::L1);
+  EXPECT_EQ(sum.vehicles[1].policy, Policy::L0);
+  // closest approach at step 10: dx = 3, dy = 7.2 - 5 = 2.2
+  EXPECT_NEAR(sum.min_distance, std::sqrt(9.0 + 2.2 * 2.2), 1e-12);
+  EXPECT_FALSE(sum.collision);
+  // road departure of car 2 only
+  EXPECT_FALSE(sum.vehicles[0].left_road);
+  EXPECT_TRUE(sum.vehicles[1].left_road);
+  EXPECT_TRUE(sum.road_departure);
+  EXPECT_FALSE(sum.obstacle_entered);
+  // both got past x = 85 by the end
+  EXPECT_TRUE(sum.vehicles[0].passed);
+  EXPECT_TRUE(sum.vehicles[1].passed);
+  EXPECT_TRUE(sum.passed_all);
+  EXPECT_EQ(sum.vehicles[0].final_state, VehState(120.0, 7.2, 0.0, 10.0));
+  // opinions
+  ASSERT_TRUE(sum.vehicles[0].opinion_formed_step.has_value());
+  EXPECT_EQ(*sum.vehicles[0].opinion_formed_step, 22);
+  EXPECT_FALSE(sum.vehicles[1].opinion_formed_step.has_value());
+  // plan_ms = 1..60
+  EXPECT_DOUBLE_EQ(sum.step_ms_median, 30.5);
+  EXPECT_DOUBLE_EQ(sum.step_ms_p99, 60.0);
+  EXPECT_DOUBLE_EQ(sum.step_ms_max, 60.0);
+  EXPECT_FALSE(sum.partial);
+}
+
+TEST(Summary, CollisionFlag) {
+  const Scenario s = two_cars();
+  EpisodeRecord rec = crossing_record(s);
+  // step 20: car 2 right beside car 1, 1 m back and 1 m below
+  rec.steps[20].x[1] = VehState(rec.steps[20].x[0](PX) - 1.0, 6.2, 0.0, 10.0);
+  const EpisodeSummary sum = summarize(s, rec);
+  EXPECT_NEAR(sum.min_distance, std::sqrt(2.0), 1e-12);
+  EXPECT_TRUE(sum.collision);  // < collision_distance 2.5
+}
+
+TEST(Summary, FinalStateCountsForDistanceAndPassing) {
+  const Scenario s = two_cars();
+  EpisodeRecord rec = crossing_record(s);
+  rec.final_state[1] = VehState(118.0, 7.2, 0.0, 10.0);  // 2 m behind car 1, same lane
+  const EpisodeSummary sum = summarize(s, rec);
+  EXPECT_NEAR(sum.min_distance, 2.0, 1e-12);
+  EXPECT_TRUE(sum.collision);
+}
+
+TEST(Summary, CarThatNeverCrossesHasNoBooth) {
+  const Scenario s = two_cars();
+  EpisodeRecord rec = crossing_record(s);
+  for (StepRecord& r : rec.steps) r.x[1](PX) = std::min(r.x[1](PX), 40.0);  // stalls at x = 40
+  rec.final_state[1](PX) = 40.0;
+  rec.partial = true;
+  const EpisodeSummary sum = summarize(s, rec);
+  EXPECT_FALSE(sum.vehicles[1].booth.has_value());
+  EXPECT_FALSE(sum.vehicles[1].passed);
+  EXPECT_TRUE(sum.vehicles[0].passed);
+  EXPECT_FALSE(sum.passed_all);
+  EXPECT_TRUE(sum.partial);
+}
+
+TEST(Summary, BoothIsTheMajorityLane) {
+  const Scenario s = two_cars();
+  EpisodeRecord rec = crossing_record(s);
+  // car 1 briefly dips towards the lower lane inside the station range
+  rec.steps[27].x[0](PY) = 1.0;  // px = 54
+  rec.steps[28].x[0](PY) = 1.0;
+  const EpisodeSummary sum = summarize(s, rec);
+  EXPECT_EQ(*sum.vehicles[0].booth, 1);
+  EXPECT_TRUE(sum.vehicles[0].entered_obstacle);  // y = 1 at x = 54: inside a circle
+  EXPECT_TRUE(sum.obstacle_entered);
+  EXPECT_FALSE(sum.vehicles[1].entered_obstacle);
+}
+
+TEST(Summary, OneCarHasNoPairDistance) {
+  const Scenario s = load_scenario_string(R"(name: one
+dt: 0.2
+steps: 2
+geometry: {booth_y: [7, 0], obstacles: []}
+costs: {d_prox: 7, px_lb: 30}
+vehicles: [{x0: [0, 7, 0, 3], options: [{booth: 1, weight: 1}], z0: [0], policy: L0}]
+)");
+  EpisodeRecord rec;
+  Eigen::VectorXd z(1);
+  z << 0.0;
+  rec.steps.push_back(make_row(0, s.dt, {VehState(0, 7, 0, 3)}, {z}));
+  rec.steps.push_back(make_row(1, s.dt, {VehState(0.6, 7, 0, 3)}, {z}));
+  const EpisodeSummary sum = summarize(s, rec);
+  EXPECT_EQ(sum.min_distance, kNoPairDistance);
+  EXPECT_FALSE(sum.collision);
+  // a single option has softmax 1: formed from the first step
+  EXPECT_EQ(sum.vehicles[0].opinion_formed_step, 0);
+  // no final state recorded: the last step's state is the final one
+  EXPECT_EQ(sum.vehicles[0].final_state, VehState(0.6, 7, 0, 3));
+}
+
+// ---------------------------------------------------------------------------
+// summary.json
+
+TEST(SummaryJson, HasEveryKey) {
+  const Scenario s = two_cars();
+  EpisodeRecord rec = crossing_record(s);
+  for (StepRecord& r : rec.steps) r.x[1](PX) = std::min(r.x[1](PX), 40.0);
+  rec.final_state[1](PX) = 40.0;
+  EpisodeSummary sum = summarize(s, rec);
+  sum.extra_counters = {{"dds_samples_lost", 3.0}, {"late_commands", 0.0}};
+  const fs::path dir = test_dir("json");
+  const fs::path file = dir / "summary.json";
+  {
+    std::ofstream old(file);
+    old << "stale";
+  }
+  write_summary_json(file.string(), sum);
+
+  std::ifstream in(file);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  for (const char* key : {"scenario", "steps", "dt", "vehicles", "min_distance", "collision",
+                          "road_departure", "obstacle_entered", "passed_all",
+                          "opinion_formed_step", "step_time_ms", "partial"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["scenario"], "record_test");
+  EXPECT_EQ(j["steps"], 60);
+  EXPECT_DOUBLE_EQ(j["dt"].get<double>(), 0.2);
+  ASSERT_EQ(j["vehicles"].size(), 2u);
+  for (const auto& v : j["vehicles"]) {
+    for (const char* key :
+         {"booth", "final_state", "policy", "passed", "entered_obstacle", "left_road"}) {
+      EXPECT_TRUE(v.contains(key)) << key;
+    }
+    EXPECT_EQ(v["final_state"].size(), 4u);
+  }
+  EXPECT_EQ(j["vehicles"][0]["booth"], 1);
+  EXPECT_TRUE(j["vehicles"][1]["booth"].is_null());  // never crossed the station
+  EXPECT_EQ(j["vehicles"][0]["policy"], "L1");
+  EXPECT_EQ(j["vehicles"][1]["policy"], "L0");
+  EXPECT_EQ(j["vehicles"][1]["passed"], false);
+  EXPECT_EQ(j["vehicles"][1]["left_road"], true);
+  EXPECT_DOUBLE_EQ(j["vehicles"][0]["final_state"][0].get<double>(), 120.0);
+  EXPECT_EQ(j["opinion_formed_step"][0], 22);
+  EXPECT_TRUE(j["opinion_formed_step"][1].is_null());
+  EXPECT_EQ(j["passed_all"], false);
+  EXPECT_EQ(j["collision"], false);
+  EXPECT_EQ(j["road_departure"], true);
+  EXPECT_DOUBLE_EQ(j["step_time_ms"]["median"].get<double>(), 30.5);
+  EXPECT_DOUBLE_EQ(j["step_time_ms"]["p99"].get<double>(), 60.0);
+  EXPECT_DOUBLE_EQ(j["step_time_ms"]["max"].get<double>(), 60.0);
+  EXPECT_EQ(j["partial"], false);
+  EXPECT_DOUBLE_EQ(j["dds_samples_lost"].get<double>(), 3.0);
+  EXPECT_TRUE(j.contains("late_commands"));
+
+  // atomic write: the temporary is gone, only summary.json remains
+  EXPECT_FALSE(fs::exists(dir / "summary.json.tmp"));
+  int files = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++files;
+  EXPECT_EQ(files, 1);
+}
+
+TEST(SummaryJson, ExtraCounterMayNotShadowAField) {
+  EpisodeSummary sum = summarize(two_cars(), crossing_record(two_cars()));
+  sum.extra_counters = {{"collision", 1.0}};
+  const fs::path dir = test_dir("json_clash");
+  EXPECT_THROW(write_summary_json((dir / "summary.json").string(), sum), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(dir / "summary.json.tmp"));
+}
+
+TEST(SummaryJson, UnwritablePathThrows) {
+  const EpisodeSummary sum = summarize(two_cars(), crossing_record(two_cars()));
+  EXPECT_THROW(write_summary_json("/nonexistent-dir-og/summary.json", sum), std::runtime_error);
+}
+
+// ---------------------------------------------------------------------------
+// episode.png
+
+// A two-car episode that looks like the paper's: both cars drive to their
+// booths along smooth paths, the opinions form after the lane costs switch on.
+EpisodeRecord synthetic_episode(const Scenario& s) {
+  EpisodeRecord rec;
+  const int steps = 130;
+  for (int k = 0; k < steps; ++k) {
+    const double t = k * s.dt;
+    const double x1 = 3.0 * t, x2 = 5.0 + 3.0 * t;
+    // smooth lane changes towards y = 7 (car 1) and y = 0 (car 2) between x = 25 and 45
+    auto blend = [](double x) { return 0.5 * (1.0 + std::tanh((x - 35.0) / 5.0)); };
+    const double y1 = 5.0 + 2.0 * blend(x1), y2 = 2.0 - 2.0 * blend(x2);
+    const double phi1 = 2.0 * (1.0 - std::pow(std::tanh((x1 - 35.0) / 5.0), 2)) / 10.0;
+    const double phi2 = -2.0 * (1.0 - std::pow(std::tanh((x2 - 35.0) / 5.0), 2)) / 10.0;
+    const double s1 = std::tanh(std::max(0.0, t - 9.0)), s2 = std::tanh(std::max(0.0, t - 7.0));
+    Eigen::VectorXd z1(2), z2(2);
+    z1 << 0.01 + 1.5 * s1, -0.01 - 1.5 * s1;
+    z2 << -0.01 - 1.5 * s2, 0.01 + 1.5 * s2;
+    StepRecord r = make_row(k, s.dt, {VehState(x1, y1, std::atan(phi1), 3.0),
+                                      VehState(x2, y2, std::atan(phi2), 3.0)},
+                            {z1, z2});
+    r.lambda = {3.0 * std::exp(-std::pow(t - 9.0, 2) / 4.0),
+                4.0 * std::exp(-std::pow(t - 7.0, 2) / 3.0)};
+    r.poi = {1.0 + 5.0 * std::exp(-std::pow(t - 8.5, 2) / 3.0),
+             1.0 + 6.0 * std::exp(-std::pow(t - 6.5, 2) / 2.0)};
+    r.plan_ms = 20.0;
+    rec.steps.push_back(r);
+  }
+  rec.final_state = {VehState(3.0 * steps * s.dt, 7.0, 0.0, 3.0),
+                     VehState(5.0 + 3.0 * steps * s.dt, 0.0, 0.0, 3.0)};
+  return rec;
+}
+
+TEST(Plot, ProducesAPng) {
+  if (!gnuplot_available()) GTEST_SKIP() << "gnuplot not found: episode.png cannot be drawn";
+  const Scenario s = load_scenario_file(std::string(OG_SOURCE_DIR) +
+                                        "/deploy/scenarios/e1_homogeneous.yaml");
+  const fs::path dir = test_dir("plot");
+  const fs::path png = dir / "episode.png";
+  std::string error;
+  ASSERT_TRUE(plot_episode(png.string(), s, synthetic_episode(s), &error)) << error;
+  ASSERT_TRUE(fs::exists(png));
+  EXPECT_GT(fs::file_size(png), 10000u);
+  std::ifstream in(png, std::ios::binary);
+  char sig[8] = {};
+  in.read(sig, 8);
+  EXPECT_EQ(std::string(sig, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  // the temporary directory with the script and data is gone
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
+  EXPECT_EQ(entries, 1);
+}
+
+TEST(Plot, ThreeCars) {
+  if (!gnuplot_available()) GTEST_SKIP() << "gnuplot not found: episode.png cannot be drawn";
+  const Scenario s = load_scenario_file(std::string(OG_SOURCE_DIR) +
+                                        "/deploy/scenarios/three_cars.yaml");
+  EpisodeRecord rec;
+  for (int k = 0; k < 50; ++k) {
+    std::vector<VehState> x;
+    std::vector<Eigen::VectorXd> z;
+    for (int i = 0; i < 3; ++i) {
+      x.push_back(s.vehicles[i].x0 + VehState(0.6 * k, 0, 0, 0));
+      z.push_back(Eigen::Map<const Eigen::VectorXd>(s.vehicles[i].z0.data(), 3) * (1.0 + k));
+    }
+    rec.steps.push_back(make_row(k, s.dt, x, z));
+  }
+  const fs::path png = test_dir("plot3") / "episode.png";
+  std::string error;
+  EXPECT_TRUE(plot_episode(png.string(), s, rec, &error)) << error;
+  EXPECT_GT(fs::file_size(png), 0u);
+}
+
+TEST(Plot, FailureReturnsFalseAndNeverThrows) {
+  const Scenario s = two_cars();
+  std::string error;
+  bool ok = true;
+  EXPECT_NO_THROW(ok = plot_episode("/nonexistent-dir-og/episode.png", s, crossing_record(s),
+                                    &error));
+  EXPECT_FALSE(ok);
+  EXPECT_FALSE(error.empty());
+  EXPECT_NO_THROW(ok = plot_episode((test_dir("plot_empty") / "e.png").string(), s,
+                                    EpisodeRecord{}, &error));
+  EXPECT_FALSE(ok);
+}
+
+}  // namespace
+TEST(Summary, GrazingALaneEdgeIsNotAnEntry) {
+  const Scenario s = two_cars();
+  EpisodeRecord rec = crossing_record(s);
+  // the circle centred at (53.5, 3.5), radius 3.5: py = 6.9 at px = 53.5 is
+  // 0.1 m inside, within the 0.25 m tolerance; py = 6.5 is 0.5 m inside
+  rec.steps[27].x[0] = VehState(53.5, 6.9, 0.0, 3.0);
+  EpisodeSummary sum = summarize(s, rec);
+  EXPECT_FALSE(sum.vehicles[0].entered_obstacle);
+  EXPECT_NEAR(sum.vehicles[0].max_penetration, 0.1, 1e-9);
+  rec.steps[27].x[0] = VehState(53.5, 6.5, 0.0, 3.0);
+  sum = summarize(s, rec);
+  EXPECT_TRUE(sum.vehicles[0].entered_obstacle);
+  EXPECT_NEAR(sum.vehicles[0].max_penetration, 0.5, 1e-9);
+}
+
+}  // namespace og

@@ -1,0 +1,495 @@
+// Scenario loading: the shipped scenarios carry model.md's values, malformed
+// input is rejected with a message naming the field, and the digest depends
+// on the parsed values only.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "scenario/scenario.hpp"
+
+namespace og {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string scenario_path(const std::string& file) {
+  return std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file;
+}
+
+// The message of the ScenarioError thrown by loading `yaml`, or "" if none.
+std::string load_error(const std::string& yaml, const std::string& origin = "test.yaml") {
+  try {
+    load_scenario_string(yaml, origin);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A small valid scenario; tests edit copies of it.
+const std::string kMinimal = R"(name: minimal
+dt: 0.2
+steps: 10
+geometry:
+  booth_y: [7.0, 0.0]
+  obstacle_row: {x_start: 50, x_spacing: 3.5, x_end: 80, y: 3.5, radius: 3.5}
+costs:
+  d_prox: 7.0
+  px_lb: 30.0
+vehicles:
+  - x0: [0, 5, 0, 3]
+    options:
+      - {booth: 1, weight: 15}
+      - {booth: 2, weight: 15}
+    z0: [0.01, -0.01]
+    policy: L0
+  - x0: [5, 2, 0, 3]
+    options:
+      - {booth: 1, weight: 15}
+      - {booth: 2, weight: 15}
+    z0: [-0.01, 0.01]
+    policy: L1
+)";
+
+// kMinimal with the first occurrence of `from` replaced by `to`.
+std::string edit(const std::string& from, const std::string& to) {
+  std::string s = kMinimal;
+  const auto pos = s.find(from);
+  EXPECT_NE(pos, std::string::npos) << "test bug: '" << from << "' not in kMinimal";
+  if (pos != std::string::npos) s.replace(pos, from.size(), to);
+  return s;
+}
+
+// ---------------------------------------------------------------------------
+// Shipped scenarios
+
+void expect_paper_common(const Scenario& s) {
+  EXPECT_DOUBLE_EQ(s.dt, 0.2);
+  EXPECT_EQ(s.steps, 130);
+  EXPECT_DOUBLE_EQ(s.collision_distance, 2.5);
+  ASSERT_EQ(s.num_vehicles(), 2);
+  // geometry (section 2)
+  EXPECT_DOUBLE_EQ(s.geometry.road_y_min, -1.5);
+  EXPECT_DOUBLE_EQ(s.geometry.road_y_max, 8.5);
+  ASSERT_EQ(s.geometry.booth_y.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.geometry.booth_y[0], 7.0);
+  EXPECT_DOUBLE_EQ(s.geometry.booth_y[1], 0.0);
+  ASSERT_EQ(s.geometry.obstacles.size(), 9u);
+  for (std::size_t k = 0; k < 9; ++k) {
+    EXPECT_DOUBLE_EQ(s.geometry.obstacles[k].cx, 50.0 + 3.5 * static_cast<double>(k));
+    EXPECT_DOUBLE_EQ(s.geometry.obstacles[k].cy, 3.5);
+    EXPECT_DOUBLE_EQ(s.geometry.obstacles[k].radius, 3.5);
+  }
+  // vehicle (section 1)
+  EXPECT_DOUBLE_EQ(s.vehicle.wheelbase, 3.0);
+  EXPECT_DOUBLE_EQ(s.vehicle.a_min, -2.0);
+  EXPECT_DOUBLE_EQ(s.vehicle.a_max, 1.0);
+  EXPECT_DOUBLE_EQ(s.vehicle.delta_min, -0.1);
+  EXPECT_DOUBLE_EQ(s.vehicle.delta_max, 0.1);
+  // cost weights (section 3)
+  EXPECT_DOUBLE_EQ(s.costs.w_proximity, 150.0);
+  EXPECT_DOUBLE_EQ(s.costs.w_obstacle, 150.0);
+  EXPECT_DOUBLE_EQ(s.costs.w_steer, 10.0);
+  EXPECT_DOUBLE_EQ(s.costs.w_road, 50.0);
+  EXPECT_DOUBLE_EQ(s.costs.v_ref, 3.0);
+  EXPECT_DOUBLE_EQ(s.costs.proximity_cap, 1e5);
+  EXPECT_EQ(s.costs.lane_form, LaneCostForm::Tracking);
+  // initial states (section 7)
+  EXPECT_EQ(s.vehicles[0].x0, VehState(0.0, 5.0, 0.0, 3.0));
+  EXPECT_EQ(s.vehicles[1].x0, VehState(5.0, 2.0, 0.0, 3.0));
+  for (const VehicleSpec& v : s.vehicles) {
+    ASSERT_EQ(v.options.size(), 2u);
+    EXPECT_EQ(v.options[0].booth, 0);  // "booth: 1" in YAML
+    EXPECT_EQ(v.options[1].booth, 1);
+    ASSERT_EQ(v.z0.size(), 2u);
+  }
+  // solver and opinion dynamics (sections 4, 5)
+  EXPECT_EQ(s.solver.horizon, 15);
+  EXPECT_EQ(s.solver.iterations, 36);
+  EXPECT_EQ(s.solver.step_scalings,
+            (std::vector<double>{0.01, 0.5075, 1.005, 1.5025, 2.0}));
+  EXPECT_FALSE(s.solver.warm_start);
+  EXPECT_EQ(s.ginod.form, GinodForm::Operational);
+  EXPECT_EQ(s.ginod.poi_form, PoiForm::Operational);
+  EXPECT_EQ(s.ginod.lookahead, 5);
+  EXPECT_DOUBLE_EQ(s.ginod.damping, 0.1);
+  EXPECT_DOUBLE_EQ(s.ginod.attention_decay, 0.5);
+  EXPECT_DOUBLE_EQ(s.ginod.attention_gain, 0.8);
+  EXPECT_DOUBLE_EQ(s.ginod.std_epsilon, 1e-5);
+  EXPECT_DOUBLE_EQ(s.planner.w_a, 5.0);
+  EXPECT_DOUBLE_EQ(s.planner.w_delta, 5.0);
+  // the options that reproduce the paper
+  EXPECT_FALSE(s.options.keep_control_gradient);
+  EXPECT_FALSE(s.options.value_half);
+  EXPECT_TRUE(s.options.swap_nominal_index);
+  EXPECT_EQ(s.options.l1_opinion_step, L1OpinionStep::Ginod);
+}
+
+TEST(ScenarioFiles, E1Homogeneous) {
+  const Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
+  EXPECT_EQ(s.name, "e1_homogeneous");
+  expect_paper_common(s);
+  EXPECT_DOUBLE_EQ(s.costs.px_lb, 30.0);
+  EXPECT_DOUBLE_EQ(s.costs.d_prox, 7.0);
+  for (const VehicleSpec& v : s.vehicles) {
+    EXPECT_DOUBLE_EQ(v.options[0].weight, 15.0);
+    EXPECT_DOUBLE_EQ(v.options[1].weight, 15.0);
+    EXPECT_EQ(v.policy, Policy::L0);
+  }
+  EXPECT_EQ(s.vehicles[0].z0, (std::vector<double>{0.01, -0.01}));
+  EXPECT_EQ(s.vehicles[1].z0, (std::vector<double>{-0.01, 0.01}));
+  EXPECT_EQ(s.symmetry.seed, 0u);
+  EXPECT_EQ(s.symmetry.sigma, 0.0);
+}
+
+void expect_heterogeneous(const Scenario& s) {
+  expect_paper_common(s);
+  EXPECT_DOUBLE_EQ(s.costs.px_lb, 25.0);
+  EXPECT_DOUBLE_EQ(s.costs.d_prox, 6.5);
+  // w^1_1, w^1_2, w^2_1, w^2_2 = 40, 50, 50, 40
+  EXPECT_DOUBLE_EQ(s.vehicles[0].options[0].weight, 40.0);
+  EXPECT_DOUBLE_EQ(s.vehicles[0].options[1].weight, 50.0);
+  EXPECT_DOUBLE_EQ(s.vehicles[1].options[0].weight, 50.0);
+  EXPECT_DOUBLE_EQ(s.vehicles[1].options[1].weight, 40.0);
+  EXPECT_EQ(s.symmetry.seed, 1u);
+  EXPECT_DOUBLE_EQ(s.symmetry.sigma, 1e-6);
+}
+
+TEST(ScenarioFiles, E2Heterogeneous) {
+  const Scenario s = load_scenario_file(scenario_path("e2_heterogeneous.yaml"));
+  EXPECT_EQ(s.name, "e2_heterogeneous");
+  expect_heterogeneous(s);
+  EXPECT_EQ(s.vehicles[0].policy, Policy::L0);
+  EXPECT_EQ(s.vehicles[1].policy, Policy::L0);
+  for (const VehicleSpec& v : s.vehicles) EXPECT_EQ(v.z0, (std::vector<double>{0.001, 0.001}));
+}
+
+TEST(ScenarioFiles, E3L1VsL0) {
+  const Scenario s = load_scenario_file(scenario_path("e3_l1_vs_l0.yaml"));
+  EXPECT_EQ(s.name, "e3_l1_vs_l0");
+  expect_heterogeneous(s);
+  EXPECT_EQ(s.vehicles[0].policy, Policy::L1);
+  EXPECT_EQ(s.vehicles[1].policy, Policy::L0);
+  for (const VehicleSpec& v : s.vehicles) EXPECT_EQ(v.z0, (std::vector<double>{0.01, 0.01}));
+}
+
+TEST(ScenarioFiles, ThreeCars) {
+  const Scenario s = load_scenario_file(scenario_path("three_cars.yaml"));
+  ASSERT_EQ(s.num_vehicles(), 3);
+  ASSERT_EQ(s.geometry.booth_y.size(), 3u);
+  for (const VehicleSpec& v : s.vehicles) {
+    EXPECT_EQ(v.options.size(), 3u);
+    EXPECT_EQ(v.z0.size(), 3u);
+    EXPECT_EQ(v.policy, Policy::L0);
+    // every car starts on the road
+    EXPECT_GT(v.x0(PY), s.geometry.road_y_min);
+    EXPECT_LT(v.x0(PY), s.geometry.road_y_max);
+  }
+  // no booth lane runs through a station circle (the lanes must stay open)
+  ASSERT_FALSE(s.geometry.obstacles.empty());
+  for (double y : s.geometry.booth_y) {
+    for (const Circle& c : s.geometry.obstacles) {
+      EXPECT_GT(std::abs(y - c.cy), c.radius) << "booth lane y = " << y;
+    }
+  }
+}
+
+TEST(ScenarioFiles, MissingFileIsAnError) {
+  try {
+    load_scenario_file(scenario_path("no_such_scenario.yaml"));
+    FAIL() << "no exception";
+  } catch (const ScenarioError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("no_such_scenario.yaml"));
+    EXPECT_THAT(e.what(), HasSubstr("cannot open"));
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Defaults and shorthands
+
+TEST(ScenarioLoad, MinimalUsesStructDefaults) {
+  const Scenario s = load_scenario_string(kMinimal);
+  const Scenario d;  // struct defaults
+  EXPECT_EQ(s.name, "minimal");
+  EXPECT_EQ(s.steps, 10);
+  EXPECT_EQ(s.vehicles[0].name, "car1");
+  EXPECT_EQ(s.vehicles[1].name, "car2");
+  EXPECT_EQ(s.vehicles[1].policy, Policy::L1);
+  EXPECT_EQ(s.collision_distance, d.collision_distance);
+  EXPECT_EQ(s.vehicle.a_min, d.vehicle.a_min);
+  EXPECT_EQ(s.costs.w_barrier, d.costs.w_barrier);
+  EXPECT_EQ(s.solver.step_scalings, d.solver.step_scalings);
+  EXPECT_EQ(s.ginod.formed_threshold, d.ginod.formed_threshold);
+  EXPECT_EQ(s.options.keep_control_gradient, d.options.keep_control_gradient);
+  EXPECT_EQ(s.planner.max_evaluations, d.planner.max_evaluations);
+  EXPECT_EQ(s.geometry.pass_x, d.geometry.pass_x);
+}
+
+TEST(ScenarioLoad, EveryOptionalSectionIsSettable) {
+  const std::string yaml = kMinimal + R"(description: all sections
+collision_distance: 3.0
+vehicle: {wheelbase: 2.5, a_min: -3, a_max: 2, delta_min: -0.2, delta_max: 0.3}
+solver: {horizon: 10, iterations: 4, step_scalings: [1.0, 0.5], stop_tolerance: 1e-6,
+         warm_start: true}
+ginod: {form: paper, poi_form: paper, lookahead: 8, damping: 0.2, bias: 0.1,
+        std_epsilon: 1e-4, attention_decay: 0.4, attention_gain: 0.7, lambda0: 0.5,
+        poi_cap: 5, poi_opinion_norm_cutoff: 8, formed_threshold: 0.8}
+options: {keep_control_gradient: false, value_half: false, swap_nominal_index: true,
+          l1_opinion_step: lemma3}
+symmetry: {seed: 18446744073709551615, sigma: 1.0e-6}
+planner: {w_a: 4, w_delta: 3, max_evaluations: 50, tolerance: 1e-8, fallback_accel: -1.5,
+          fallback_heading_gain: 0.25}
+)";
+  const Scenario s = load_scenario_string(yaml);
+  EXPECT_EQ(s.description, "all sections");
+  EXPECT_EQ(s.collision_distance, 3.0);
+  EXPECT_EQ(s.vehicle.wheelbase, 2.5);
+  EXPECT_EQ(s.vehicle.delta_max, 0.3);
+  EXPECT_EQ(s.solver.horizon, 10);
+  EXPECT_EQ(s.solver.step_scalings, (std::vector<double>{1.0, 0.5}));
+  EXPECT_TRUE(s.solver.warm_start);
+  EXPECT_EQ(s.ginod.form, GinodForm::Paper);
+  EXPECT_EQ(s.ginod.poi_form, PoiForm::Paper);
+  EXPECT_EQ(s.ginod.lookahead, 8);
+  EXPECT_EQ(s.ginod.formed_threshold, 0.8);
+  EXPECT_EQ(s.options.l1_opinion_step, L1OpinionStep::Lemma3);
+  EXPECT_TRUE(s.options.swap_nominal_index);
+  EXPECT_EQ(s.symmetry.seed, 18446744073709551615ull);
+  EXPECT_EQ(s.planner.fallback_accel, -1.5);
+  EXPECT_EQ(s.planner.max_evaluations, 50);
+}
+
+TEST(ScenarioLoad, CostsAndGeometryFields) {
+  std::string yaml = edit("  d_prox: 7.0\n",
+                          "  d_prox: 7.0\n  lane_form: reward\n  reward_width: 2.0\n"
+                          "  w_heading: 2.0\n  v_min: 1.5\n");
+  yaml = std::string(yaml).replace(
+      yaml.find("  obstacle_row:"), std::string("  obstacle_row:").size(),
+      "  road_y_min: -2\n  road_y_max: 9\n  pass_x: 90\n"
+      "  obstacles: [{cx: 10, cy: 1, radius: 0.5}]\n  obstacle_row:");
+  const Scenario s = load_scenario_string(yaml);
+  EXPECT_EQ(s.costs.lane_form, LaneCostForm::Reward);
+  EXPECT_EQ(s.costs.reward_width, 2.0);
+  EXPECT_EQ(s.costs.w_heading, 2.0);
+  EXPECT_EQ(s.costs.v_min, 1.5);
+  EXPECT_EQ(s.geometry.road_y_min, -2.0);
+  EXPECT_EQ(s.geometry.pass_x, 90.0);
+  // the listed circle first, then the row's 9
+  ASSERT_EQ(s.geometry.obstacles.size(), 10u);
+  EXPECT_EQ(s.geometry.obstacles[0].cx, 10.0);
+  EXPECT_EQ(s.geometry.obstacles[0].radius, 0.5);
+  EXPECT_EQ(s.geometry.obstacles[9].cx, 78.0);
+}
+
+TEST(ScenarioLoad, ObstacleRows) {
+  const std::string yaml = edit(
+      "  obstacle_row: {x_start: 50, x_spacing: 3.5, x_end: 80, y: 3.5, radius: 3.5}",
+      "  obstacle_rows:\n    - {x_start: 0, x_spacing: 1, x_end: 3, y: 1, radius: 0.4}\n"
+      "    - {x_start: 0, x_spacing: 2, x_end: 3, y: 2, radius: 0.4}");
+  const Scenario s = load_scenario_string(yaml);
+  ASSERT_EQ(s.geometry.obstacles.size(), 5u);  // x = 0, 1, 2 and x = 0, 2
+  EXPECT_EQ(s.geometry.obstacles[3].cy, 2.0);
+  EXPECT_EQ(s.geometry.obstacles[4].cx, 2.0);
+}
+
+TEST(ScenarioLoad, PolicyStrings) {
+  EXPECT_EQ(to_string(Policy::L0), "L0");
+  EXPECT_EQ(to_string(Policy::L1), "L1");
+  EXPECT_EQ(policy_from_string("L0"), Policy::L0);
+  EXPECT_EQ(policy_from_string("L1"), Policy::L1);
+  EXPECT_THROW(policy_from_string("L2"), ScenarioError);
+}
+
+// ---------------------------------------------------------------------------
+// Malformed input: rejected, and the message names the field
+
+TEST(ScenarioErrors, NamesTheOrigin) {
+  EXPECT_THAT(load_error(edit("dt: 0.2", "dt: -0.2"), "foo.yaml"),
+              HasSubstr("scenario 'foo.yaml': field 'dt': must be positive, got -0.2"));
+}
+
+TEST(ScenarioErrors, MissingRequiredField) {
+  const std::string no_vehicles = kMinimal.substr(0, kMinimal.find("vehicles:"));
+  EXPECT_THAT(load_error(no_vehicles), HasSubstr("missing required field 'vehicles'"));
+  EXPECT_THAT(load_error(edit("dt: 0.2\n", "")), HasSubstr("missing required field 'dt'"));
+  EXPECT_THAT(load_error(edit("  d_prox: 7.0\n", "")),
+              HasSubstr("missing required field 'costs.d_prox'"));
+  EXPECT_THAT(load_error(edit("    policy: L0\n", "")),
+              HasSubstr("missing required field 'vehicles[0].policy'"));
+  EXPECT_THAT(load_error(edit("  obstacle_row: {x_start: 50, x_spacing: 3.5, x_end: 80, y: 3.5, "
+                              "radius: 3.5}\n",
+                              "")),
+              HasSubstr("missing required field 'geometry.obstacles'"));
+  EXPECT_THAT(load_error(edit("{booth: 2, weight: 15}", "{booth: 2}")),
+              HasSubstr("missing required field 'vehicles[0].options[1].weight'"));
+}
+
+TEST(ScenarioErrors, WrongType) {
+  EXPECT_THAT(load_error(edit("d_prox: 7.0", "d_prox: abc")),
+              HasSubstr("field 'costs.d_prox': expected a number, got 'abc'"));
+  EXPECT_THAT(load_error(edit("x0: [0, 5, 0, 3]", "x0: 5")),
+              HasSubstr("field 'vehicles[0].x0': expected a sequence of 4 numbers"));
+  EXPECT_THAT(load_error(edit("x0: [0, 5, 0, 3]", "x0: [0, 5, 0]")),
+              HasSubstr("field 'vehicles[0].x0': expected a sequence of 4 numbers"));
+  EXPECT_THAT(load_error(edit("x0: [5, 2, 0, 3]", "x0: [5, 2, zero, 3]")),
+              HasSubstr("field 'vehicles[1].x0[2]': expected a number, got 'zero'"));
+  EXPECT_THAT(load_error(edit("steps: 10", "steps: 10.5")),
+              HasSubstr("field 'steps': expected an integer, got '10.5'"));
+  EXPECT_THAT(load_error(edit("policy: L1", "policy: L2")),
+              HasSubstr("field 'vehicles[1].policy': expected one of L0|L1, got 'L2'"));
+  EXPECT_THAT(load_error(kMinimal + "options: {value_half: yes}\n"),
+              HasSubstr("field 'options.value_half': expected true or false"));
+  EXPECT_THAT(load_error(kMinimal + "costs2: 1\n"), HasSubstr("unknown field 'costs2'"));
+  EXPECT_THAT(load_error(kMinimal + "solver: 3\n"),
+              HasSubstr("field 'solver': expected a mapping"));
+  EXPECT_THAT(load_error(kMinimal + "ginod: {form: Operational}\n"),
+              HasSubstr("field 'ginod.form': expected one of operational|paper"));
+}
+
+TEST(ScenarioErrors, NonFiniteNumbers) {
+  EXPECT_THAT(load_error(edit("d_prox: 7.0", "d_prox: .inf")),
+              HasSubstr("field 'costs.d_prox': must be a finite number"));
+  EXPECT_THAT(load_error(edit("d_prox: 7.0", "d_prox: nan")),
+              HasSubstr("field 'costs.d_prox': must be a finite number"));
+  EXPECT_THAT(load_error(edit("d_prox: 7.0", "d_prox: 1e999")),
+              HasSubstr("field 'costs.d_prox'"));
+}
+
+TEST(ScenarioErrors, NonPositiveValues) {
+  EXPECT_THAT(load_error(edit("dt: 0.2", "dt: -0.2")),
+              HasSubstr("field 'dt': must be positive, got -0.2"));
+  EXPECT_THAT(load_error(edit("dt: 0.2", "dt: 0")), HasSubstr("field 'dt': must be positive"));
+  EXPECT_THAT(load_error(edit("steps: 10", "steps: 0")),
+              HasSubstr("field 'steps': must be positive, got 0"));
+  EXPECT_THAT(load_error(kMinimal + "solver: {horizon: 1}\n"),
+              HasSubstr("field 'solver.horizon': must be at least 2"));
+  EXPECT_THAT(load_error(kMinimal + "solver: {iterations: 0}\n"),
+              HasSubstr("field 'solver.iterations': must be at least 1"));
+  EXPECT_THAT(load_error(kMinimal + "solver: {step_scalings: []}\n"),
+              HasSubstr("field 'solver.step_scalings': must not be empty"));
+  EXPECT_THAT(load_error(kMinimal + "solver: {step_scalings: [1, 0]}\n"),
+              HasSubstr("field 'solver.step_scalings[1]': must be positive, got 0"));
+  // lookahead must leave room for xbar[L + 1] (the L1 planner) in the horizon
+  EXPECT_THAT(load_error(kMinimal + "solver: {horizon: 6}\n"),
+              HasSubstr("field 'ginod.lookahead': must be in [0, solver.horizon - 2] = [0, 4], "
+                        "got 5"));
+  EXPECT_THAT(load_error(kMinimal + "ginod: {lookahead: -1}\n"),
+              HasSubstr("field 'ginod.lookahead'"));
+  EXPECT_THAT(load_error(kMinimal + "vehicle: {a_min: 1, a_max: 1}\n"),
+              HasSubstr("field 'vehicle.a_min': control box"));
+  EXPECT_THAT(load_error(kMinimal + "vehicle: {delta_min: 0.2}\n"),
+              HasSubstr("field 'vehicle.delta_min': control box"));
+  EXPECT_THAT(load_error(edit("radius: 3.5", "radius: 0")),
+              HasSubstr("field 'geometry.obstacle_row.radius': must be positive"));
+}
+
+TEST(ScenarioErrors, OptionsAndOpinions) {
+  EXPECT_THAT(load_error(edit("z0: [-0.01, 0.01]", "z0: [-0.01, 0.01, 0.0]")),
+              HasSubstr("field 'vehicles[1].z0': expected 2 entries (one per option), got 3"));
+  EXPECT_THAT(load_error(edit("z0: [0.01, -0.01]", "z0: [0.01]")),
+              HasSubstr("field 'vehicles[0].z0': expected 2 entries (one per option), got 1"));
+  EXPECT_THAT(load_error(edit("    options:\n      - {booth: 1, weight: 15}\n      - {booth: 2, "
+                              "weight: 15}\n    z0: [0.01, -0.01]",
+                              "    options: []\n    z0: []")),
+              HasSubstr("field 'vehicles[0].options': must list at least one option"));
+  EXPECT_THAT(load_error(kMinimal.substr(0, kMinimal.find("vehicles:")) + "vehicles: []\n"),
+              HasSubstr("field 'vehicles': must list at least one vehicle"));
+}
+
+TEST(ScenarioErrors, BadBoothIndex) {
+  EXPECT_THAT(load_error(edit("{booth: 2, weight: 15}", "{booth: 3, weight: 15}")),
+              HasSubstr("field 'vehicles[0].options[1].booth': booth 3 out of range"));
+  EXPECT_THAT(load_error(edit("{booth: 1, weight: 15}", "{booth: 0, weight: 15}")),
+              HasSubstr("field 'vehicles[0].options[0].booth': booth 0 out of range"));
+  EXPECT_THAT(load_error(edit("{booth: 2, weight: 15}", "{booth: 1, weight: 15}")),
+              HasSubstr("field 'vehicles[0].options[1].booth': booth 1 listed twice"));
+}
+
+TEST(ScenarioErrors, UnknownAndDuplicateKeys) {
+  EXPECT_THAT(load_error(kMinimal + "solver: {iteratons: 36}\n"),
+              HasSubstr("unknown field 'solver.iteratons'"));
+  EXPECT_THAT(load_error(edit("    policy: L0\n", "    policy: L0\n    polcy: L1\n")),
+              HasSubstr("unknown field 'vehicles[0].polcy'"));
+  EXPECT_THAT(load_error(edit("{booth: 1, weight: 15}", "{booth: 1, weight: 15, wieght: 2}")),
+              HasSubstr("unknown field 'vehicles[0].options[0].wieght'"));
+  EXPECT_THAT(load_error(kMinimal + "dt: 0.1\n"), HasSubstr("duplicate field 'dt'"));
+}
+
+TEST(ScenarioErrors, YamlSyntaxErrorNamesFileAndLine) {
+  // an unclosed flow sequence on line 3
+  const std::string bad = "name: broken\ndt: 0.2\nsteps: [10\n";
+  const std::string msg = load_error(bad, "broken.yaml");
+  EXPECT_THAT(msg, HasSubstr("scenario 'broken.yaml'"));
+  EXPECT_THAT(msg, HasSubstr("YAML syntax error at line"));
+  // bad indentation on line 6
+  const std::string bad2 = edit("  px_lb: 30.0", "   px_lb: 30.0");
+  const std::string msg2 = load_error(bad2, "indent.yaml");
+  EXPECT_THAT(msg2, HasSubstr("scenario 'indent.yaml': YAML syntax error at line 9"));
+  EXPECT_THAT(load_error("", "empty.yaml"), HasSubstr("scenario 'empty.yaml'"));
+  EXPECT_THAT(load_error("- 1\n- 2\n"), HasSubstr("expected a mapping at the top level"));
+}
+
+TEST(ScenarioErrors, FieldErrorsCarryTheLine) {
+  EXPECT_THAT(load_error(edit("d_prox: 7.0", "d_prox: abc")), HasSubstr("(line 8)"));
+}
+
+// ---------------------------------------------------------------------------
+// Digest
+
+TEST(ScenarioDigest, StableUnderReformatting) {
+  const std::string reformatted = R"(# the same scenario, written differently
+name: "minimal"
+steps: 10          # order of keys does not matter
+dt: 2.0e-1
+costs: {px_lb: 30, d_prox: 7}
+geometry:
+  obstacle_row:
+    x_start: 50.0
+    x_spacing: 3.50
+    x_end: 80
+    y: 3.5
+    radius: 3.5
+  booth_y:
+    - 7
+    - 0
+vehicles:
+  - {x0: [0.0, 5.0, 0.0, 3.0], options: [{weight: 15, booth: 1}, {booth: 2, weight: 15.0}],
+     z0: [1e-2, -1e-2], policy: L0}
+  - name: car2                 # the default name, written out
+    x0: [5, 2, 0, 3]
+    options: [{booth: 1, weight: 15}, {booth: 2, weight: 15}]
+    z0: [-0.01, 0.01]
+    policy: L1
+solver: {horizon: 15}          # the default, written out
+)";
+  const Scenario a = load_scenario_string(kMinimal);
+  const Scenario b = load_scenario_string(reformatted);
+  EXPECT_EQ(scenario_digest(a), scenario_digest(b));
+  EXPECT_EQ(scenario_canonical_text(a), scenario_canonical_text(b));
+  EXPECT_EQ(scenario_digest(a).size(), 16u);
+  EXPECT_EQ(scenario_digest(a).find_first_not_of("0123456789abcdef"), std::string::npos);
+}
+
+TEST(ScenarioDigest, ChangesWithAnyValue) {
+  const std::string base = scenario_digest(load_scenario_string(kMinimal));
+  const std::vector<std::pair<std::string, std::string>> edits = {
+      {"dt: 0.2", "dt: 0.1"},
+      {"steps: 10", "steps: 11"},
+      {"d_prox: 7.0", "d_prox: 7.000000000000001"},
+      {"z0: [0.01, -0.01]", "z0: [0.01, -0.02]"},
+      {"{booth: 1, weight: 15}", "{booth: 1, weight: 16}"},
+      {"policy: L1", "policy: L0"},
+      {"x_end: 80", "x_end: 82"},  // one circle more (x = 81.5)
+      {"name: minimal", "name: minimal2"},
+  };
+  for (const auto& [from, to] : edits) {
+    EXPECT_NE(scenario_digest(load_scenario_string(edit(from, to))), base) << from << " -> " << to;
+  }
+  EXPECT_NE(scenario_digest(load_scenario_string(kMinimal + "symmetry: {seed: 2}\n")), base);
+  EXPECT_NE(scenario_digest(load_scenario_string(kMinimal + "options: {value_half: false}\n")),
+            base);
+}
+
+}  // namespace
+}  // namespace og

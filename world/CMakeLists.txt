@@ -1,0 +1,4 @@
+# og_sim: the single-process simulator (the world and every agent in one
+# process, no DDS) and its seed sweep.
+add_executable(og_sim sim_main.cpp)
+target_link_libraries(og_sim PRIVATE og_sim_core CLI11::CLI11 spdlog::spdlog)

@@ -1,0 +1,106 @@
+// og_sim: run a scenario in one process (world and all agents, no DDS), or
+// sweep it over symmetry-breaking seeds.
+//
+//   og_sim --scenario deploy/scenarios/e1_homogeneous.yaml --out out/e1
+//   og_sim --scenario deploy/scenarios/e3_l1_vs_l0.yaml --seeds 20 --out out/e3
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <spdlog/spdlog.h>
+
+#include "sim/sweep.hpp"
+
+namespace fs = std::filesystem;
+
+int main(int argc, char** argv) {
+  CLI::App app{"opinion-game single-process simulator"};
+  std::string scenario_path, out_dir = "out";
+  int steps = -1, seeds = 0, jobs = 0, progress_every = 10;
+  std::uint64_t seed_start = 1;
+  std::optional<std::uint64_t> seed;
+  std::optional<double> sigma;
+  bool quiet = false;
+  app.add_option("--scenario", scenario_path, "scenario YAML file")->required();
+  app.add_option("--out", out_dir, "output directory (created if missing)");
+  app.add_option("--steps", steps, "number of steps (default: the scenario's; 200 in a sweep)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--seed", seed, "symmetry-breaking seed (overrides the scenario)");
+  app.add_option("--sigma", sigma, "symmetry-breaking size (overrides the scenario)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--seeds", seeds, "sweep: run this many seeds and write sweep.csv")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--seed-start", seed_start, "sweep: first seed");
+  app.add_option("--jobs", jobs, "sweep: parallel episodes (default: one per core)");
+  app.add_option("--progress-every", progress_every, "log progress every N steps")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--quiet", quiet, "no progress lines");
+  CLI11_PARSE(app, argc, argv);
+
+  og::Scenario s;
+  try {
+    s = og::load_scenario_file(scenario_path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "og_sim: %s\n", e.what());
+    return 2;
+  }
+  if (seed) s.symmetry.seed = *seed;
+  if (sigma) s.symmetry.sigma = *sigma;
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "og_sim: cannot create --out directory '%s': %s\n", out_dir.c_str(),
+                 ec.message().c_str());
+    return 2;
+  }
+
+  try {
+    if (seeds > 0) {
+      if (s.symmetry.sigma == 0.0) {
+        spdlog::warn("symmetry.sigma is 0: every seed runs the same episode");
+      }
+      const int n_steps = steps > 0 ? steps : 200;
+      spdlog::info("sweep of '{}': seeds {}..{}, {} steps each", s.name, seed_start,
+                   seed_start + seeds - 1, n_steps);
+      const auto rows = og::run_sweep(s, seed_start, seeds, n_steps, jobs);
+      const std::string csv = (fs::path(out_dir) / "sweep.csv").string();
+      og::write_sweep_csv(csv, s, rows);
+      std::cout << og::sweep_report(s, rows);
+      spdlog::info("sweep table: {}", csv);
+      return 0;
+    }
+    if (steps > 0) s.steps = steps;
+    spdlog::info("scenario '{}': {} vehicles, {} steps of {} s, seed {} sigma {}", s.name,
+                 s.num_vehicles(), s.steps, s.dt, s.symmetry.seed, s.symmetry.sigma);
+    const fs::path dir(out_dir);
+    og::TrajectoryWriter writer((dir / "trajectory.csv").string(), s);
+    og::Simulator sim(s);
+    const og::EpisodeResult r = sim.run([&](const og::StepRecord& row) {
+      writer.write(row);
+      if (!quiet && (row.step % progress_every == 0 || row.step + 1 == s.steps)) {
+        spdlog::info("{}", og::progress_line(s, row));
+      }
+    });
+    og::write_summary_json((dir / "summary.json").string(), r.summary);
+    std::string err;
+    if (!og::plot_episode((dir / "episode.png").string(), s, r.record, &err)) {
+      spdlog::warn("episode.png not drawn: {}", err);
+    }
+    for (std::size_t i = 0; i < r.summary.vehicles.size(); ++i) {
+      const auto& v = r.summary.vehicles[i];
+      spdlog::info("car {}: booth {}, final x {:.1f}, opinion formed at step {}", i + 1,
+                   v.booth ? std::to_string(*v.booth) : "none", v.final_state(0),
+                   v.opinion_formed_step ? std::to_string(*v.opinion_formed_step) : "never");
+    }
+    spdlog::info("min distance {:.2f} m, collision {}, road departure {}, station entered {}, "
+                 "fallbacks {}, step time median {:.2f} ms",
+                 r.summary.min_distance, r.summary.collision, r.summary.road_departure,
+                 r.summary.obstacle_entered, r.fallbacks, r.summary.step_ms_median);
+    spdlog::info("record: {}/trajectory.csv, {}/summary.json, {}/episode.png", out_dir, out_dir,
+                 out_dir);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "og_sim: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
