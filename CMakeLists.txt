@@ -26,8 +26,10 @@ if(NOT GNUPLOT_EXECUTABLE)
   set(GNUPLOT_EXECUTABLE "gnuplot")
 endif()
 
+add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(world)
+add_subdirectory(agents)
 
 if(OG_BUILD_TESTS)
   enable_testing()

@@ -40,3 +40,9 @@ target_compile_definitions(og_record PRIVATE OG_GNUPLOT="${GNUPLOT_EXECUTABLE}")
 # sim/: the single-process receding-horizon simulator and the seed sweep
 add_library(og_sim_core sim/simulator.cpp sim/sweep.cpp)
 target_link_libraries(og_sim_core PUBLIC og_planning og_record)
+
+# dds/: the DDS adaptor (participant, topics, QoS). Only the world and agent
+# processes link it; nothing above does.
+add_library(og_dds dds/participant.cpp dds/convert.cpp)
+target_include_directories(og_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(og_dds PUBLIC og_idl og_scenario og_record)

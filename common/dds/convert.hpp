@@ -1,0 +1,32 @@
+// Conversions between the IDL samples and the planning library's types.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+#include "model/joint.hpp"
+#include "opinion_game.h"
+#include "scenario/scenario.hpp"
+
+namespace og::dds {
+
+og_msgs::PolicyKind to_msg(Policy p);
+const char* to_string(og_msgs::EpisodeStatus s);
+const char* to_string(og_msgs::AgentKind k);
+
+// x_k of every vehicle, in scenario order.
+void put_state(og_msgs::WorldState& m, const JointState& x);
+// Throws DdsError unless the sample has n vehicles with finite entries.
+JointState get_state(const og_msgs::WorldState& m, int n);
+
+inline std::string str(const eprosima::fastrtps::fixed_string<64>& s) { return s.to_string(); }
+inline std::string str(const eprosima::fastrtps::fixed_string<32>& s) { return s.to_string(); }
+inline std::string str(const eprosima::fastrtps::fixed_string<128>& s) { return s.to_string(); }
+
+// A short identifier for this process: "<role>-<host>-<pid>".
+std::string process_id(const std::string& role);
+
+// A fresh episode id: never 0, different for every world start.
+unsigned long long new_episode_id();
+
+}  // namespace og::dds

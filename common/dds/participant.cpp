@@ -1,0 +1,197 @@
+#include "dds/participant.hpp"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <memory>
+#include <sstream>
+
+#include "opinion_gamePubSubTypes.h"
+
+namespace og::dds {
+
+namespace rtps = eprosima::fastrtps::rtps;
+
+const char* topic_name(TopicKind t) {
+  switch (t) {
+    case TopicKind::Announce: return "og/announce";
+    case TopicKind::State: return "og/state";
+    case TopicKind::Control: return "og/control";
+    case TopicKind::Opinion: return "og/opinion";
+  }
+  return "";
+}
+
+const char* qos_profile_name(TopicKind t, bool writer) {
+  switch (t) {
+    case TopicKind::Announce: return writer ? "og_announce_writer" : "og_announce_reader";
+    case TopicKind::State: return writer ? "og_state_writer" : "og_state_reader";
+    case TopicKind::Control: return writer ? "og_control_writer" : "og_control_reader";
+    case TopicKind::Opinion: return writer ? "og_opinion_writer" : "og_opinion_reader";
+  }
+  return "";
+}
+
+namespace {
+
+fdds::TypeSupport type_of(TopicKind t) {
+  switch (t) {
+    case TopicKind::Announce: return fdds::TypeSupport(new og_msgs::AgentAnnouncementPubSubType());
+    case TopicKind::State: return fdds::TypeSupport(new og_msgs::WorldStatePubSubType());
+    case TopicKind::Control: return fdds::TypeSupport(new og_msgs::VehicleControlPubSubType());
+    case TopicKind::Opinion: return fdds::TypeSupport(new og_msgs::OpinionPubSubType());
+  }
+  return {};
+}
+
+// Built-in QoS (model of deploy/dds/profiles.xml, which may override it):
+// every topic reliable; state and announcements keep the last sample for
+// late joiners; opinions keep theirs so a restarted agent recovers its own.
+void default_qos(TopicKind t, fdds::ReliabilityQosPolicy& rel, fdds::DurabilityQosPolicy& dur,
+                 fdds::HistoryQosPolicy& hist, fdds::LivelinessQosPolicy& live) {
+  rel.kind = fdds::RELIABLE_RELIABILITY_QOS;
+  hist.kind = fdds::KEEP_LAST_HISTORY_QOS;
+  switch (t) {
+    case TopicKind::Announce:
+      dur.kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      hist.depth = 1;
+      live.kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+      live.lease_duration = eprosima::fastrtps::Duration_t(2, 0);
+      live.announcement_period = eprosima::fastrtps::Duration_t(0, 500000000);
+      break;
+    case TopicKind::State:
+      dur.kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      hist.depth = 1;
+      live.kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+      live.lease_duration = eprosima::fastrtps::Duration_t(2, 0);
+      live.announcement_period = eprosima::fastrtps::Duration_t(0, 500000000);
+      break;
+    case TopicKind::Control:
+      dur.kind = fdds::VOLATILE_DURABILITY_QOS;
+      hist.depth = 8;
+      break;
+    case TopicKind::Opinion:
+      dur.kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      hist.depth = 8;
+      break;
+  }
+}
+
+void split_host_port(const std::string& s, std::string& host, int& port) {
+  const auto c = s.rfind(':');
+  host = c == std::string::npos ? s : s.substr(0, c);
+  port = c == std::string::npos ? 11811 : std::stoi(s.substr(c + 1));
+}
+
+}  // namespace
+
+Participant::Participant(const DdsOptions& opt, const std::string& name) {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  if (!opt.profiles_file.empty()) {
+    if (factory->load_XML_profiles_file(opt.profiles_file) != ReturnCode_t::RETCODE_OK) {
+      throw DdsError("cannot load Fast DDS profiles file '" + opt.profiles_file + "'");
+    }
+    have_profiles_ = true;
+  }
+  fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
+  if (!opt.participant_profile.empty()) {
+    if (!have_profiles_ ||
+        factory->get_participant_qos_from_profile(opt.participant_profile, qos) !=
+            ReturnCode_t::RETCODE_OK) {
+      throw DdsError("participant profile '" + opt.participant_profile + "' not found in '" +
+                     opt.profiles_file + "'");
+    }
+  } else if (!opt.lan) {
+    // this host only: loopback UDP plus shared memory
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    udp->interfaceWhiteList.emplace_back("127.0.0.1");
+    qos.transport().user_transports.push_back(udp);
+    qos.transport().user_transports.push_back(
+        std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+    qos.transport().use_builtin_transports = false;
+  }
+  qos.name(name);
+  if (!opt.peers.empty()) {
+    std::stringstream ss(opt.peers);
+    std::string ip;
+    while (std::getline(ss, ip, ',')) {
+      rtps::Locator_t loc;
+      rtps::IPLocator::setIPv4(loc, ip);
+      qos.wire_protocol().builtin.initialPeersList.push_back(loc);
+    }
+  }
+  if (!opt.discovery_server.empty()) {
+    std::string host;
+    int port = 11811;
+    split_host_port(opt.discovery_server, host, port);
+    rtps::RemoteServerAttributes server;
+    server.ReadguidPrefix("44.53.00.5f.45.50.52.4f.53.49.4d.41");  // `fastdds discovery -i 0`
+    rtps::Locator_t loc;
+    rtps::IPLocator::setIPv4(loc, host);
+    loc.port = static_cast<uint32_t>(port);
+    server.metatrafficUnicastLocatorList.push_back(loc);
+    auto& disc = qos.wire_protocol().builtin.discovery_config;
+    disc.discoveryProtocol = rtps::DiscoveryProtocol_t::CLIENT;
+    disc.m_DiscoveryServers.push_back(server);
+  }
+  participant_ = factory->create_participant(opt.domain, qos);
+  if (!participant_) throw DdsError("cannot create the DDS participant '" + name + "'");
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  for (TopicKind t : {TopicKind::Announce, TopicKind::State, TopicKind::Control,
+                      TopicKind::Opinion}) {
+    fdds::TypeSupport ts = type_of(t);
+    ts.register_type(participant_);
+    topics_.push_back(
+        participant_->create_topic(topic_name(t), ts.get_type_name(), fdds::TOPIC_QOS_DEFAULT));
+    if (!topics_.back()) throw DdsError(std::string("cannot create topic ") + topic_name(t));
+  }
+}
+
+Participant::~Participant() {
+  if (participant_) {
+    participant_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+}
+
+fdds::DataWriterQos Participant::writer_qos(TopicKind t) const {
+  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+  default_qos(t, q.reliability(), q.durability(), q.history(), q.liveliness());
+  if (have_profiles_) {
+    fdds::DataWriterQos p;
+    if (publisher_->get_datawriter_qos_from_profile(qos_profile_name(t, true), p) ==
+        ReturnCode_t::RETCODE_OK) {
+      q = p;
+    }
+  }
+  return q;
+}
+
+fdds::DataReaderQos Participant::reader_qos(TopicKind t) const {
+  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+  default_qos(t, q.reliability(), q.durability(), q.history(), q.liveliness());
+  if (have_profiles_) {
+    fdds::DataReaderQos p;
+    if (subscriber_->get_datareader_qos_from_profile(qos_profile_name(t, false), p) ==
+        ReturnCode_t::RETCODE_OK) {
+      q = p;
+    }
+  }
+  return q;
+}
+
+fdds::DataWriter* Participant::make_writer(TopicKind t, fdds::DataWriterListener* l) {
+  auto* w = publisher_->create_datawriter(topics_[static_cast<int>(t)], writer_qos(t), l);
+  if (!w) throw DdsError(std::string("cannot create a writer on ") + topic_name(t));
+  return w;
+}
+
+fdds::DataReader* Participant::make_reader(TopicKind t, fdds::DataReaderListener* l) {
+  auto* r = subscriber_->create_datareader(topics_[static_cast<int>(t)], reader_qos(t), l);
+  if (!r) throw DdsError(std::string("cannot create a reader on ") + topic_name(t));
+  return r;
+}
+
+}  // namespace og::dds

@@ -1,0 +1,157 @@
+// The DDS adaptor shared by the world and the agents: one participant per
+// process, the four topics of idl/opinion_game.idl, and their QoS. The
+// planning library never links this (og_dds is a separate target).
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace og::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+// How a process joins the DDS network. Without a profile, discovery server
+// or peers, the participant stays on this host (loopback UDP and shared
+// memory): going multi-host is always an explicit choice.
+struct DdsOptions {
+  int domain = 0;
+  std::string profiles_file;        // Fast DDS XML profiles (QoS of topics, participants)
+  std::string participant_profile;  // participant profile in that file
+  std::string discovery_server;     // "IP:PORT": be a client of a `fastdds discovery` server
+  std::string peers;                // comma-separated unicast initial peers (static discovery)
+  bool lan = false;                 // builtin transports and multicast discovery on every interface
+  std::string secure_dir;           // DDS Security material (see deploy/security)
+  std::string identity;             // which identity in secure_dir ("world", "car1", ...)
+};
+
+enum class TopicKind { Announce, State, Control, Opinion };
+const char* topic_name(TopicKind t);
+const char* qos_profile_name(TopicKind t, bool writer);
+
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Participant {
+ public:
+  Participant(const DdsOptions& opt, const std::string& name);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  fdds::DataWriter* make_writer(TopicKind t, fdds::DataWriterListener* l = nullptr);
+  fdds::DataReader* make_reader(TopicKind t, fdds::DataReaderListener* l = nullptr);
+
+  fdds::DomainParticipant* raw() { return participant_; }
+
+  // The QoS a topic's endpoints use: the XML profile of that name when a
+  // profiles file is loaded and has it, else the built-in default.
+  fdds::DataWriterQos writer_qos(TopicKind t) const;
+  fdds::DataReaderQos reader_qos(TopicKind t) const;
+
+ private:
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
+  std::vector<fdds::Topic*> topics_;
+  bool have_profiles_ = false;
+};
+
+// A condition a process waits on; every reader listener bumps it.
+class Wakeup {
+ public:
+  void bump() {
+    {
+      std::lock_guard<std::mutex> g(m_);
+      ++events_;
+    }
+    cv_.notify_all();
+  }
+
+  // Waits until pred() holds or the deadline passes; returns pred(). pred is
+  // called without the lock held (it may take samples from readers).
+  template <class TimePoint, class Pred>
+  bool wait_until(const TimePoint& deadline, Pred pred) {
+    for (;;) {
+      unsigned long seen;
+      {
+        std::lock_guard<std::mutex> g(m_);
+        seen = events_;
+      }
+      if (pred()) return true;
+      std::unique_lock<std::mutex> lk(m_);
+      while (events_ == seen) {
+        if (cv_.wait_until(lk, deadline) == std::cv_status::timeout && events_ == seen) {
+          lk.unlock();
+          return pred();
+        }
+      }
+    }
+  }
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  unsigned long events_ = 0;
+};
+
+// A reader listener: wakes the process and keeps the matched-writer and
+// alive-writer counts of its reader.
+class Notifier : public fdds::DataReaderListener {
+ public:
+  explicit Notifier(Wakeup& w) : wake_(w) {}
+  void on_data_available(fdds::DataReader*) override { wake_.bump(); }
+  void on_subscription_matched(fdds::DataReader*,
+                               const fdds::SubscriptionMatchedStatus& s) override {
+    matched_ = s.current_count;
+    if (s.current_count > 0) ever_matched_ = true;
+    wake_.bump();
+  }
+  void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
+    alive_ = s.alive_count;
+    ++liveliness_changes_;
+    wake_.bump();
+  }
+  int matched() const { return matched_; }
+  bool ever_matched() const { return ever_matched_; }
+  int alive_writers() const { return alive_; }
+  unsigned long liveliness_changes() const { return liveliness_changes_; }
+
+ private:
+  Wakeup& wake_;
+  std::atomic<int> matched_{0};
+  std::atomic<bool> ever_matched_{false};
+  std::atomic<int> alive_{0};
+  std::atomic<unsigned long> liveliness_changes_{0};
+};
+
+// Takes every valid sample waiting in a reader.
+template <class T>
+std::vector<T> take_all(fdds::DataReader* r, std::vector<fdds::SampleInfo>* infos = nullptr) {
+  std::vector<T> out;
+  T sample;
+  fdds::SampleInfo info;
+  while (r->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) continue;
+    out.push_back(sample);
+    if (infos) infos->push_back(info);
+  }
+  return out;
+}
+
+}  // namespace og::dds

@@ -1,0 +1,348 @@
+#include "world/world_node.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <spdlog/spdlog.h>
+#include <thread>
+
+#include "planning/agent_planner.hpp"
+#include "sim/simulator.hpp"
+
+namespace og::world {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+WorldNode::WorldNode(const Scenario& s, const WorldOptions& o, dds::Participant& p)
+    : s_(s), opt_(o), p_(p), digest_(scenario_digest(s)), safety_(s),
+      layout_(OptionLayout::from(s)) {
+  const int n = s_.num_vehicles();
+  owner_.assign(n, "");
+  controls_.resize(n);
+  opinions_.resize(n);
+  x_.resize(kNx * n);
+  for (int i = 0; i < n; ++i) x_.segment<kNx>(kNx * i) = s_.vehicles[i].x0;
+  if (opt_.world_id.empty()) opt_.world_id = dds::process_id("world");
+  state_w_ = p_.make_writer(dds::TopicKind::State);
+  announce_r_ = p_.make_reader(dds::TopicKind::Announce, &announce_n_);
+  control_r_ = p_.make_reader(dds::TopicKind::Control, &control_n_);
+  opinion_r_ = p_.make_reader(dds::TopicKind::Opinion, &opinion_n_);
+}
+
+void WorldNode::reject(const std::string& why) {
+  ++counters_.rejected_samples;
+  spdlog::warn("rejected: {}", why);
+}
+
+void WorldNode::poll() {
+  for (const auto& a : dds::take_all<og_msgs::AgentAnnouncement>(announce_r_)) on_announcement(a);
+  for (const auto& c : dds::take_all<og_msgs::VehicleControl>(control_r_)) on_control(c);
+  for (const auto& o : dds::take_all<og_msgs::Opinion>(opinion_r_)) on_opinion(o);
+}
+
+void WorldNode::on_announcement(const og_msgs::AgentAnnouncement& a) {
+  const std::string id = dds::str(a.agent_id());
+  const int n = s_.num_vehicles();
+  if (a.idl_version() != og_msgs::CONTRACT_VERSION) {
+    return reject("agent '" + id + "' speaks IDL version " + std::to_string(a.idl_version()) +
+                  ", the world " + std::to_string(og_msgs::CONTRACT_VERSION));
+  }
+  if (a.vehicle() < 1 || static_cast<int>(a.vehicle()) > n) {
+    return reject("agent '" + id + "' claims vehicle " + std::to_string(a.vehicle()) +
+                  ", the scenario has vehicles 1.." + std::to_string(n));
+  }
+  if (dds::str(a.scenario_digest()) != digest_) {
+    return reject("agent '" + id + "' runs scenario digest " + dds::str(a.scenario_digest()) +
+                  ", the world's is " + digest_ + " (" + s_.name + "): not the same scenario");
+  }
+  const int v = static_cast<int>(a.vehicle()) - 1;
+  if (!owner_[v].empty() && owner_[v] != id) {
+    return reject("agent '" + id + "' claims vehicle " + std::to_string(v + 1) +
+                  ", which agent '" + owner_[v] + "' already drives");
+  }
+  if (agents_.count(id) && agents_[id].vehicle != v) {
+    return reject("agent '" + id + "' changed its vehicle; ignored");
+  }
+  Agent ag{id, v, a.kind() == og_msgs::AGENT_GINOD, a.publishes_opinion()};
+  if (!agents_.count(id)) {
+    spdlog::info("vehicle {}: agent '{}' joined ({}, {})", v + 1, id, dds::to_string(a.kind()),
+                 a.publishes_opinion() ? "publishes its opinion" : "opinion modelled by others");
+  }
+  agents_[id] = ag;
+  owner_[v] = id;
+}
+
+void WorldNode::on_control(const og_msgs::VehicleControl& c) {
+  const std::string id = dds::str(c.agent_id());
+  const auto it = agents_.find(id);
+  if (it == agents_.end()) return reject("control from unknown agent id '" + id + "'");
+  const Agent& ag = it->second;
+  if (static_cast<int>(c.vehicle()) != ag.vehicle + 1) {
+    return reject("agent '" + id + "' sent a control for vehicle " +
+                  std::to_string(c.vehicle()) + " but drives vehicle " +
+                  std::to_string(ag.vehicle + 1));
+  }
+  if (c.episode_id() != episode_) {
+    return reject("control from agent '" + id + "' for another episode (" +
+                  std::to_string(c.episode_id()) + ")");
+  }
+  const int k = static_cast<int>(c.step());
+  if (k < step_) {
+    if (!opt_.lockstep) {
+      ++counters_.late_controls;
+      return;
+    }
+    return reject("control from agent '" + id + "' for step " + std::to_string(k) +
+                  ", which already passed (now " + std::to_string(step_) + ")");
+  }
+  if (k > step_) {
+    return reject("control from agent '" + id + "' for future step " + std::to_string(k));
+  }
+  VehControl u(c.accel(), c.steer());
+  if (!u.allFinite()) {
+    return reject("control from agent '" + id + "' is not finite (a=" +
+                  std::to_string(c.accel()) + ", delta=" + std::to_string(c.steer()) + ")");
+  }
+  const VehControl clipped = s_.vehicle.clip(u);
+  if (clipped != u) {
+    ++counters_.clamped_controls;
+    spdlog::warn("control from agent '{}' outside the box (a={}, delta={}): clamped", id,
+                 u(0), u(1));
+  }
+  controls_[ag.vehicle][k] = clipped;
+}
+
+void WorldNode::on_opinion(const og_msgs::Opinion& o) {
+  const std::string id = dds::str(o.agent_id());
+  const auto it = agents_.find(id);
+  if (it == agents_.end()) return reject("opinion from unknown agent id '" + id + "'");
+  if (o.episode_id() != episode_) {
+    return reject("opinion from agent '" + id + "' for another episode");
+  }
+  const int v = static_cast<int>(o.vehicle()) - 1;
+  if (v < 0 || v >= s_.num_vehicles()) {
+    return reject("opinion from agent '" + id + "' about unknown vehicle " +
+                  std::to_string(o.vehicle()));
+  }
+  if (!o.modelled() && v != it->second.vehicle) {
+    return reject("agent '" + id + "' published an own opinion for vehicle " +
+                  std::to_string(v + 1) + " it does not drive");
+  }
+  const int m = layout_.num_options(v);
+  if (static_cast<int>(o.z().size()) != m) {
+    return reject("opinion from agent '" + id + "' has " + std::to_string(o.z().size()) +
+                  " entries, vehicle " + std::to_string(v + 1) + " has " + std::to_string(m) +
+                  " options");
+  }
+  OpinionSample smp;
+  smp.z = Eigen::Map<const Eigen::VectorXd>(o.z().data(), m);
+  smp.lambda = o.lambda();
+  smp.poi = o.poi();
+  smp.modelled = o.modelled();
+  if (!smp.z.allFinite() || !std::isfinite(smp.lambda) || !std::isfinite(smp.poi)) {
+    return reject("opinion from agent '" + id + "' holds a non-finite number");
+  }
+  auto& slot = opinions_[v];
+  const auto have = slot.find(static_cast<int>(o.step()));
+  // the vehicle's own agent wins over a model of it
+  if (have != slot.end() && !have->second.modelled && smp.modelled) return;
+  slot[static_cast<int>(o.step())] = smp;
+}
+
+bool WorldNode::all_joined() const {
+  for (const auto& o : owner_) {
+    if (o.empty()) return false;
+  }
+  return true;
+}
+
+std::vector<int> WorldNode::missing_vehicles() const {
+  std::vector<int> v;
+  for (int i = 0; i < static_cast<int>(owner_.size()); ++i) {
+    if (owner_[i].empty()) v.push_back(i + 1);
+  }
+  return v;
+}
+
+// Lockstep: every vehicle's control for k and, for every vehicle with an
+// opinion source, its opinion for k + 1.
+bool WorldNode::step_complete(int k) const {
+  bool any_ginod = false;
+  for (const auto& [id, a] : agents_) any_ginod = any_ginod || a.ginod;
+  for (int v = 0; v < s_.num_vehicles(); ++v) {
+    if (!controls_[v].count(k)) return false;
+    const Agent& a = agents_.at(owner_[v]);
+    const bool has_source = a.publishes_opinion || any_ginod;
+    if (has_source && !opinions_[v].count(k + 1)) return false;
+  }
+  return true;
+}
+
+const WorldNode::OpinionSample* WorldNode::opinion_for(int vehicle, int step) const {
+  const auto& slot = opinions_[vehicle];
+  auto it = slot.find(step);
+  if (it != slot.end()) return &it->second;
+  if (opt_.lockstep || slot.empty()) return nullptr;
+  // real time: the newest sample not newer than the step
+  it = slot.upper_bound(step);
+  if (it == slot.begin()) return nullptr;
+  return &std::prev(it)->second;
+}
+
+void WorldNode::publish(og_msgs::EpisodeStatus status, const std::string& reason) {
+  og_msgs::WorldState m;
+  m.world_id(opt_.world_id);
+  m.episode_id(episode_);
+  m.step(static_cast<uint32_t>(step_));
+  m.sim_time(step_ * s_.dt);
+  m.dt(s_.dt);
+  m.scenario_digest(digest_);
+  dds::put_state(m, x_);
+  m.status(status);
+  m.status_reason(reason);
+  m.lockstep(opt_.lockstep);
+  m.idl_version(og_msgs::CONTRACT_VERSION);
+  state_w_->write(&m);
+}
+
+int WorldNode::run(const std::atomic<bool>& stop) {
+  episode_ = dds::new_episode_id();
+  const int n = s_.num_vehicles();
+  spdlog::info("world '{}': scenario '{}' (digest {}), {} vehicles, {} steps of {} s, {} clock{}",
+               opt_.world_id, s_.name, digest_, n, s_.steps, s_.dt,
+               opt_.lockstep ? "lockstep" : "real-time",
+               opt_.lockstep ? "" : fmt::format(" x{}", opt_.time_scale));
+  spdlog::info("episode {}: waiting up to {} s for agents", episode_, opt_.join_timeout_s);
+  publish(og_msgs::STATUS_WAITING);
+  const auto join_deadline = Clock::now() + std::chrono::duration<double>(opt_.join_timeout_s);
+  // joined, and every agent's control writer matched (so no control is lost)
+  const bool joined = wake_.wait_until(join_deadline, [&] {
+    poll();
+    return stop || (all_joined() && control_n_.matched() >= static_cast<int>(agents_.size()));
+  });
+  if (stop) return finish(false, "stopped while waiting for agents");
+  if (!joined) {
+    std::string miss;
+    for (int v : missing_vehicles()) miss += (miss.empty() ? "" : ", ") + std::to_string(v);
+    spdlog::error("join timeout after {} s: no agent for vehicle(s) {}", opt_.join_timeout_s,
+                  miss.empty() ? "(all joined, endpoints not matched)" : miss);
+    publish(og_msgs::STATUS_ABORTED, "join timeout");
+    return 3;
+  }
+
+  std::error_code ec;
+  fs::create_directories(opt_.out_dir, ec);
+  writer_.emplace((fs::path(opt_.out_dir) / "trajectory.csv").string(), s_);
+  const Eigen::VectorXd z0 = initial_opinions(s_);
+  const double period = s_.dt / opt_.time_scale;
+  auto tick = Clock::now();
+  for (step_ = 0; step_ < s_.steps; ++step_) {
+    if (stop) return finish(false, "stopped by signal");
+    const int k = step_;
+    const auto t0 = Clock::now();
+    publish(og_msgs::STATUS_RUNNING);
+    if (opt_.lockstep) {
+      const auto deadline = t0 + std::chrono::duration<double>(opt_.step_timeout_s);
+      wake_.wait_until(deadline, [&] {
+        poll();
+        return stop || step_complete(k);
+      });
+    } else {
+      tick += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period));
+      wake_.wait_until(tick, [&] {
+        poll();
+        return bool(stop);
+      });
+    }
+    StepRecord row;
+    row.step = k;
+    row.t = k * s_.dt;
+    JointControl u(kNu * n);
+    for (int v = 0; v < n; ++v) {
+      const VehState xv = x_.segment<kNx>(kNx * v);
+      auto& slot = controls_[v];
+      auto it = slot.find(k);
+      VehControl uv;
+      if (it != slot.end()) {
+        uv = it->second;
+      } else if (!opt_.lockstep && !slot.empty()) {
+        ++counters_.deadline_misses;
+        uv = slot.rbegin()->second;  // the newest control it has
+        spdlog::warn("step {}: no control from vehicle {} in time: deadline miss, reusing step "
+                     "{}'s", k, v + 1, slot.rbegin()->first);
+      } else {
+        if (!opt_.lockstep) ++counters_.deadline_misses;
+        ++counters_.fallbacks;
+        uv = safety_.safe_control(xv);
+        spdlog::warn("step {}: no control from vehicle {}: safe fallback control", k, v + 1);
+      }
+      u.segment<kNu>(kNu * v) = uv;
+      row.x.push_back(xv);
+      row.u.push_back(uv);
+      const int m = layout_.num_options(v);
+      Eigen::VectorXd z = Eigen::VectorXd::Constant(m, std::nan(""));
+      double lambda = std::nan(""), poi = std::nan("");
+      if (k == 0) {
+        z = z0.segment(layout_.offset(v), m);
+        lambda = s_.ginod.lambda0;
+      } else if (const OpinionSample* o = opinion_for(v, k)) {
+        z = o->z;
+        lambda = o->lambda;
+      }
+      if (const OpinionSample* o = opinion_for(v, k + 1)) poi = o->poi;
+      row.z.push_back(z);
+      row.lambda.push_back(lambda);
+      row.poi.push_back(poi);
+      // keep only what later steps can still ask for
+      slot.erase(slot.begin(), slot.lower_bound(k));
+      opinions_[v].erase(opinions_[v].begin(), opinions_[v].lower_bound(k));
+    }
+    row.plan_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    writer_->write(row);
+    record_.steps.push_back(row);
+    if (k % 10 == 0 || k + 1 == s_.steps) spdlog::info("{}", progress_line(s_, row));
+    x_ = joint_step(s_.vehicle, x_, u, s_.dt);
+  }
+  return finish(true, "");
+}
+
+int WorldNode::finish(bool completed, const std::string& reason) {
+  const int n = s_.num_vehicles();
+  record_.final_state.clear();
+  for (int i = 0; i < n; ++i) record_.final_state.push_back(x_.segment<kNx>(kNx * i));
+  record_.partial = !completed;
+  publish(completed ? og_msgs::STATUS_FINISHED : og_msgs::STATUS_ABORTED,
+          completed ? "episode complete" : reason);
+  if (writer_) {
+    EpisodeSummary sum = summarize(s_, record_);
+    sum.extra_counters = {{"fallbacks", counters_.fallbacks},
+                          {"deadline_misses", counters_.deadline_misses},
+                          {"rejected_samples", counters_.rejected_samples},
+                          {"clamped_controls", counters_.clamped_controls},
+                          {"late_controls", counters_.late_controls}};
+    const fs::path dir(opt_.out_dir);
+    write_summary_json((dir / "summary.json").string(), sum);
+    std::string err;
+    if (!plot_episode((dir / "episode.png").string(), s_, record_, &err)) {
+      spdlog::warn("episode.png not drawn: {}", err);
+    }
+    for (int i = 0; i < n; ++i) {
+      const auto& v = sum.vehicles[i];
+      spdlog::info("car {}: booth {}, final x {:.1f}", i + 1,
+                   v.booth ? std::to_string(*v.booth) : "none", v.final_state(0));
+    }
+    spdlog::info("min distance {:.2f} m, collision {}, fallbacks {}, deadline misses {}, "
+                 "rejected samples {}",
+                 sum.min_distance, sum.collision, counters_.fallbacks, counters_.deadline_misses,
+                 counters_.rejected_samples);
+    spdlog::info("record: {}, {}, {}", (dir / "trajectory.csv").string(),
+                 (dir / "summary.json").string(), (dir / "episode.png").string());
+  }
+  // give the agents a moment to read the final state before we leave
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  if (!completed) spdlog::error("episode aborted: {}", reason);
+  return completed ? 0 : 4;
+}
+
+}  // namespace og::world

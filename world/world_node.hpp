@@ -1,0 +1,97 @@
+// The world process: owns the scenario and the ground truth, waits for an
+// agent for every vehicle, steps the joint vehicle physics at the scenario's
+// dt, referees the controls and opinions it receives, and writes the episode
+// record (the same files as og_sim).
+#pragma once
+
+#include <atomic>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dds/convert.hpp"
+#include "dds/participant.hpp"
+#include "planning/qmdp.hpp"
+#include "record/record.hpp"
+
+namespace og::world {
+
+struct WorldOptions {
+  std::string out_dir = "out";
+  bool lockstep = true;        // false: real time
+  double time_scale = 1.0;     // real time: wall seconds per simulated second = 1 / time_scale
+  double join_timeout_s = 60;  // wait this long for an agent for every vehicle
+  double step_timeout_s = 10;  // lockstep: wait this long for a step's samples, then fall back
+  std::string world_id;
+};
+
+struct Counters {
+  int fallbacks = 0;        // controls the world substituted (safe control)
+  int deadline_misses = 0;  // real time: a vehicle's control for the step was not there
+  int rejected_samples = 0; // samples refused (bad value, unknown agent, wrong step, ...)
+  int clamped_controls = 0; // controls outside the box, clamped to it and used
+  int late_controls = 0;    // real time: controls that arrived after their step
+};
+
+class WorldNode {
+ public:
+  WorldNode(const Scenario& s, const WorldOptions& o, dds::Participant& p);
+  // Runs one episode; returns the process exit status (0: completed).
+  int run(const std::atomic<bool>& stop);
+
+  const Counters& counters() const { return counters_; }
+
+ private:
+  struct Agent {
+    std::string id;
+    int vehicle = 0;  // 0-based
+    bool ginod = false;
+    bool publishes_opinion = false;
+  };
+  struct OpinionSample {
+    Eigen::VectorXd z;
+    double lambda = 0.0;
+    double poi = 1.0;
+    bool modelled = false;
+  };
+
+  void poll();
+  void on_announcement(const og_msgs::AgentAnnouncement& a);
+  void on_control(const og_msgs::VehicleControl& c);
+  void on_opinion(const og_msgs::Opinion& o);
+  void reject(const std::string& why);
+
+  bool all_joined() const;
+  bool step_complete(int k) const;
+  std::vector<int> missing_vehicles() const;
+  void publish(og_msgs::EpisodeStatus status, const std::string& reason = "");
+  const OpinionSample* opinion_for(int vehicle, int step) const;
+  int finish(bool completed, const std::string& reason);
+
+  Scenario s_;
+  WorldOptions opt_;
+  dds::Participant& p_;
+  std::string digest_;
+  QmdpPlanner safety_;  // for the documented safe control
+  OptionLayout layout_;
+  dds::Wakeup wake_;
+  dds::Notifier announce_n_{wake_}, control_n_{wake_}, opinion_n_{wake_};
+  dds::fdds::DataWriter* state_w_ = nullptr;
+  dds::fdds::DataReader* announce_r_ = nullptr;
+  dds::fdds::DataReader* control_r_ = nullptr;
+  dds::fdds::DataReader* opinion_r_ = nullptr;
+
+  unsigned long long episode_ = 0;
+  int step_ = 0;
+  JointState x_;
+  std::map<std::string, Agent> agents_;
+  std::vector<std::string> owner_;                    // agent id per vehicle ("" if none)
+  std::vector<std::map<int, VehControl>> controls_;   // per vehicle: step -> control
+  std::vector<std::map<int, OpinionSample>> opinions_; // per vehicle: step -> opinion
+  Counters counters_;
+  EpisodeRecord record_;
+  std::optional<TrajectoryWriter> writer_;
+};
+
+}  // namespace og::world
