@@ -85,6 +85,19 @@ void GinodAgent::publish_opinion(int vehicle, int step, const OpinionUpdate& u, 
 void GinodAgent::plan(int k, const JointState& x, bool lockstep) {
   const int n = s_.num_vehicles();
   const bool continuing = k > 0 && last_step_ == k - 1;
+  // who publishes an opinion, who needs modelling (lockstep: know it first)
+  auto known = [&] {
+    poll_announcements();
+    for (int j = 0; j < n; ++j) {
+      if (publishes_[j] < 0) return false;
+    }
+    return true;
+  };
+  if (lockstep) {
+    wake_.wait_until(Clock::now() + std::chrono::duration<double>(opt_.opinion_timeout_s), known);
+  } else {
+    known();
+  }
   if (k == 0 || z_pred_.size() == 0) {
     o_.z = initial_opinions(s_);
     o_.zbar = o_.z;
@@ -200,6 +213,14 @@ int GinodAgent::run(const std::atomic<bool>& stop) {
         spdlog::info("waiting for the world (domain {})", p_.raw()->get_domain_id());
         last_note = Clock::now();
       }
+      continue;
+    }
+    if (world_id_.empty()) {
+      world_id_ = dds::str(st.world_id());
+      spdlog::info("following world '{}'", world_id_);
+    } else if (dds::str(st.world_id()) != world_id_) {
+      spdlog::warn("ignoring a state from another world '{}' on this domain",
+                   dds::str(st.world_id()));
       continue;
     }
     if (dds::str(st.scenario_digest()) != digest_) {

@@ -59,6 +59,7 @@ class GinodAgent {
   dds::fdds::DataReader* opinion_r_ = nullptr;
   dds::fdds::DataReader* announce_r_ = nullptr;
 
+  std::string world_id_;  // the world this agent follows (the first it sees)
   unsigned long long episode_ = 0;
   int last_step_ = -1;
   std::vector<int> publishes_;  // per vehicle: -1 unknown, 0 no, 1 yes (from announcements)

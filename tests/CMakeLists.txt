@@ -11,3 +11,4 @@ function(og_unit_test name)
 endfunction()
 
 add_subdirectory(unit)
+add_subdirectory(integration)

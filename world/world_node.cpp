@@ -1,5 +1,6 @@
 #include "world/world_node.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -20,11 +21,12 @@ WorldNode::WorldNode(const Scenario& s, const WorldOptions& o, dds::Participant&
   const int n = s_.num_vehicles();
   owner_.assign(n, "");
   controls_.resize(n);
+  plan_ms_.resize(n);
   opinions_.resize(n);
   x_.resize(kNx * n);
   for (int i = 0; i < n; ++i) x_.segment<kNx>(kNx * i) = s_.vehicles[i].x0;
   if (opt_.world_id.empty()) opt_.world_id = dds::process_id("world");
-  state_w_ = p_.make_writer(dds::TopicKind::State);
+  state_w_ = p_.make_writer(dds::TopicKind::State, &state_n_);
   announce_r_ = p_.make_reader(dds::TopicKind::Announce, &announce_n_);
   control_r_ = p_.make_reader(dds::TopicKind::Control, &control_n_);
   opinion_r_ = p_.make_reader(dds::TopicKind::Opinion, &opinion_n_);
@@ -111,6 +113,7 @@ void WorldNode::on_control(const og_msgs::VehicleControl& c) {
                  u(0), u(1));
   }
   controls_[ag.vehicle][k] = clipped;
+  plan_ms_[ag.vehicle][k] = std::isfinite(c.plan_ms()) ? c.plan_ms() : 0.0;
 }
 
 void WorldNode::on_opinion(const og_msgs::Opinion& o) {
@@ -216,10 +219,15 @@ int WorldNode::run(const std::atomic<bool>& stop) {
   spdlog::info("episode {}: waiting up to {} s for agents", episode_, opt_.join_timeout_s);
   publish(og_msgs::STATUS_WAITING);
   const auto join_deadline = Clock::now() + std::chrono::duration<double>(opt_.join_timeout_s);
-  // joined, and every agent's control writer matched (so no control is lost)
+  // joined, and every agent's endpoints matched ours, so that no state,
+  // control or opinion of the first step is lost or late
   const bool joined = wake_.wait_until(join_deadline, [&] {
     poll();
-    return stop || (all_joined() && control_n_.matched() >= static_cast<int>(agents_.size()));
+    int ginod = 0;
+    for (const auto& [id, a] : agents_) ginod += a.publishes_opinion;
+    const int na = static_cast<int>(agents_.size());
+    return stop || (all_joined() && control_n_.matched() >= na && state_n_.matched() >= na &&
+                    opinion_n_.matched() >= ginod);
   });
   if (stop) return finish(false, "stopped while waiting for agents");
   if (!joined) {
@@ -259,8 +267,13 @@ int WorldNode::run(const std::atomic<bool>& stop) {
     row.step = k;
     row.t = k * s_.dt;
     JointControl u(kNu * n);
+    double slowest = 0.0;
     for (int v = 0; v < n; ++v) {
       const VehState xv = x_.segment<kNx>(kNx * v);
+      if (auto pm = plan_ms_[v].find(k); pm != plan_ms_[v].end()) {
+        slowest = std::max(slowest, pm->second);
+      }
+      plan_ms_[v].erase(plan_ms_[v].begin(), plan_ms_[v].upper_bound(k));
       auto& slot = controls_[v];
       auto it = slot.find(k);
       VehControl uv;
@@ -298,7 +311,11 @@ int WorldNode::run(const std::atomic<bool>& stop) {
       slot.erase(slot.begin(), slot.lower_bound(k));
       opinions_[v].erase(opinions_[v].begin(), opinions_[v].lower_bound(k));
     }
-    row.plan_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    // the record's step time is the agents' planning compute (the slowest);
+    // the wall time of a lockstep step adds the communication
+    row.plan_ms = slowest;
+    step_plan_ms_.push_back(slowest);
+    step_wall_ms_.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     writer_->write(row);
     record_.steps.push_back(row);
     if (k % 10 == 0 || k + 1 == s_.steps) spdlog::info("{}", progress_line(s_, row));
@@ -321,6 +338,17 @@ int WorldNode::finish(bool completed, const std::string& reason) {
                           {"rejected_samples", counters_.rejected_samples},
                           {"clamped_controls", counters_.clamped_controls},
                           {"late_controls", counters_.late_controls}};
+    if (opt_.lockstep && !step_wall_ms_.empty()) {
+      // per-step communication overhead: wall time minus the slowest agent's compute
+      std::vector<double> over(step_wall_ms_.size()), wall = step_wall_ms_;
+      for (std::size_t i = 0; i < over.size(); ++i) over[i] = step_wall_ms_[i] - step_plan_ms_[i];
+      auto median = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        return v[v.size() / 2];
+      };
+      sum.extra_counters.emplace_back("step_wall_ms_median", median(wall));
+      sum.extra_counters.emplace_back("step_overhead_ms_median", median(over));
+    }
     const fs::path dir(opt_.out_dir);
     write_summary_json((dir / "summary.json").string(), sum);
     std::string err;

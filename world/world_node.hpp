@@ -77,6 +77,7 @@ class WorldNode {
   OptionLayout layout_;
   dds::Wakeup wake_;
   dds::Notifier announce_n_{wake_}, control_n_{wake_}, opinion_n_{wake_};
+  dds::WriterNotifier state_n_{wake_};
   dds::fdds::DataWriter* state_w_ = nullptr;
   dds::fdds::DataReader* announce_r_ = nullptr;
   dds::fdds::DataReader* control_r_ = nullptr;
@@ -88,6 +89,8 @@ class WorldNode {
   std::map<std::string, Agent> agents_;
   std::vector<std::string> owner_;                    // agent id per vehicle ("" if none)
   std::vector<std::map<int, VehControl>> controls_;   // per vehicle: step -> control
+  std::vector<std::map<int, double>> plan_ms_;        // per vehicle: step -> agent's compute time
+  std::vector<double> step_wall_ms_, step_plan_ms_;   // per step: wall time, slowest agent
   std::vector<std::map<int, OpinionSample>> opinions_; // per vehicle: step -> opinion
   Counters counters_;
   EpisodeRecord record_;

@@ -102,7 +102,7 @@ Participant::Participant(const DdsOptions& opt, const std::string& name) {
       throw DdsError("participant profile '" + opt.participant_profile + "' not found in '" +
                      opt.profiles_file + "'");
     }
-  } else if (!opt.lan) {
+  } else if (!opt.lan && opt.discovery_server.empty() && opt.peers.empty()) {
     // this host only: loopback UDP plus shared memory
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList.emplace_back("127.0.0.1");

@@ -8,6 +8,7 @@
 #include <condition_variable>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
@@ -24,9 +25,9 @@ namespace og::dds {
 
 namespace fdds = eprosima::fastdds::dds;
 
-// How a process joins the DDS network. Without a profile, discovery server
-// or peers, the participant stays on this host (loopback UDP and shared
-// memory): going multi-host is always an explicit choice.
+// How a process joins the DDS network. Without a profile, discovery server,
+// peers or --lan, the participant stays on this host (loopback UDP and
+// shared memory): going multi-host is always an explicit choice.
 struct DdsOptions {
   int domain = 0;
   std::string profiles_file;        // Fast DDS XML profiles (QoS of topics, participants)
@@ -138,6 +139,22 @@ class Notifier : public fdds::DataReaderListener {
   std::atomic<bool> ever_matched_{false};
   std::atomic<int> alive_{0};
   std::atomic<unsigned long> liveliness_changes_{0};
+};
+
+// A writer listener: wakes the process and keeps the matched-reader count.
+class WriterNotifier : public fdds::DataWriterListener {
+ public:
+  explicit WriterNotifier(Wakeup& w) : wake_(w) {}
+  void on_publication_matched(fdds::DataWriter*,
+                              const fdds::PublicationMatchedStatus& s) override {
+    matched_ = s.current_count;
+    wake_.bump();
+  }
+  int matched() const { return matched_; }
+
+ private:
+  Wakeup& wake_;
+  std::atomic<int> matched_{0};
 };
 
 // Takes every valid sample waiting in a reader.

@@ -86,12 +86,12 @@ struct LqGame {
     s.B.assign(np, MatB(nx, NU));
     s.Q.assign(np, MatX(nx, nx));
     s.l.assign(np, VecX(nx));
-    s.R.assign(np, MatU());
-    s.r.assign(np, VecU());
+    s.R.assign(np, MatU::Zero());
+    s.r.assign(np, VecU::Zero());
   }
   static void resize_solution(Solution& s, int nx, int np) {
     s.P.assign(np, MatP(NU, nx));
-    s.alpha.assign(np, VecU());
+    s.alpha.assign(np, VecU::Zero());
     s.Z.assign(np, MatX(nx, nx));
     s.zeta.assign(np, VecX(nx));
   }

@@ -270,7 +270,12 @@ void write_summary_json(const std::string& path, const EpisodeSummary& sum) {
                                   "' clashes with another field");
     }
   }
-  for (const auto& [name, value] : sum.extra_counters) j[name] = value;  // non-finite -> null
+  for (const auto& [name, value] : sum.extra_counters) {
+    // counts stay integers in the file; non-finite values become null
+    const bool integral = std::isfinite(value) && value == std::floor(value) &&
+                          std::abs(value) < 9.0e15;
+    j[name] = integral ? json(static_cast<long long>(value)) : json(value);
+  }
 
   // Atomic: readers see the old file or the complete new one, never a part.
   const std::string tmp = path + ".tmp";

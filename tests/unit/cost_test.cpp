@@ -281,7 +281,7 @@ TEST(ProximityTerm, TwoCarsCloserThanDprox) {
   Mat2 luu = Mat2::Zero();
   QuadRefs q{lx, lxx, lu, luu};
   prox.accumulate(x, u, 0, 1.0, q);
-  EXPECT_GT(lxx.block<2, 2>(0, 4).cwiseAbs().maxCoeff(), 1.0);
+  EXPECT_GT((lxx.block<2, 2>(0, 4).cwiseAbs().maxCoeff()), 1.0);
   // the proximity cost depends on the positions only
   EXPECT_EQ(lxx.col(PHI).cwiseAbs().maxCoeff() + lxx.col(V).cwiseAbs().maxCoeff(), 0.0);
 }
@@ -377,9 +377,9 @@ TEST(PlayerCost, E1ValueAtAPointEqualsTheModelMdSum) {
     return (std::exp(5.0 * (v - hi)) - 1.0) + (std::exp(5.0 * (lo - v)) - 1.0);
   };
   const double common = 0.1 * 0.1 + (2.6 - 3.0) * (2.6 - 3.0) + 50.0 * 0.0 + 50.0 * 0.0 +
-                        50.0 * 0.0 + 150.0 * 2.0 * std::exp((d - 7.0) * (d - 7.0)) +
-                        150.0 * 9.0 + 10.0 * 0.06 * 0.06 + 1.0 * 0.4 * 0.4 +
-                        50.0 * box(0.4, -2.0, 1.0) + 50.0 * box(-0.06, -0.1, 0.1);
+                        50.0 * 0.0 + 150.0 * 2.0 * std::exp((d - 7.0) * (d - 7.0)) + 150.0 * 9.0 +
+                        10.0 * 0.06 * 0.06 + 1.0 * 0.4 * 0.4 + 50.0 * box(0.4, -2.0, 1.0) +
+                        50.0 * box(-0.06, -0.1, 0.1);
   EXPECT_NEAR(make_player_cost(s, 0, 0).value(x, u, 0), common + 15.0 * 1.5 * 1.5, 1e-9);
   EXPECT_NEAR(make_player_cost(s, 0, 1).value(x, u, 0), common + 15.0 * 5.5 * 5.5, 1e-9);
 }
@@ -422,9 +422,9 @@ TEST(PlayerCost, E1QuadratiseMatchesFiniteDifferences) {
         const StackedFn f = [&](const VectorXd& y) {
           return pc.value(y.head(nx), VehControl(y.tail<kNu>()), self);
         };
-        compare_with_fd(f, stack(c.x, c.u), grad, hess,
-                        c.what + ", player " + std::to_string(self) + ", option " +
-                            std::to_string(option));
+        compare_with_fd(
+            f, stack(c.x, c.u), grad, hess,
+            c.what + ", player " + std::to_string(self) + ", option " + std::to_string(option));
       }
     }
   }

@@ -3,6 +3,8 @@
 // finite differences, Lemma 3's closed form, Theorems 1 and 2 and Corollary 1
 // on the paper form, the operational form's neutral equilibrium (section
 // 9.2), the row standardisation, the Price of Indecision and attention.
+#include "opinion/ginod.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -16,7 +18,6 @@
 #include <vector>
 
 #include "game/subgames.hpp"
-#include "opinion/ginod.hpp"
 #include "scenario/scenario.hpp"
 
 namespace og {
@@ -57,7 +58,8 @@ MatrixXd kernel() {
 MatrixXd kron(const MatrixXd& A, const MatrixXd& B) {
   MatrixXd K(A.rows() * B.rows(), A.cols() * B.cols());
   for (int i = 0; i < A.rows(); ++i) {
-    for (int j = 0; j < A.cols(); ++j) K.block(i * B.rows(), j * B.cols(), B.rows(), B.cols()) = A(i, j) * B;
+    for (int j = 0; j < A.cols(); ++j)
+      K.block(i * B.rows(), j * B.cols(), B.rows(), B.cols()) = A(i, j) * B;
   }
   return K;
 }
@@ -221,8 +223,10 @@ TEST(CombinationProbabilities, ThreeAgentsThreeOptionsAgainstFiniteDifferences) 
           fd = (p_at(zpp) - p_at(zpm) - p_at(zmp) + p_at(zmm)) / (4 * k * k);
         }
         for (int c = 0; c < 27; ++c) {
-          EXPECT_NEAR(probs.hessian(c)(a, b), fd(c), 2e-6) << "c=" << c << " (" << a << "," << b << ")";
-          EXPECT_NEAR(probs.hessian(c)(b, a), fd(c), 2e-6) << "c=" << c << " (" << b << "," << a << ")";
+          EXPECT_NEAR(probs.hessian(c)(a, b), fd(c), 2e-6)
+              << "c=" << c << " (" << a << "," << b << ")";
+          EXPECT_NEAR(probs.hessian(c)(b, a), fd(c), 2e-6)
+              << "c=" << c << " (" << b << "," << a << ")";
         }
       }
     }
@@ -319,7 +323,8 @@ TEST(Lemma3, NegativeHessianRowsAreGammaKronKernel) {
       const auto ev = sorted_eigenvalues(Hbold);
       std::vector<double> re;
       for (const auto& e : ev) re.push_back(e.real());
-      std::vector<double> want{0.0, 0.0, l.a1 + l.a2 - std::sqrt(disc), l.a1 + l.a2 + std::sqrt(disc)};
+      std::vector<double> want{0.0, 0.0, l.a1 + l.a2 - std::sqrt(disc),
+                               l.a1 + l.a2 + std::sqrt(disc)};
       std::sort(want.begin(), want.end());
       for (int i = 0; i < 4; ++i) EXPECT_NEAR(re[i], want[i], 1e-9 * scale);
     }
@@ -501,8 +506,8 @@ TEST(Corollary1, E1SubgamesAreEqualBeforePxLb) {
 
 TEST(OperationalForm, UniformOpinionsAreAnExactEquilibriumOfTheHessianTerm) {
   std::mt19937 gen(41);
-  for (const std::vector<int>& m : {std::vector<int>{2, 2}, std::vector<int>{3, 3, 3},
-                                    std::vector<int>{2, 3, 4}}) {
+  for (const std::vector<int>& m :
+       {std::vector<int>{2, 2}, std::vector<int>{3, 3, 3}, std::vector<int>{2, 3, 4}}) {
     const OptionLayout lay(m);
     CombinationProbabilities probs(lay);
     GinodConfig cfg;  // operational
@@ -576,9 +581,9 @@ TEST(PaperForm, RhsIsEquation10) {
       const int p = 1 - l;
       const double alpha = -rows(l, own + l), gamma = -rows(l, other + l);
       const double beta = -rows(l, own + p), eta = -rows(l, other + p);
-      want(l) = -d * dz(own + l) +
-                lambda * (std::tanh(alpha * dz(own + l) + gamma * dz(other + l)) +
-                          std::tanh(beta * dz(own + p) + eta * dz(other + p)) + b);
+      want(l) =
+          -d * dz(own + l) + lambda * (std::tanh(alpha * dz(own + l) + gamma * dz(other + l)) +
+                                       std::tanh(beta * dz(own + p) + eta * dz(other + p)) + b);
     }
     EXPECT_LT((g.rhs_paper(i, rows, dz, lambda) - want).cwiseAbs().maxCoeff(), 1e-14);
   }
@@ -626,7 +631,8 @@ TEST(StandardiseRows, ValuesAndDerivativeMatchFiniteDifferences) {
     const double mean = R.row(r).mean();
     const double var = (R.row(r).array() - mean).square().mean();
     EXPECT_NEAR(S.row(r).array().square().mean(), var / (var + eps), 1e-12);
-    for (int c = 0; c < 7; ++c) EXPECT_NEAR(S(r, c), (R(r, c) - mean) / std::sqrt(var + eps), 1e-14);
+    for (int c = 0; c < 7; ++c)
+      EXPECT_NEAR(S(r, c), (R(r, c) - mean) / std::sqrt(var + eps), 1e-14);
   }
   std::vector<MatrixXd> dR{random_matrix(gen, 3, 7, -1.0, 1.0), random_matrix(gen, 3, 7, -1.0, 1.0),
                            random_matrix(gen, 3, 7, -1.0, 1.0)};
@@ -636,15 +642,17 @@ TEST(StandardiseRows, ValuesAndDerivativeMatchFiniteDifferences) {
   ASSERT_EQ(dS.size(), 3u);
   const double h = 1e-6;
   for (int k = 0; k < 3; ++k) {
-    const MatrixXd fd = (standardise_rows(R + h * dR[k], eps) - standardise_rows(R - h * dR[k], eps)) / (2 * h);
+    const MatrixXd fd =
+        (standardise_rows(R + h * dR[k], eps) - standardise_rows(R - h * dR[k], eps)) / (2 * h);
     EXPECT_LT((dS[k] - fd).cwiseAbs().maxCoeff(), 1e-7) << "direction " << k;
   }
   // a small row: the epsilon dominates and the derivative is still right
   const MatrixXd small = 1e-4 * random_matrix(gen, 1, 4, -1.0, 1.0);
   std::vector<MatrixXd> ds{random_matrix(gen, 1, 4, -1e-4, 1e-4)}, dss;
   standardise_rows(small, eps, &ds, &dss);
-  const MatrixXd fd = (standardise_rows(small + 1e-9 * ds[0], eps) -
-                       standardise_rows(small - 1e-9 * ds[0], eps)) / 2e-9;
+  const MatrixXd fd =
+      (standardise_rows(small + 1e-9 * ds[0], eps) - standardise_rows(small - 1e-9 * ds[0], eps)) /
+      2e-9;
   EXPECT_LT((dss[0] - fd).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + fd.cwiseAbs().maxCoeff()));
 }
 
@@ -753,10 +761,11 @@ TEST(PriceOfIndecision, CappedAndNaNAndNormCutoff) {
     EXPECT_DOUBLE_EQ(g.price_of_indecision(0, Eigen::Vector4d(1.0, 1.0, 1000.0, 1000.0), z), 1.5);
     cfg.poi_cap = 10.0;
     const Ginod g10(lay, cfg, 0.2);
-    const double st = 499.5 / std::sqrt(499.5 * 499.5 + 1e-5);  // standardised (1, 1000) = (-st, st)
+    const double st =
+        499.5 / std::sqrt(499.5 * 499.5 + 1e-5);  // standardised (1, 1000) = (-st, st)
     const double s0 = 1.0 / (1.0 + std::exp(2.0 * st));
-    EXPECT_NEAR(g10.price_of_indecision(0, Eigen::Vector4d(1.0, 1.0, 1000.0, 1000.0), z),
-                0.5 / s0, 1e-9);
+    EXPECT_NEAR(g10.price_of_indecision(0, Eigen::Vector4d(1.0, 1.0, 1000.0, 1000.0), z), 0.5 / s0,
+                1e-9);
   }
   {
     GinodConfig cfg;

@@ -118,8 +118,7 @@ TEST(IlqSolver, E1PastPxLbIsConsistent) {
   const Scenario s = e1();
   JointState x(8);
   x << 31.0, 4.8, 0.05, 3.1, 36.0, 2.2, -0.03, 2.9;  // both lane costs switched on
-  for (const std::vector<int>& options :
-       {std::vector<int>{0, 1}, std::vector<int>{1, 1}}) {
+  for (const std::vector<int>& options : {std::vector<int>{0, 1}, std::vector<int>{1, 1}}) {
     const SubgameSolution sol = solve_subgame(s, options, x);
     check_solution(s, options, x, sol);
   }

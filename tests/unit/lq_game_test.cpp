@@ -2,6 +2,8 @@
 // solutions: a scalar two-player game solved in closed form, a one-player
 // vector problem against the textbook discrete LQR recursion, and singular
 // or non-finite data.
+#include "game/lq_game.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -10,8 +12,6 @@
 #include <random>
 #include <string>
 #include <vector>
-
-#include "game/lq_game.hpp"
 
 namespace og {
 namespace {
@@ -187,7 +187,9 @@ struct LqrData {
 LqrData random_lqr(int nx, int nu, int K, unsigned seed) {
   std::mt19937 gen(seed);
   std::normal_distribution<double> N(0.0, 1.0);
-  auto rnd = [&](int r, int c) { return MatrixXd(MatrixXd::NullaryExpr(r, c, [&] { return N(gen); })); };
+  auto rnd = [&](int r, int c) {
+    return MatrixXd(MatrixXd::NullaryExpr(r, c, [&] { return N(gen); }));
+  };
   LqrData d;
   for (int k = 0; k < K; ++k) {  // time-varying data
     d.A.push_back(MatrixXd::Identity(nx, nx) + 0.2 * rnd(nx, nx));
@@ -229,9 +231,8 @@ TEST(LqGameOnePlayer, MatchesTheDiscreteLqrRiccatiRecursion) {
   // textbook: Z_K = 0, P = (R + B'ZB)^-1 B'ZA, Z = Q + A'Z(A - BP)
   MatrixXd Z = MatrixXd::Zero(nx, nx);
   for (int k = K - 1; k >= 0; --k) {
-    const MatrixXd P = (d.R[k] + d.B[k].transpose() * Z * d.B[k])
-                           .ldlt()
-                           .solve(d.B[k].transpose() * Z * d.A[k]);
+    const MatrixXd P =
+        (d.R[k] + d.B[k].transpose() * Z * d.B[k]).ldlt().solve(d.B[k].transpose() * Z * d.A[k]);
     const MatrixXd Zk = d.Q[k] + d.A[k].transpose() * Z * (d.A[k] - d.B[k] * P);
     const double scale = 1.0 + Zk.cwiseAbs().maxCoeff();
     EXPECT_LT((sol[k].P[0] - P).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + P.cwiseAbs().maxCoeff()))
@@ -285,8 +286,9 @@ TEST(LqGameOnePlayer, AffineTermsGiveTheOptimalCostToGo) {
     for (int j = 0; j < nx; ++j) {
       VectorXd ej = zero;
       ej(j) = h;
-      const double Hij = (policy_cost(d, sol, ei + ej) - policy_cost(d, sol, ei) -
-                          policy_cost(d, sol, ej) + J0) / (h * h);
+      const double Hij =
+          (policy_cost(d, sol, ei + ej) - policy_cost(d, sol, ei) - policy_cost(d, sol, ej) + J0) /
+          (h * h);
       EXPECT_NEAR(Hij, sol[0].Z[0](i, j), 1e-8 * scale) << "Z_0(" << i << "," << j << ")";
     }
   }

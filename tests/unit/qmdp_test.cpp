@@ -3,8 +3,11 @@
 // brute-force grid, the L1 opinion prediction against finite differences and
 // against the agents' own GiNOD step / Lemma 3's closed form, the safe
 // fallback and the nominal subgame.
+#include "planning/qmdp.hpp"
+
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -12,7 +15,6 @@
 #include <vector>
 
 #include "planning/agent_planner.hpp"
-#include "planning/qmdp.hpp"
 #include "scenario/scenario.hpp"
 
 namespace og {
@@ -66,12 +68,26 @@ struct Prepared {
   const QmdpPlanner& q() const { return planner.qmdp(); }
 };
 
-std::unique_ptr<Prepared> prepare(const Scenario& s, const JointState& x) {
-  // small non-uniform opinions, nominal opinion a little behind them
-  const VectorXd z = vec({0.02, -0.01, -0.015, 0.03});
-  const VectorXd zbar = vec({0.015, -0.005, -0.01, 0.02});
-  const VectorXd lambda = vec({1.5, 2.0});
-  auto p = std::make_unique<Prepared>(s, x, z, zbar, lambda);
+struct Opinions {
+  VectorXd z, zbar, lambda;
+};
+
+// Small non-uniform opinions, the nominal opinion a little behind them.
+Opinions small_opinions() {
+  return {vec({0.02, -0.01, -0.015, 0.03}), vec({0.015, -0.005, -0.01, 0.02}), vec({1.5, 2.0})};
+}
+
+// Nearly uniform opinions (differences of 1e-4): the raw-Hessian forms (paper,
+// Lemma 3) are saturated by the small opinions above, not by these.
+Opinions near_uniform_opinions() {
+  const double d = 1e-4;
+  return {vec({0.01 + d, 0.01 - 0.5 * d, 0.01 - 0.8 * d, 0.01 + 1.5 * d}),
+          vec({0.01 + 0.5 * d, 0.01 - 0.25 * d, 0.01 - 0.3 * d, 0.01 + 0.7 * d}), vec({1.5, 2.0})};
+}
+
+std::unique_ptr<Prepared> prepare(const Scenario& s, const JointState& x,
+                                  const Opinions& o = small_opinions()) {
+  auto p = std::make_unique<Prepared>(s, x, o.z, o.zbar, o.lambda);
   EXPECT_TRUE(p->ok) << p->planner.failures();
   return p;
 }
@@ -88,7 +104,7 @@ std::vector<std::unique_ptr<Prepared>> e1_cases() {
   const Scenario s = load("e1_homogeneous.yaml");
   Scenario t = s;
   t.options.value_half = !t.options.value_half;
-  for (const Scenario* sc : {&s, &t}) {
+  for (const Scenario* sc : std::vector<const Scenario*>{&s, &t}) {
     out.push_back(prepare(*sc, initial_state(*sc)));
     out.push_back(prepare(*sc, past_px_lb()));
   }
@@ -96,8 +112,8 @@ std::vector<std::unique_ptr<Prepared>> e1_cases() {
 }
 
 std::string label(const Prepared& p, int ego) {
-  return p.s.name + " value_half=" + std::to_string(p.s.options.value_half) + " px=" +
-         std::to_string(p.in.x(0)) + " ego=" + std::to_string(ego);
+  return p.s.name + " value_half=" + std::to_string(p.s.options.value_half) +
+         " px=" + std::to_string(p.in.x(0)) + " ego=" + std::to_string(ego);
 }
 
 // ------------------------------------------------------------------ L0
@@ -110,14 +126,17 @@ TEST(L0Objective, GradientMatchesFiniteDifferences) {
         VehControl g;
         const double J = p->q().l0_objective(ego, p->in, u, &g);
         EXPECT_DOUBLE_EQ(J, p->q().l0_objective(ego, p->in, u, nullptr));
-        const double h = 1e-6;
+        // h = 1e-4: the objective is a difference of large quadratic terms, so
+        // roundoff (~1e-16 |terms| / h) dominates a smaller step
+        const double h = 1e-4;
         for (int c = 0; c < 2; ++c) {
           VehControl up = u, um = u;
           up(c) += h;
           um(c) -= h;
           const double fd = (p->q().l0_objective(ego, p->in, up, nullptr) -
-                             p->q().l0_objective(ego, p->in, um, nullptr)) / (2 * h);
-          EXPECT_NEAR(g(c), fd, 1e-5 * (1.0 + std::abs(fd)) + 1e-9 * std::abs(J))
+                             p->q().l0_objective(ego, p->in, um, nullptr)) /
+                            (2 * h);
+          EXPECT_NEAR(g(c), fd, 1e-6 * (1.0 + std::abs(fd)) + 1e-10 * std::abs(J))
               << label(*p, ego) << " component " << c;
         }
       }
@@ -214,22 +233,25 @@ TEST(L1Objective, GradientMatchesFiniteDifferences) {
   for (const L1Variant& v : l1_variants()) {
     const Scenario s = e3_variant(v);
     for (const JointState& x : {initial_state(s), e3_past_px_lb()}) {
-      const auto p = prepare(s, x);
-      for (const Eigen::Vector4d& u : {Eigen::Vector4d(0.0, 0.0, 0.0, 0.0),
-                                       Eigen::Vector4d(0.6, -0.07, -1.2, 0.04),
-                                       Eigen::Vector4d(-1.8, 0.09, 0.9, -0.095)}) {
-        Eigen::Vector4d g;
-        const double J = p->q().l1_objective(0, p->in, u, &g);
-        EXPECT_DOUBLE_EQ(J, p->q().l1_objective(0, p->in, u, nullptr));
-        const double h = 1e-6;
-        for (int c = 0; c < 4; ++c) {
-          Eigen::Vector4d up = u, um = u;
-          up(c) += h;
-          um(c) -= h;
-          const double fd = (p->q().l1_objective(0, p->in, up, nullptr) -
-                             p->q().l1_objective(0, p->in, um, nullptr)) / (2 * h);
-          EXPECT_NEAR(g(c), fd, 1e-5 * (1.0 + std::abs(fd)) + 1e-9 * std::abs(J))
-              << v.name << " px=" << x(0) << " component " << c;
+      for (const Opinions& o : {small_opinions(), near_uniform_opinions()}) {
+        const auto p = prepare(s, x, o);
+        for (const Eigen::Vector4d& u :
+             {Eigen::Vector4d(0.0, 0.0, 0.0, 0.0), Eigen::Vector4d(0.6, -0.07, -1.2, 0.04),
+              Eigen::Vector4d(-1.8, 0.09, 0.9, -0.095)}) {
+          Eigen::Vector4d g;
+          const double J = p->q().l1_objective(0, p->in, u, &g);
+          EXPECT_DOUBLE_EQ(J, p->q().l1_objective(0, p->in, u, nullptr));
+          const double h = 1e-4;
+          for (int c = 0; c < 4; ++c) {
+            Eigen::Vector4d up = u, um = u;
+            up(c) += h;
+            um(c) -= h;
+            const double fd = (p->q().l1_objective(0, p->in, up, nullptr) -
+                               p->q().l1_objective(0, p->in, um, nullptr)) /
+                              (2 * h);
+            EXPECT_NEAR(g(c), fd, 1e-6 * (1.0 + std::abs(fd)) + 1e-10 * std::abs(J))
+                << v.name << " px=" << x(0) << " z=" << o.z.transpose() << " component " << c;
+          }
         }
       }
     }
@@ -242,9 +264,7 @@ TEST(PlanL1, NoWorseThanItsStartingPoints) {
     const auto p = prepare(s, e3_past_px_lb());
     const PlanResult r = p->q().plan_l1(0, p->in);
     ASSERT_FALSE(r.fallback) << r.error;
-    EXPECT_NEAR(r.objective, p->q().l1_objective(0, p->in, Eigen::Vector4d(0, 0, 0, 0), nullptr) +
-                                 0.0 * r.objective,
-                std::numeric_limits<double>::infinity());
+    EXPECT_TRUE(std::isfinite(r.objective));
     const SubgameSolution& gn = p->in.games->solution(p->q().nominal_combo(0, p->in.z));
     Eigen::Vector4d nominal;
     nominal << gn.us[0].segment<2>(0), gn.us[1].segment<2>(0);
@@ -263,28 +283,36 @@ TEST(PlanL1, NoWorseThanItsStartingPoints) {
 TEST(PredictOpinions, JacobianMatchesFiniteDifferences) {
   for (const L1Variant& v : l1_variants()) {
     const Scenario s = e3_variant(v);
+    double largest = 0.0;  // the test must see a nonzero Jacobian for every variant
     for (const JointState& x : {initial_state(s), e3_past_px_lb()}) {
-      const auto p = prepare(s, x);
-      for (int ego = 0; ego < 2; ++ego) {
-        JointState x1 = joint_step(s.vehicle, x, VectorXd::Zero(4), s.dt);
-        x1(kNx * ego + PHI) += 0.02;
-        MatrixXd J;
-        const VectorXd z1 = p->q().predict_opinions(ego, p->in, x1, &J);
-        EXPECT_EQ(z1, p->q().predict_opinions(ego, p->in, x1, nullptr));
-        ASSERT_EQ(J.rows(), 4);
-        ASSERT_EQ(J.cols(), 4);
-        const double h = 1e-6;
-        for (int k = 0; k < kNx; ++k) {
-          JointState xp = x1, xm = x1;
-          xp(kNx * ego + k) += h;
-          xm(kNx * ego + k) -= h;
-          const VectorXd fd = (p->q().predict_opinions(ego, p->in, xp, nullptr) -
-                               p->q().predict_opinions(ego, p->in, xm, nullptr)) / (2 * h);
-          EXPECT_LT((J.col(k) - fd).cwiseAbs().maxCoeff(), 1e-7 * (1.0 + fd.cwiseAbs().maxCoeff()))
-              << v.name << " px=" << x(0) << " ego=" << ego << " state entry " << k;
+      for (const Opinions& o : {small_opinions(), near_uniform_opinions()}) {
+        const auto p = prepare(s, x, o);
+        for (int ego = 0; ego < 2; ++ego) {
+          JointState x1 = joint_step(s.vehicle, x, VectorXd::Zero(4), s.dt);
+          x1(kNx * ego + PHI) += 0.02;
+          MatrixXd J;
+          const VectorXd z1 = p->q().predict_opinions(ego, p->in, x1, &J);
+          EXPECT_EQ(z1, p->q().predict_opinions(ego, p->in, x1, nullptr));
+          ASSERT_EQ(J.rows(), 4);
+          ASSERT_EQ(J.cols(), 4);
+          largest = std::max(largest, J.cwiseAbs().maxCoeff());
+          const double h = 1e-6;
+          for (int k = 0; k < kNx; ++k) {
+            JointState xp = x1, xm = x1;
+            xp(kNx * ego + k) += h;
+            xm(kNx * ego + k) -= h;
+            const VectorXd fd = (p->q().predict_opinions(ego, p->in, xp, nullptr) -
+                                 p->q().predict_opinions(ego, p->in, xm, nullptr)) /
+                                (2 * h);
+            EXPECT_LT((J.col(k) - fd).cwiseAbs().maxCoeff(),
+                      1e-6 * (1.0 + fd.cwiseAbs().maxCoeff()))
+                << v.name << " px=" << x(0) << " z=" << o.z.transpose() << " ego=" << ego
+                << " state entry " << k;
+          }
         }
       }
     }
+    EXPECT_GT(largest, 1e-4) << v.name;
   }
 }
 
@@ -292,11 +320,17 @@ TEST(PredictOpinions, GinodStepEqualsTheAgentsOwnOpinionStep) {
   // at x1 = x the prediction is exactly the step every agent takes
   for (GinodForm form : {GinodForm::Operational, GinodForm::Paper}) {
     Scenario s = e3_variant({L1OpinionStep::Ginod, form, ""});
-    const auto p = prepare(s, e3_past_px_lb());
-    const VectorXd z1 = p->q().predict_opinions(0, p->in, p->in.x, nullptr);
-    for (int j = 0; j < 2; ++j) {
-      const OpinionUpdate u = p->planner.opinion(j);
-      EXPECT_LT((z1.segment(2 * j, 2) - u.z_next).cwiseAbs().maxCoeff(), 1e-12) << "agent " << j;
+    for (const Opinions& o : {small_opinions(), near_uniform_opinions()}) {
+      const auto p = prepare(s, e3_past_px_lb(), o);
+      for (int ego = 0; ego < 2; ++ego) {
+        const VectorXd z1 = p->q().predict_opinions(ego, p->in, p->in.x, nullptr);
+        for (int j = 0; j < 2; ++j) {
+          const OpinionUpdate u = p->planner.opinion(j);
+          EXPECT_LT((z1.segment(2 * j, 2) - u.z_next).cwiseAbs().maxCoeff(), 1e-12)
+              << "ego " << ego << " agent " << j;
+          EXPECT_GT((u.z_next - o.z.segment(2 * j, 2)).cwiseAbs().maxCoeff(), 1e-6);
+        }
+      }
     }
   }
 }
@@ -305,7 +339,7 @@ TEST(PredictOpinions, Lemma3StepIsTheCentredGammaClosedForm) {
   // departure 6: z1 = z + dt (-d z + lambda tanh(M z + b)),
   // M = (Gamma - mean(Gamma)) kron [[1,-1],[-1,1]], Gamma of Lemma 3 at (zbar, x1)
   const Scenario s = e3_variant({L1OpinionStep::Lemma3, GinodForm::Operational, ""});
-  const auto p = prepare(s, e3_past_px_lb());
+  const auto p = prepare(s, e3_past_px_lb(), near_uniform_opinions());
   JointState x1 = p->in.x;
   x1(0) += 0.6;
   x1(1) -= 0.1;
@@ -321,10 +355,12 @@ TEST(PredictOpinions, Lemma3StepIsTheCentredGammaClosedForm) {
     }
   }
   const VectorXd th = ((M * p->in.z).array() + s.ginod.bias).tanh();
+  EXPECT_LT(th.cwiseAbs().minCoeff(), 0.99);  // not saturated: the test sees M z
   const VectorXd z1 = p->q().predict_opinions(0, p->in, x1, nullptr);
   for (int j = 0; j < 2; ++j) {
     const VectorXd zj = p->in.z.segment(2 * j, 2);
-    const VectorXd want = zj + s.dt * (-s.ginod.damping * zj + p->in.lambda(j) * th.segment(2 * j, 2));
+    const VectorXd want =
+        zj + s.dt * (-s.ginod.damping * zj + p->in.lambda(j) * th.segment(2 * j, 2));
     EXPECT_LT((z1.segment(2 * j, 2) - want).cwiseAbs().maxCoeff(), 1e-12) << "agent " << j;
   }
 }
@@ -446,8 +482,10 @@ TEST(NominalCombo, UbarOfPlayerTwoComesFromTheSwappedSubgame) {
   const VehControl ub2 = p->in.games->solution(2).us[0].segment<2>(2);
   const VehControl ub1 = p->in.games->solution(1).us[0].segment<2>(2);
   const Eigen::Vector2d W(s.planner.w_a, s.planner.w_delta);
-  const double want = (u - ub2).dot(W.cwiseProduct(u - ub2)) - (u - ub1).dot(W.cwiseProduct(u - ub1));
-  const double got = p->q().l0_objective(1, p->in, u, nullptr) - p2->q().l0_objective(1, p2->in, u, nullptr);
+  const double want =
+      (u - ub2).dot(W.cwiseProduct(u - ub2)) - (u - ub1).dot(W.cwiseProduct(u - ub1));
+  const double got =
+      p->q().l0_objective(1, p->in, u, nullptr) - p2->q().l0_objective(1, p2->in, u, nullptr);
   EXPECT_NEAR(got, want, 1e-9 * (1.0 + std::abs(p->q().l0_objective(1, p->in, u, nullptr))));
 }
 

@@ -1,0 +1,96 @@
+#!/usr/bin/env bash
+# Launches the world and one agent per vehicle of a scenario as separate
+# processes on this host, waits for the episode, and says where the record is.
+#
+#   deploy/launch.sh --scenario deploy/scenarios/e1_homogeneous.yaml --out out/e1
+#
+# Options:
+#   --scenario FILE       scenario YAML (required)
+#   --out DIR             record directory (default out/<scenario name>)
+#   --clock MODE          lockstep (default) or realtime
+#   --time-scale X        real time: simulated seconds per wall second (default 1)
+#   --domain N            DDS domain (default 0)
+#   --external K:Y        vehicle K is driven by og_external_driver towards booth lane y = Y
+#   --taskset CPUS        pin every process to these CPUs (taskset -c CPUS)
+#   --bin DIR             where the binaries are (default build/)
+# Anything after `--` goes to every process (e.g. -- --profiles deploy/dds/profiles.xml).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+bin="${OG_BUILD_DIR:-$root/build}"
+scenario="" out="" clock="lockstep" scale="1" domain="0" cpus=""
+declare -A external=()
+extra=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --scenario) scenario="$2"; shift 2 ;;
+    --out) out="$2"; shift 2 ;;
+    --clock) clock="$2"; shift 2 ;;
+    --time-scale) scale="$2"; shift 2 ;;
+    --domain) domain="$2"; shift 2 ;;
+    --external) external["${2%%:*}"]="${2#*:}"; shift 2 ;;
+    --taskset) cpus="$2"; shift 2 ;;
+    --bin) bin="$2"; shift 2 ;;
+    --) shift; extra=("$@"); break ;;
+    *) echo "launch: unknown option '$1' (see the header of $0)" >&2; exit 2 ;;
+  esac
+done
+[ -n "$scenario" ] || { echo "launch: --scenario FILE is required" >&2; exit 2; }
+[ -f "$scenario" ] || { echo "launch: scenario '$scenario' not found" >&2; exit 2; }
+for b in og_world og_agent og_external_driver; do
+  f=$(find "$bin" -maxdepth 2 -name "$b" -type f -perm -u+x | head -n 1)
+  [ -n "$f" ] || { echo "launch: $b not found under $bin: build first (deploy/build.sh)" >&2; exit 2; }
+  declare "BIN_$b=$f"
+done
+vehicles=$("$BIN_og_world" --scenario "$scenario" --print-vehicles) || exit 2
+name=$(basename "$scenario" .yaml)
+out="${out:-$root/out/$name}"
+mkdir -p "$out/logs"
+pin=()
+[ -n "$cpus" ] && pin=(taskset -c "$cpus")
+
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+}
+trap cleanup EXIT INT TERM
+
+"${pin[@]}" "$BIN_og_world" --scenario "$scenario" --out "$out" --clock "$clock" \
+  --time-scale "$scale" --domain "$domain" "${extra[@]}" >"$out/logs/world.log" 2>&1 &
+world=$!
+while read -r k vname policy; do
+  if [ -n "${external[$k]:-}" ]; then
+    "${pin[@]}" "$BIN_og_external_driver" --vehicle "$k" --booth-y "${external[$k]}" \
+      --domain "$domain" >"$out/logs/car$k.log" 2>&1 &
+    echo "launch: vehicle $k ($vname): external driver towards y = ${external[$k]}"
+  else
+    "${pin[@]}" "$BIN_og_agent" --scenario "$scenario" --vehicle "$k" --domain "$domain" \
+      "${extra[@]}" >"$out/logs/car$k.log" 2>&1 &
+    echo "launch: vehicle $k ($vname): og_agent, $policy"
+  fi
+  pids+=($!)
+done <<<"$vehicles"
+echo "launch: world pid $world, $clock clock, domain $domain, logs in $out/logs/"
+
+tail -n +1 -f "$out/logs/world.log" --pid "$world" &
+tailer=$!
+set +e
+wait "$world"
+rc=$?
+set -e
+kill "$tailer" 2>/dev/null || true
+# agents leave by themselves once the episode is over; give them a moment
+for _ in $(seq 50); do
+  alive=0
+  for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+  [ $alive -eq 0 ] && break
+  sleep 0.1
+done
+if [ $rc -eq 0 ]; then
+  echo "launch: episode complete"
+  echo "launch: record  $out/trajectory.csv"
+  echo "launch: summary $out/summary.json"
+  echo "launch: plot    $out/episode.png"
+else
+  echo "launch: the world exited with status $rc; see $out/logs/" >&2
+fi
+exit $rc
