@@ -122,8 +122,13 @@ int main(int argc, char** argv) {
   Topic* ann_topic = dp->create_topic("og/announce", t_ann.get_type_name(), TOPIC_QOS_DEFAULT);
   Topic* state_topic = dp->create_topic("og/state", t_state.get_type_name(), TOPIC_QOS_DEFAULT);
   Topic* ctrl_topic = dp->create_topic("og/control", t_ctrl.get_type_name(), TOPIC_QOS_DEFAULT);
-  Publisher* pub = dp->create_publisher(PUBLISHER_QOS_DEFAULT);
-  Subscriber* sub = dp->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+  // partitions: the world speaks in "og_world", vehicle K's agent in "og_vehicleK"
+  PublisherQos pubq = PUBLISHER_QOS_DEFAULT;
+  pubq.partition().push_back(("og_vehicle" + std::to_string(a.vehicle)).c_str());
+  Publisher* pub = dp->create_publisher(pubq);
+  SubscriberQos subq = SUBSCRIBER_QOS_DEFAULT;
+  subq.partition().push_back("og_world");
+  Subscriber* sub = dp->create_subscriber(subq);
   DataReaderQos rq = sub->get_default_datareader_qos();
   rq.reliability().kind = RELIABLE_RELIABILITY_QOS;
   rq.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;

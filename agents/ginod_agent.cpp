@@ -17,12 +17,14 @@ GinodAgent::GinodAgent(const Scenario& s, const AgentOptions& o, dds::Participan
   received_.resize(n);
   if (opt_.agent_id.empty()) opt_.agent_id = dds::process_id("car" + std::to_string(o.vehicle + 1));
   // endpoints first, announcement last: when the world sees us, we can talk
-  state_r_ = p_.make_reader(dds::TopicKind::State, &state_n_);
-  opinion_r_ = p_.make_reader(dds::TopicKind::Opinion, &opinion_n_);
-  announce_r_ = p_.make_reader(dds::TopicKind::Announce, &announce_n_);
-  control_w_ = p_.make_writer(dds::TopicKind::Control);
-  opinion_w_ = p_.make_writer(dds::TopicKind::Opinion);
-  announce_w_ = p_.make_writer(dds::TopicKind::Announce);
+  const std::string mine = dds::vehicle_partition(o.vehicle + 1);
+  state_r_ = p_.make_reader(dds::TopicKind::State, dds::kWorldPartition, &state_n_);
+  opinion_r_ = p_.make_reader(dds::TopicKind::Opinion, dds::kAnyVehiclePartition, &opinion_n_);
+  announce_r_ =
+      p_.make_reader(dds::TopicKind::Announce, dds::kAnyVehiclePartition, &announce_n_);
+  control_w_ = p_.make_writer(dds::TopicKind::Control, mine);
+  opinion_w_ = p_.make_writer(dds::TopicKind::Opinion, mine);
+  announce_w_ = p_.make_writer(dds::TopicKind::Announce, mine);
 }
 
 void GinodAgent::announce() {

@@ -26,10 +26,16 @@ WorldNode::WorldNode(const Scenario& s, const WorldOptions& o, dds::Participant&
   x_.resize(kNx * n);
   for (int i = 0; i < n; ++i) x_.segment<kNx>(kNx * i) = s_.vehicles[i].x0;
   if (opt_.world_id.empty()) opt_.world_id = dds::process_id("world");
-  state_w_ = p_.make_writer(dds::TopicKind::State, &state_n_);
-  announce_r_ = p_.make_reader(dds::TopicKind::Announce, &announce_n_);
-  control_r_ = p_.make_reader(dds::TopicKind::Control, &control_n_);
-  opinion_r_ = p_.make_reader(dds::TopicKind::Opinion, &opinion_n_);
+  state_w_ = p_.make_writer(dds::TopicKind::State, dds::kWorldPartition, &state_n_);
+  for (int v = 0; v < n; ++v) {
+    const std::string part = dds::vehicle_partition(v + 1);
+    announce_n_.push_back(std::make_unique<dds::Notifier>(wake_));
+    control_n_.push_back(std::make_unique<dds::Notifier>(wake_));
+    opinion_n_.push_back(std::make_unique<dds::Notifier>(wake_));
+    announce_r_.push_back(p_.make_reader(dds::TopicKind::Announce, part, announce_n_.back().get()));
+    control_r_.push_back(p_.make_reader(dds::TopicKind::Control, part, control_n_.back().get()));
+    opinion_r_.push_back(p_.make_reader(dds::TopicKind::Opinion, part, opinion_n_.back().get()));
+  }
 }
 
 void WorldNode::reject(const std::string& why) {
@@ -37,13 +43,23 @@ void WorldNode::reject(const std::string& why) {
   spdlog::warn("rejected: {}", why);
 }
 
-void WorldNode::poll() {
-  for (const auto& a : dds::take_all<og_msgs::AgentAnnouncement>(announce_r_)) on_announcement(a);
-  for (const auto& c : dds::take_all<og_msgs::VehicleControl>(control_r_)) on_control(c);
-  for (const auto& o : dds::take_all<og_msgs::Opinion>(opinion_r_)) on_opinion(o);
+int WorldNode::matched(const std::vector<std::unique_ptr<dds::Notifier>>& n) {
+  int sum = 0;
+  for (const auto& x : n) sum += x->matched();
+  return sum;
 }
 
-void WorldNode::on_announcement(const og_msgs::AgentAnnouncement& a) {
+void WorldNode::poll() {
+  for (int v = 0; v < s_.num_vehicles(); ++v) {
+    for (const auto& a : dds::take_all<og_msgs::AgentAnnouncement>(announce_r_[v])) {
+      on_announcement(a, v);
+    }
+    for (const auto& c : dds::take_all<og_msgs::VehicleControl>(control_r_[v])) on_control(c, v);
+    for (const auto& o : dds::take_all<og_msgs::Opinion>(opinion_r_[v])) on_opinion(o, v);
+  }
+}
+
+void WorldNode::on_announcement(const og_msgs::AgentAnnouncement& a, int from) {
   const std::string id = dds::str(a.agent_id());
   const int n = s_.num_vehicles();
   if (a.idl_version() != og_msgs::CONTRACT_VERSION) {
@@ -59,6 +75,10 @@ void WorldNode::on_announcement(const og_msgs::AgentAnnouncement& a) {
                   ", the world's is " + digest_ + " (" + s_.name + "): not the same scenario");
   }
   const int v = static_cast<int>(a.vehicle()) - 1;
+  if (v != from) {
+    return reject("agent '" + id + "' claims vehicle " + std::to_string(v + 1) +
+                  " from vehicle " + std::to_string(from + 1) + "'s partition");
+  }
   if (!owner_[v].empty() && owner_[v] != id) {
     return reject("agent '" + id + "' claims vehicle " + std::to_string(v + 1) +
                   ", which agent '" + owner_[v] + "' already drives");
@@ -75,11 +95,15 @@ void WorldNode::on_announcement(const og_msgs::AgentAnnouncement& a) {
   owner_[v] = id;
 }
 
-void WorldNode::on_control(const og_msgs::VehicleControl& c) {
+void WorldNode::on_control(const og_msgs::VehicleControl& c, int from) {
   const std::string id = dds::str(c.agent_id());
   const auto it = agents_.find(id);
   if (it == agents_.end()) return reject("control from unknown agent id '" + id + "'");
   const Agent& ag = it->second;
+  if (ag.vehicle != from) {
+    return reject("control signed '" + id + "' (vehicle " + std::to_string(ag.vehicle + 1) +
+                  ") arrived from vehicle " + std::to_string(from + 1) + "'s partition");
+  }
   if (static_cast<int>(c.vehicle()) != ag.vehicle + 1) {
     return reject("agent '" + id + "' sent a control for vehicle " +
                   std::to_string(c.vehicle()) + " but drives vehicle " +
@@ -116,10 +140,14 @@ void WorldNode::on_control(const og_msgs::VehicleControl& c) {
   plan_ms_[ag.vehicle][k] = std::isfinite(c.plan_ms()) ? c.plan_ms() : 0.0;
 }
 
-void WorldNode::on_opinion(const og_msgs::Opinion& o) {
+void WorldNode::on_opinion(const og_msgs::Opinion& o, int from) {
   const std::string id = dds::str(o.agent_id());
   const auto it = agents_.find(id);
   if (it == agents_.end()) return reject("opinion from unknown agent id '" + id + "'");
+  if (it->second.vehicle != from) {
+    return reject("opinion signed '" + id + "' arrived from vehicle " + std::to_string(from + 1) +
+                  "'s partition");
+  }
   if (o.episode_id() != episode_) {
     return reject("opinion from agent '" + id + "' for another episode");
   }
@@ -226,8 +254,8 @@ int WorldNode::run(const std::atomic<bool>& stop) {
     int ginod = 0;
     for (const auto& [id, a] : agents_) ginod += a.publishes_opinion;
     const int na = static_cast<int>(agents_.size());
-    return stop || (all_joined() && control_n_.matched() >= na && state_n_.matched() >= na &&
-                    opinion_n_.matched() >= ginod);
+    return stop || (all_joined() && matched(control_n_) >= na && state_n_.matched() >= na &&
+                    matched(opinion_n_) >= ginod);
   });
   if (stop) return finish(false, "stopped while waiting for agents");
   if (!joined) {

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -57,9 +58,11 @@ class WorldNode {
   };
 
   void poll();
-  void on_announcement(const og_msgs::AgentAnnouncement& a);
-  void on_control(const og_msgs::VehicleControl& c);
-  void on_opinion(const og_msgs::Opinion& o);
+  // v: the vehicle whose partition the sample came from (0-based)
+  void on_announcement(const og_msgs::AgentAnnouncement& a, int v);
+  void on_control(const og_msgs::VehicleControl& c, int v);
+  void on_opinion(const og_msgs::Opinion& o, int v);
+  static int matched(const std::vector<std::unique_ptr<dds::Notifier>>& n);
   void reject(const std::string& why);
 
   bool all_joined() const;
@@ -76,12 +79,12 @@ class WorldNode {
   QmdpPlanner safety_;  // for the documented safe control
   OptionLayout layout_;
   dds::Wakeup wake_;
-  dds::Notifier announce_n_{wake_}, control_n_{wake_}, opinion_n_{wake_};
   dds::WriterNotifier state_n_{wake_};
   dds::fdds::DataWriter* state_w_ = nullptr;
-  dds::fdds::DataReader* announce_r_ = nullptr;
-  dds::fdds::DataReader* control_r_ = nullptr;
-  dds::fdds::DataReader* opinion_r_ = nullptr;
+  // one reader per vehicle partition and topic: a sample's vehicle is known
+  // from where it came, not from what it claims
+  std::vector<std::unique_ptr<dds::Notifier>> announce_n_, control_n_, opinion_n_;
+  std::vector<dds::fdds::DataReader*> announce_r_, control_r_, opinion_r_;
 
   unsigned long long episode_ = 0;
   int step_ = 0;

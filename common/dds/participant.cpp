@@ -182,14 +182,37 @@ fdds::DataReaderQos Participant::reader_qos(TopicKind t) const {
   return q;
 }
 
-fdds::DataWriter* Participant::make_writer(TopicKind t, fdds::DataWriterListener* l) {
-  auto* w = publisher_->create_datawriter(topics_[static_cast<int>(t)], writer_qos(t), l);
+fdds::Publisher* Participant::publisher(const std::string& partition) {
+  auto it = publishers_.find(partition);
+  if (it != publishers_.end()) return it->second;
+  fdds::PublisherQos q = fdds::PUBLISHER_QOS_DEFAULT;
+  q.partition().push_back(partition.c_str());
+  fdds::Publisher* p = participant_->create_publisher(q);
+  if (!p) throw DdsError("cannot create a publisher in partition " + partition);
+  return publishers_[partition] = p;
+}
+
+fdds::Subscriber* Participant::subscriber(const std::string& partition) {
+  auto it = subscribers_.find(partition);
+  if (it != subscribers_.end()) return it->second;
+  fdds::SubscriberQos q = fdds::SUBSCRIBER_QOS_DEFAULT;
+  q.partition().push_back(partition.c_str());
+  fdds::Subscriber* s = participant_->create_subscriber(q);
+  if (!s) throw DdsError("cannot create a subscriber in partition " + partition);
+  return subscribers_[partition] = s;
+}
+
+fdds::DataWriter* Participant::make_writer(TopicKind t, const std::string& partition,
+                                           fdds::DataWriterListener* l) {
+  auto* w = publisher(partition)->create_datawriter(topics_[static_cast<int>(t)], writer_qos(t), l);
   if (!w) throw DdsError(std::string("cannot create a writer on ") + topic_name(t));
   return w;
 }
 
-fdds::DataReader* Participant::make_reader(TopicKind t, fdds::DataReaderListener* l) {
-  auto* r = subscriber_->create_datareader(topics_[static_cast<int>(t)], reader_qos(t), l);
+fdds::DataReader* Participant::make_reader(TopicKind t, const std::string& partition,
+                                           fdds::DataReaderListener* l) {
+  auto* r =
+      subscriber(partition)->create_datareader(topics_[static_cast<int>(t)], reader_qos(t), l);
   if (!r) throw DdsError(std::string("cannot create a reader on ") + topic_name(t));
   return r;
 }

@@ -16,6 +16,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <map>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -43,6 +44,16 @@ enum class TopicKind { Announce, State, Control, Opinion };
 const char* topic_name(TopicKind t);
 const char* qos_profile_name(TopicKind t, bool writer);
 
+// DDS partitions say who speaks: the world publishes in "og_world", the agent
+// of vehicle K in "og_vehicleK" (its announcement, control and opinions).
+// A reader in one vehicle's partition knows whose samples it gets, and DDS
+// Security permissions confine each identity to its own partition.
+inline constexpr const char* kWorldPartition = "og_world";
+inline constexpr const char* kAnyVehiclePartition = "og_vehicle*";
+inline std::string vehicle_partition(int vehicle_1based) {
+  return "og_vehicle" + std::to_string(vehicle_1based);
+}
+
 class DdsError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -55,8 +66,11 @@ class Participant {
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
-  fdds::DataWriter* make_writer(TopicKind t, fdds::DataWriterListener* l = nullptr);
-  fdds::DataReader* make_reader(TopicKind t, fdds::DataReaderListener* l = nullptr);
+  // Endpoints in a partition (see vehicle_partition, kWorldPartition).
+  fdds::DataWriter* make_writer(TopicKind t, const std::string& partition,
+                                fdds::DataWriterListener* l = nullptr);
+  fdds::DataReader* make_reader(TopicKind t, const std::string& partition,
+                                fdds::DataReaderListener* l = nullptr);
 
   fdds::DomainParticipant* raw() { return participant_; }
 
@@ -67,8 +81,13 @@ class Participant {
 
  private:
   fdds::DomainParticipant* participant_ = nullptr;
-  fdds::Publisher* publisher_ = nullptr;
+  fdds::Publisher* publisher(const std::string& partition);
+  fdds::Subscriber* subscriber(const std::string& partition);
+
+  fdds::Publisher* publisher_ = nullptr;    // default partition: QoS profile look-ups
   fdds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, fdds::Publisher*> publishers_;
+  std::map<std::string, fdds::Subscriber*> subscribers_;
   std::vector<fdds::Topic*> topics_;
   bool have_profiles_ = false;
 };
