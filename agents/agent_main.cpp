@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   app.add_option("--world-timeout", opt.world_timeout_s,
                  "seconds without a world before this agent stops")
       ->check(CLI::PositiveNumber);
+  app.add_flag("--stay", opt.stay, "after an episode, wait for the world's next one");
   og::dds::add_dds_options(app, dds);
   CLI11_PARSE(app, argc, argv);
 

@@ -231,8 +231,11 @@ int GinodAgent::run(const std::atomic<bool>& stop) {
       return 2;
     }
     if (st.status() == og_msgs::STATUS_FINISHED) {
+      if (st.episode_id() == finished_) continue;
       spdlog::info("episode {} finished: {}", st.episode_id(), dds::str(st.status_reason()));
-      return 0;
+      if (!opt_.stay) return 0;
+      finished_ = st.episode_id();
+      continue;
     }
     if (st.status() == og_msgs::STATUS_ABORTED) {
       spdlog::error("episode {} aborted by the world: {}", st.episode_id(),

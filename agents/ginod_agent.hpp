@@ -23,6 +23,7 @@ struct AgentOptions {
   std::string agent_id;
   double opinion_timeout_s = 10.0;  // lockstep: wait this long for the others' opinions
   double world_timeout_s = 5.0;     // the world gone this long: exit
+  bool stay = false;                // after an episode, wait for the world's next one
 };
 
 class GinodAgent {
@@ -61,6 +62,7 @@ class GinodAgent {
 
   std::string world_id_;  // the world this agent follows (the first it sees)
   unsigned long long episode_ = 0;
+  unsigned long long finished_ = 0;  // last episode seen finished (with stay)
   int last_step_ = -1;
   std::vector<int> publishes_;  // per vehicle: -1 unknown, 0 no, 1 yes (from announcements)
   std::vector<std::string> owner_;

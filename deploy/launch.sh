@@ -11,13 +11,15 @@
 #   --time-scale X        real time: simulated seconds per wall second (default 1)
 #   --domain N            DDS domain (default 0)
 #   --external K:Y        vehicle K is driven by og_external_driver towards booth lane y = Y
+#   --episodes N          run N episodes back to back (records in OUT/episode-NNNN)
+#   --duration S          run episodes back to back for S wall seconds
 #   --taskset CPUS        pin every process to these CPUs (taskset -c CPUS)
 #   --bin DIR             where the binaries are (default build/)
 # Anything after `--` goes to every process (e.g. -- --profiles deploy/dds/profiles.xml).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="${OG_BUILD_DIR:-$root/build}"
-scenario="" out="" clock="lockstep" scale="1" domain="0" cpus=""
+scenario="" out="" clock="lockstep" scale="1" domain="0" cpus="" episodes="1" duration="0"
 declare -A external=()
 extra=()
 while [ $# -gt 0 ]; do
@@ -29,6 +31,8 @@ while [ $# -gt 0 ]; do
     --domain) domain="$2"; shift 2 ;;
     --external) external["${2%%:*}"]="${2#*:}"; shift 2 ;;
     --taskset) cpus="$2"; shift 2 ;;
+    --episodes) episodes="$2"; shift 2 ;;
+    --duration) duration="$2"; shift 2 ;;
     --bin) bin="$2"; shift 2 ;;
     --) shift; extra=("$@"); break ;;
     *) echo "launch: unknown option '$1' (see the header of $0)" >&2; exit 2 ;;
@@ -47,6 +51,8 @@ out="${out:-$root/out/$name}"
 mkdir -p "$out/logs"
 pin=()
 [ -n "$cpus" ] && pin=(taskset -c "$cpus")
+agent_extra=()
+if [ "$episodes" != "1" ] || [ "$duration" != "0" ]; then agent_extra=(--stay); fi
 
 pids=()
 cleanup() {
@@ -55,7 +61,8 @@ cleanup() {
 trap cleanup EXIT INT TERM
 
 "${pin[@]}" "$BIN_og_world" --scenario "$scenario" --out "$out" --clock "$clock" \
-  --time-scale "$scale" --domain "$domain" "${extra[@]}" >"$out/logs/world.log" 2>&1 &
+  --time-scale "$scale" --domain "$domain" --episodes "$episodes" --duration "$duration" \
+  "${extra[@]}" >"$out/logs/world.log" 2>&1 &
 world=$!
 while read -r k vname policy; do
   if [ -n "${external[$k]:-}" ]; then
@@ -64,7 +71,7 @@ while read -r k vname policy; do
     echo "launch: vehicle $k ($vname): external driver towards y = ${external[$k]}"
   else
     "${pin[@]}" "$BIN_og_agent" --scenario "$scenario" --vehicle "$k" --domain "$domain" \
-      "${extra[@]}" >"$out/logs/car$k.log" 2>&1 &
+      "${agent_extra[@]}" "${extra[@]}" >"$out/logs/car$k.log" 2>&1 &
     echo "launch: vehicle $k ($vname): og_agent, $policy"
   fi
   pids+=($!)
@@ -85,7 +92,9 @@ for _ in $(seq 50); do
   [ $alive -eq 0 ] && break
   sleep 0.1
 done
-if [ $rc -eq 0 ]; then
+if [ $rc -eq 0 ] && [ ${#agent_extra[@]} -gt 0 ]; then
+  echo "launch: episodes complete: $(ls -d "$out"/episode-* | wc -l) records in $out/episode-*/"
+elif [ $rc -eq 0 ]; then
   echo "launch: episode complete"
   echo "launch: record  $out/trajectory.csv"
   echo "launch: summary $out/summary.json"

@@ -3,6 +3,7 @@
 //
 //   og_world --scenario deploy/scenarios/e1_homogeneous.yaml --out out/e1 --clock lockstep
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -23,7 +24,16 @@ int main(int argc, char** argv) {
   og::dds::DdsOptions dds;
   bool print_vehicles = false;
   app.add_option("--scenario", scenario_path, "scenario YAML file")->required();
-  app.add_option("--out", opt.out_dir, "output directory for the episode record");
+  std::string out_dir = "out";
+  int episodes = 1;
+  double duration_s = 0.0;
+  app.add_option("--out", out_dir, "output directory for the episode record");
+  app.add_option("--episodes", episodes,
+                 "episodes to run back to back (records in OUT/episode-NNNN when > 1)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--duration", duration_s,
+                 "run episodes back to back for this many wall seconds (records as above)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--clock", clock, "lockstep (deterministic) or realtime")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--time-scale", opt.time_scale, "real time: simulated seconds per wall second")
@@ -61,7 +71,18 @@ int main(int argc, char** argv) {
   try {
     og::dds::Participant p(dds, "og_world");
     og::world::WorldNode w(s, opt, p);
-    rc = w.run(g_stop);
+    const bool many = episodes > 1 || duration_s > 0.0;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto elapsed = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
+    for (int e = 1;; ++e) {
+      char name[32];
+      std::snprintf(name, sizeof name, "episode-%04d", e);
+      rc = w.run(g_stop, many ? out_dir + "/" + name : out_dir);
+      if (rc != 0 || g_stop) break;
+      if (duration_s > 0.0 ? elapsed() >= duration_s : e >= episodes) break;
+    }
   } catch (const std::exception& e) {
     spdlog::error("og_world: {}", e.what());
     return 1;

@@ -237,8 +237,24 @@ void WorldNode::publish(og_msgs::EpisodeStatus status, const std::string& reason
   state_w_->write(&m);
 }
 
-int WorldNode::run(const std::atomic<bool>& stop) {
+void WorldNode::reset(const std::string& out_dir) {
+  const int n = s_.num_vehicles();
   episode_ = dds::new_episode_id();
+  out_dir_ = out_dir;
+  step_ = 0;
+  for (int i = 0; i < n; ++i) x_.segment<kNx>(kNx * i) = s_.vehicles[i].x0;
+  for (auto& c : controls_) c.clear();
+  for (auto& p : plan_ms_) p.clear();
+  for (auto& o : opinions_) o.clear();
+  step_wall_ms_.clear();
+  step_plan_ms_.clear();
+  counters_ = Counters{};
+  record_ = EpisodeRecord{};
+  writer_.reset();
+}
+
+int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
+  reset(out_dir);
   const int n = s_.num_vehicles();
   spdlog::info("world '{}': scenario '{}' (digest {}), {} vehicles, {} steps of {} s, {} clock{}",
                opt_.world_id, s_.name, digest_, n, s_.steps, s_.dt,
@@ -268,8 +284,14 @@ int WorldNode::run(const std::atomic<bool>& stop) {
   }
 
   std::error_code ec;
-  fs::create_directories(opt_.out_dir, ec);
-  writer_.emplace((fs::path(opt_.out_dir) / "trajectory.csv").string(), s_);
+  fs::create_directories(out_dir_, ec);
+  if (ec) {
+    spdlog::error("cannot create the record directory '{}': {}", out_dir_, ec.message());
+    publish(og_msgs::STATUS_ABORTED, "cannot write the record");
+    return 1;
+  }
+  writer_.emplace((fs::path(out_dir_) / "trajectory.csv").string(), s_);
+  write_summary(false);  // a record exists, and says it is partial, from the start
   const Eigen::VectorXd z0 = initial_opinions(s_);
   const double period = s_.dt / opt_.time_scale;
   auto tick = Clock::now();
@@ -346,39 +368,47 @@ int WorldNode::run(const std::atomic<bool>& stop) {
     step_wall_ms_.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     writer_->write(row);
     record_.steps.push_back(row);
+    if (k % 10 == 9) write_summary(false);
     if (k % 10 == 0 || k + 1 == s_.steps) spdlog::info("{}", progress_line(s_, row));
     x_ = joint_step(s_.vehicle, x_, u, s_.dt);
   }
   return finish(true, "");
 }
 
-int WorldNode::finish(bool completed, const std::string& reason) {
+EpisodeSummary WorldNode::write_summary(bool completed) {
   const int n = s_.num_vehicles();
   record_.final_state.clear();
   for (int i = 0; i < n; ++i) record_.final_state.push_back(x_.segment<kNx>(kNx * i));
   record_.partial = !completed;
+  EpisodeSummary sum = summarize(s_, record_);
+  sum.extra_counters = {{"fallbacks", counters_.fallbacks},
+                        {"deadline_misses", counters_.deadline_misses},
+                        {"rejected_samples", counters_.rejected_samples},
+                        {"clamped_controls", counters_.clamped_controls},
+                        {"late_controls", counters_.late_controls}};
+  if (opt_.lockstep && !step_wall_ms_.empty()) {
+    // per-step communication overhead: wall time minus the slowest agent's compute
+    std::vector<double> over(step_wall_ms_.size()), wall = step_wall_ms_;
+    for (std::size_t i = 0; i < over.size(); ++i) over[i] = step_wall_ms_[i] - step_plan_ms_[i];
+    auto median = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      return v[v.size() / 2];
+    };
+    sum.extra_counters.emplace_back("step_wall_ms_median", median(wall));
+    sum.extra_counters.emplace_back("step_overhead_ms_median", median(over));
+  }
+  // atomic (temporary file + rename): a reader never sees half a summary
+  write_summary_json((fs::path(out_dir_) / "summary.json").string(), sum);
+  return sum;
+}
+
+int WorldNode::finish(bool completed, const std::string& reason) {
+  const int n = s_.num_vehicles();
   publish(completed ? og_msgs::STATUS_FINISHED : og_msgs::STATUS_ABORTED,
           completed ? "episode complete" : reason);
   if (writer_) {
-    EpisodeSummary sum = summarize(s_, record_);
-    sum.extra_counters = {{"fallbacks", counters_.fallbacks},
-                          {"deadline_misses", counters_.deadline_misses},
-                          {"rejected_samples", counters_.rejected_samples},
-                          {"clamped_controls", counters_.clamped_controls},
-                          {"late_controls", counters_.late_controls}};
-    if (opt_.lockstep && !step_wall_ms_.empty()) {
-      // per-step communication overhead: wall time minus the slowest agent's compute
-      std::vector<double> over(step_wall_ms_.size()), wall = step_wall_ms_;
-      for (std::size_t i = 0; i < over.size(); ++i) over[i] = step_wall_ms_[i] - step_plan_ms_[i];
-      auto median = [](std::vector<double> v) {
-        std::sort(v.begin(), v.end());
-        return v[v.size() / 2];
-      };
-      sum.extra_counters.emplace_back("step_wall_ms_median", median(wall));
-      sum.extra_counters.emplace_back("step_overhead_ms_median", median(over));
-    }
-    const fs::path dir(opt_.out_dir);
-    write_summary_json((dir / "summary.json").string(), sum);
+    const EpisodeSummary sum = write_summary(completed);
+    const fs::path dir(out_dir_);
     std::string err;
     if (!plot_episode((dir / "episode.png").string(), s_, record_, &err)) {
       spdlog::warn("episode.png not drawn: {}", err);

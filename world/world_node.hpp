@@ -19,7 +19,6 @@
 namespace og::world {
 
 struct WorldOptions {
-  std::string out_dir = "out";
   bool lockstep = true;        // false: real time
   double time_scale = 1.0;     // real time: wall seconds per simulated second = 1 / time_scale
   double join_timeout_s = 60;  // wait this long for an agent for every vehicle
@@ -38,8 +37,10 @@ struct Counters {
 class WorldNode {
  public:
   WorldNode(const Scenario& s, const WorldOptions& o, dds::Participant& p);
-  // Runs one episode; returns the process exit status (0: completed).
-  int run(const std::atomic<bool>& stop);
+  // Runs one episode (a new episode id, the scenario's initial state), its
+  // record in out_dir; returns the process exit status (0: completed). The
+  // agents that joined stay registered for the next episode.
+  int run(const std::atomic<bool>& stop, const std::string& out_dir);
 
   const Counters& counters() const { return counters_; }
 
@@ -71,6 +72,9 @@ class WorldNode {
   void publish(og_msgs::EpisodeStatus status, const std::string& reason = "");
   const OpinionSample* opinion_for(int vehicle, int step) const;
   int finish(bool completed, const std::string& reason);
+  void reset(const std::string& out_dir);
+  // summary.json of the record so far (partial unless completed)
+  EpisodeSummary write_summary(bool completed);
 
   Scenario s_;
   WorldOptions opt_;
@@ -87,6 +91,7 @@ class WorldNode {
   std::vector<dds::fdds::DataReader*> announce_r_, control_r_, opinion_r_;
 
   unsigned long long episode_ = 0;
+  std::string out_dir_;
   int step_ = 0;
   JointState x_;
   std::map<std::string, Agent> agents_;
