@@ -40,12 +40,37 @@ void GinodAgent::announce() {
   announce_w_->write(&a);
 }
 
+// Announcements only tell this agent who died (their liveliness): which
+// agent drives which vehicle comes from the world's state, the authority.
 void GinodAgent::poll_announcements() {
-  for (const auto& a : dds::take_all<og_msgs::AgentAnnouncement>(announce_r_)) {
-    const int v = static_cast<int>(a.vehicle()) - 1;
-    if (v < 0 || v >= s_.num_vehicles() || dds::str(a.scenario_digest()) != digest_) continue;
-    publishes_[v] = a.publishes_opinion() ? 1 : 0;
-    owner_[v] = dds::str(a.agent_id());
+  std::vector<dds::fdds::SampleInfo> infos;
+  std::vector<dds::fdds::InstanceHandle_t> gone;
+  const auto anns = dds::take_all<og_msgs::AgentAnnouncement>(announce_r_, infos, gone);
+  for (std::size_t i = 0; i < anns.size(); ++i) {
+    const std::string id = dds::str(anns[i].agent_id());
+    handles_[id] = {infos[i].instance_handle, infos[i].publication_handle};
+    dead_.erase(id);
+  }
+  auto mark = [&](const dds::fdds::InstanceHandle_t& h, bool by_writer) {
+    for (const auto& [id, hh] : handles_) {
+      if ((by_writer ? hh.second : hh.first) == h && !dead_.count(id)) {
+        dead_.insert(id);
+        spdlog::warn("agent '{}' is gone: modelling its opinion", id);
+      }
+    }
+  };
+  for (const auto& h : gone) mark(h, false);
+  for (const auto& h : announce_n_.take_lost()) mark(h, true);
+  for (int j = 0; j < s_.num_vehicles(); ++j) {
+    if (publishes_[j] == 1 && dead_.count(owner_[j])) publishes_[j] = 0;
+  }
+}
+
+void GinodAgent::update_registry(const og_msgs::WorldState& st) {
+  for (int j = 0; j < s_.num_vehicles() && j < static_cast<int>(st.slots().size()); ++j) {
+    const og_msgs::VehicleSlot& sl = st.slots()[j];
+    owner_[j] = dds::str(sl.agent_id());
+    publishes_[j] = sl.agent_present() && sl.publishes_opinion() && !dead_.count(owner_[j]);
   }
 }
 
@@ -84,30 +109,51 @@ void GinodAgent::publish_opinion(int vehicle, int step, const OpinionUpdate& u, 
   opinion_w_->write(&m);
 }
 
-void GinodAgent::plan(int k, const JointState& x, bool lockstep) {
+// Joining a running episode (a restart, or a missed step): the opinions of
+// step k as the world recorded them, and for this agent's own vehicle the
+// last opinion and attention it published before (served by the world's
+// transient-local state), never the neutral opinion.
+void GinodAgent::resume(int k, const og_msgs::WorldState& st) {
   const int n = s_.num_vehicles();
-  const bool continuing = k > 0 && last_step_ == k - 1;
-  // who publishes an opinion, who needs modelling (lockstep: know it first)
-  auto known = [&] {
-    poll_announcements();
-    for (int j = 0; j < n; ++j) {
-      if (publishes_[j] < 0) return false;
+  Eigen::VectorXd z = o_.z.size() ? o_.z : initial_opinions(s_);
+  Eigen::VectorXd lambda =
+      o_.lambda.size() ? o_.lambda : Eigen::VectorXd::Constant(n, s_.ginod.lambda0);
+  for (int j = 0; j < n && j < static_cast<int>(st.slots().size()); ++j) {
+    const og_msgs::VehicleSlot& sl = st.slots()[j];
+    const int mj = layout_.num_options(j), oj = layout_.offset(j);
+    const bool own = j == opt_.vehicle && static_cast<int>(sl.own_z().size()) == mj;
+    const std::vector<double>& src = own ? sl.own_z() : sl.z();
+    if (static_cast<int>(src.size()) != mj) continue;
+    const Eigen::VectorXd zj = Eigen::Map<const Eigen::VectorXd>(src.data(), mj);
+    const double lj = own ? sl.own_lambda() : sl.lambda();
+    if (!zj.allFinite() || !std::isfinite(lj)) continue;
+    z.segment(oj, mj) = zj;
+    lambda(j) = lj;
+    if (own) {
+      spdlog::info("joining at step {}: resuming from my last published opinion (step {}): "
+                   "z = [{}], lambda = {:.3f}", k, sl.own_step(),
+                   fmt::join(src.begin(), src.end(), ", "), lj);
     }
-    return true;
-  };
-  if (lockstep) {
-    wake_.wait_until(Clock::now() + std::chrono::duration<double>(opt_.opinion_timeout_s), known);
-  } else {
-    known();
   }
-  if (k == 0 || z_pred_.size() == 0) {
+  o_.z = z;
+  o_.zbar = z;
+  o_.lambda = lambda;
+}
+
+void GinodAgent::plan(int k, const og_msgs::WorldState& st) {
+  const int n = s_.num_vehicles();
+  const JointState x = dds::get_state(st, n);
+  const bool lockstep = st.lockstep();
+  const bool continuing = k > 0 && last_step_ == k - 1;
+  update_registry(st);
+  poll_announcements();
+  if (k == 0) {
     o_.z = initial_opinions(s_);
     o_.zbar = o_.z;
     o_.lambda = Eigen::VectorXd::Constant(n, s_.ginod.lambda0);
-    z_pred_ = o_.z;
-    lambda_pred_ = o_.lambda;
-  }
-  if (k > 0) {
+  } else if (!continuing) {
+    resume(k, st);
+  } else {
     // z_k of the others: their own samples, else this agent's model of them
     if (lockstep) {
       const auto deadline = Clock::now() + std::chrono::duration<double>(opt_.opinion_timeout_s);
@@ -115,17 +161,15 @@ void GinodAgent::plan(int k, const JointState& x, bool lockstep) {
         poll_announcements();
         poll_opinions();
         for (int j = 0; j < n; ++j) {
-          if (j != opt_.vehicle && publishes_[j] != 0 && !received_[j].count(k)) return false;
+          if (j != opt_.vehicle && publishes_[j] == 1 && !received_[j].count(k)) return false;
         }
         return true;
       });
       if (!all) spdlog::warn("step {}: an opinion did not arrive in time; using my model", k);
     } else {
-      poll_announcements();
       poll_opinions();
     }
-    Eigen::VectorXd z = continuing ? z_pred_ : o_.z;
-    Eigen::VectorXd lambda = continuing ? lambda_pred_ : o_.lambda;
+    Eigen::VectorXd z = z_pred_, lambda = lambda_pred_;
     for (int j = 0; j < n; ++j) {
       if (j == opt_.vehicle || received_[j].empty()) continue;
       auto it = received_[j].find(k);
@@ -138,11 +182,13 @@ void GinodAgent::plan(int k, const JointState& x, bool lockstep) {
       z.segment(layout_.offset(j), layout_.num_options(j)) = it->second.z;
       lambda(j) = it->second.lambda;
     }
-    o_.zbar = continuing ? o_.z : z;
+    o_.zbar = o_.z;
     o_.z = z;
     o_.lambda = lambda;
-    for (auto& r : received_) r.erase(r.begin(), r.lower_bound(k));
   }
+  for (auto& r : received_) r.erase(r.begin(), r.lower_bound(k));
+  z_pred_ = o_.z;
+  lambda_pred_ = o_.lambda;
 
   const auto t0 = Clock::now();
   planner_.prepare(x, o_);
@@ -253,7 +299,7 @@ int GinodAgent::run(const std::atomic<bool>& stop) {
     const int k = static_cast<int>(st.step());
     if (k <= last_step_) continue;
     try {
-      plan(k, dds::get_state(st, s_.num_vehicles()), st.lockstep());
+      plan(k, st);
     } catch (const std::exception& e) {
       spdlog::error("step {}: {}", k, e.what());
     }

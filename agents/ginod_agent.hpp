@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -42,7 +43,9 @@ class GinodAgent {
   void announce();
   void poll_opinions();
   void poll_announcements();
-  void plan(int k, const JointState& x, bool lockstep);
+  void plan(int k, const og_msgs::WorldState& st);
+  void resume(int k, const og_msgs::WorldState& st);
+  void update_registry(const og_msgs::WorldState& st);
   void publish_opinion(int vehicle, int step, const OpinionUpdate& u, bool modelled);
 
   Scenario s_;
@@ -64,7 +67,11 @@ class GinodAgent {
   unsigned long long episode_ = 0;
   unsigned long long finished_ = 0;  // last episode seen finished (with stay)
   int last_step_ = -1;
-  std::vector<int> publishes_;  // per vehicle: -1 unknown, 0 no, 1 yes (from announcements)
+  std::vector<int> publishes_;  // per vehicle: 1 if its agent publishes its own opinion
+  // per agent id: its announcement instance and writer
+  std::map<std::string, std::pair<dds::fdds::InstanceHandle_t, dds::fdds::InstanceHandle_t>>
+      handles_;
+  std::set<std::string> dead_;  // agents whose liveliness was lost
   std::vector<std::string> owner_;
   std::vector<std::map<int, Received>> received_;  // per vehicle: step -> own opinion sample
   OpinionState o_;                  // z_k, z_{k-1}, lambda_k of every agent

@@ -22,6 +22,8 @@ WorldNode::WorldNode(const Scenario& s, const WorldOptions& o, dds::Participant&
   owner_.assign(n, "");
   controls_.resize(n);
   plan_ms_.resize(n);
+  own_.resize(n);
+  pending_.resize(n);
   opinions_.resize(n);
   x_.resize(kNx * n);
   for (int i = 0; i < n; ++i) x_.segment<kNx>(kNx * i) = s_.vehicles[i].x0;
@@ -51,15 +53,57 @@ int WorldNode::matched(const std::vector<std::unique_ptr<dds::Notifier>>& n) {
 
 void WorldNode::poll() {
   for (int v = 0; v < s_.num_vehicles(); ++v) {
-    for (const auto& a : dds::take_all<og_msgs::AgentAnnouncement>(announce_r_[v])) {
-      on_announcement(a, v);
-    }
+    std::vector<dds::fdds::SampleInfo> infos;
+    std::vector<dds::fdds::InstanceHandle_t> gone;
+    const auto anns = dds::take_all<og_msgs::AgentAnnouncement>(announce_r_[v], infos, gone);
+    for (std::size_t i = 0; i < anns.size(); ++i) on_announcement(anns[i], v, infos[i]);
+    for (const auto& h : gone) on_agent_gone(v, h, false);
+    for (const auto& h : announce_n_[v]->take_lost()) on_agent_gone(v, h, true);
     for (const auto& c : dds::take_all<og_msgs::VehicleControl>(control_r_[v])) on_control(c, v);
     for (const auto& o : dds::take_all<og_msgs::Opinion>(opinion_r_[v])) on_opinion(o, v);
   }
 }
 
-void WorldNode::on_announcement(const og_msgs::AgentAnnouncement& a, int from) {
+// An agent is gone when its announcement writer lost liveliness (by_writer)
+// or its announcement instance lost its writers. Its vehicle is free: a
+// waiting claim takes it over, else the vehicle gets the safe control until
+// an agent joins.
+void WorldNode::on_agent_gone(int v, const dds::fdds::InstanceHandle_t& handle, bool by_writer) {
+  auto& pend = pending_[v];
+  pend.erase(std::remove_if(pend.begin(), pend.end(),
+                            [&](const Agent& a) {
+                              return by_writer ? a.writer == handle : a.handle == handle;
+                            }),
+             pend.end());
+  for (auto& [id, a] : agents_) {
+    if (a.vehicle != v || !a.alive) continue;
+    if (!(by_writer ? a.writer == handle : a.handle == handle)) continue;
+    a.alive = false;
+    if (owner_[v] != id) continue;
+    owner_[v].clear();
+    spdlog::warn("vehicle {}: agent '{}' is gone (liveliness lost) at step {}", v + 1, id, step_);
+    if (!pend.empty()) {
+      const Agent next = pend.front();
+      pend.erase(pend.begin());
+      agents_[next.id] = next;
+      owner_[v] = next.id;
+      spdlog::info("vehicle {}: agent '{}' joined at step {} (it was waiting for the vehicle)",
+                   v + 1, next.id, step_);
+    } else {
+      spdlog::warn("vehicle {}: safe fallback control until an agent joins", v + 1);
+    }
+  }
+}
+
+bool WorldNode::any_ginod_present() const {
+  for (const auto& [id, a] : agents_) {
+    if (a.ginod && a.alive && owner_[a.vehicle] == id) return true;
+  }
+  return false;
+}
+
+void WorldNode::on_announcement(const og_msgs::AgentAnnouncement& a, int from,
+                                const dds::fdds::SampleInfo& info) {
   const std::string id = dds::str(a.agent_id());
   const int n = s_.num_vehicles();
   if (a.idl_version() != og_msgs::CONTRACT_VERSION) {
@@ -79,17 +123,24 @@ void WorldNode::on_announcement(const og_msgs::AgentAnnouncement& a, int from) {
     return reject("agent '" + id + "' claims vehicle " + std::to_string(v + 1) +
                   " from vehicle " + std::to_string(from + 1) + "'s partition");
   }
+  Agent ag{id, v, a.kind() == og_msgs::AGENT_GINOD, a.publishes_opinion(), true,
+           info.instance_handle, info.publication_handle};
   if (!owner_[v].empty() && owner_[v] != id) {
+    // kept: if the current agent turns out to be gone, this one takes over
+    if (std::none_of(pending_[v].begin(), pending_[v].end(),
+                     [&](const Agent& p) { return p.id == id; })) {
+      pending_[v].push_back(ag);
+    }
     return reject("agent '" + id + "' claims vehicle " + std::to_string(v + 1) +
                   ", which agent '" + owner_[v] + "' already drives");
   }
   if (agents_.count(id) && agents_[id].vehicle != v) {
     return reject("agent '" + id + "' changed its vehicle; ignored");
   }
-  Agent ag{id, v, a.kind() == og_msgs::AGENT_GINOD, a.publishes_opinion()};
-  if (!agents_.count(id)) {
-    spdlog::info("vehicle {}: agent '{}' joined ({}, {})", v + 1, id, dds::to_string(a.kind()),
-                 a.publishes_opinion() ? "publishes its opinion" : "opinion modelled by others");
+  if (!agents_.count(id) || !agents_[id].alive) {
+    spdlog::info("vehicle {}: agent '{}' joined ({}, {}){}", v + 1, id, dds::to_string(a.kind()),
+                 a.publishes_opinion() ? "publishes its opinion" : "opinion modelled by others",
+                 step_ > 0 ? fmt::format(" at step {}", step_) : "");
   }
   agents_[id] = ag;
   owner_[v] = id;
@@ -104,10 +155,30 @@ void WorldNode::on_control(const og_msgs::VehicleControl& c, int from) {
     return reject("control signed '" + id + "' (vehicle " + std::to_string(ag.vehicle + 1) +
                   ") arrived from vehicle " + std::to_string(from + 1) + "'s partition");
   }
+  if (owner_[ag.vehicle] != id) {
+    return reject("control from agent '" + id + "', which does not drive vehicle " +
+                  std::to_string(ag.vehicle + 1) + " (any more)");
+  }
   if (static_cast<int>(c.vehicle()) != ag.vehicle + 1) {
     return reject("agent '" + id + "' sent a control for vehicle " +
                   std::to_string(c.vehicle()) + " but drives vehicle " +
                   std::to_string(ag.vehicle + 1));
+  }
+  VehControl u(c.accel(), c.steer());
+  if (!u.allFinite()) {
+    return reject("control from agent '" + id + "' is not finite (a=" +
+                  std::to_string(c.accel()) + ", delta=" + std::to_string(c.steer()) + ")");
+  }
+  // Outside the control box: by rounding (up to 1e-6) it is clamped and
+  // counted; by more it is rejected, so the step keeps the agent's own
+  // control or falls back, and a bad sample never drives a vehicle.
+  const VehControl clipped = s_.vehicle.clip(u);
+  if ((clipped - u).cwiseAbs().maxCoeff() > 1e-6) {
+    return reject("control from agent '" + id + "' outside the control box (a=" +
+                  std::to_string(u(0)) + " in [" + std::to_string(s_.vehicle.a_min) + ", " +
+                  std::to_string(s_.vehicle.a_max) + "], delta=" + std::to_string(u(1)) +
+                  " in [" + std::to_string(s_.vehicle.delta_min) + ", " +
+                  std::to_string(s_.vehicle.delta_max) + "])");
   }
   if (c.episode_id() != episode_) {
     return reject("control from agent '" + id + "' for another episode (" +
@@ -125,17 +196,7 @@ void WorldNode::on_control(const og_msgs::VehicleControl& c, int from) {
   if (k > step_) {
     return reject("control from agent '" + id + "' for future step " + std::to_string(k));
   }
-  VehControl u(c.accel(), c.steer());
-  if (!u.allFinite()) {
-    return reject("control from agent '" + id + "' is not finite (a=" +
-                  std::to_string(c.accel()) + ", delta=" + std::to_string(c.steer()) + ")");
-  }
-  const VehControl clipped = s_.vehicle.clip(u);
-  if (clipped != u) {
-    ++counters_.clamped_controls;
-    spdlog::warn("control from agent '{}' outside the box (a={}, delta={}): clamped", id,
-                 u(0), u(1));
-  }
+  if (clipped != u) ++counters_.clamped_controls;
   controls_[ag.vehicle][k] = clipped;
   plan_ms_[ag.vehicle][k] = std::isfinite(c.plan_ms()) ? c.plan_ms() : 0.0;
 }
@@ -174,6 +235,9 @@ void WorldNode::on_opinion(const og_msgs::Opinion& o, int from) {
   if (!smp.z.allFinite() || !std::isfinite(smp.lambda) || !std::isfinite(smp.poi)) {
     return reject("opinion from agent '" + id + "' holds a non-finite number");
   }
+  if (!smp.modelled && static_cast<int>(o.step()) > own_[v].step) {
+    own_[v] = OwnOpinion{smp.z, smp.lambda, static_cast<int>(o.step())};
+  }
   auto& slot = opinions_[v];
   const auto have = slot.find(static_cast<int>(o.step()));
   // the vehicle's own agent wins over a model of it
@@ -198,14 +262,15 @@ std::vector<int> WorldNode::missing_vehicles() const {
 
 // Lockstep: every vehicle's control for k and, for every vehicle with an
 // opinion source, its opinion for k + 1.
+// A vehicle without an agent (gone) is not waited for: it gets the safe
+// control, and its opinion is what the GiNOD agents model of it.
 bool WorldNode::step_complete(int k) const {
-  bool any_ginod = false;
-  for (const auto& [id, a] : agents_) any_ginod = any_ginod || a.ginod;
+  const bool any_ginod = any_ginod_present();
   for (int v = 0; v < s_.num_vehicles(); ++v) {
-    if (!controls_[v].count(k)) return false;
-    const Agent& a = agents_.at(owner_[v]);
-    const bool has_source = a.publishes_opinion || any_ginod;
-    if (has_source && !opinions_[v].count(k + 1)) return false;
+    const bool present = !owner_[v].empty();
+    if (present && !controls_[v].count(k)) return false;
+    const bool own = present && agents_.at(owner_[v]).publishes_opinion;
+    if ((own || any_ginod) && !opinions_[v].count(k + 1)) return false;
   }
   return true;
 }
@@ -230,6 +295,22 @@ void WorldNode::publish(og_msgs::EpisodeStatus status, const std::string& reason
   m.dt(s_.dt);
   m.scenario_digest(digest_);
   dds::put_state(m, x_);
+  m.slots().resize(s_.num_vehicles());
+  for (int v = 0; v < s_.num_vehicles(); ++v) {
+    og_msgs::VehicleSlot& sl = m.slots()[v];
+    sl.agent_id(owner_[v]);
+    sl.agent_present(!owner_[v].empty());
+    sl.publishes_opinion(!owner_[v].empty() && agents_.at(owner_[v]).publishes_opinion);
+    if (z_now_.size() == owner_.size() && z_now_[v].allFinite()) {
+      sl.z(std::vector<double>(z_now_[v].data(), z_now_[v].data() + z_now_[v].size()));
+      sl.lambda(lambda_now_[v]);
+    }
+    if (own_[v].step >= 0) {
+      sl.own_z(std::vector<double>(own_[v].z.data(), own_[v].z.data() + own_[v].z.size()));
+      sl.own_lambda(own_[v].lambda);
+      sl.own_step(static_cast<uint32_t>(own_[v].step));
+    }
+  }
   m.status(status);
   m.status_reason(reason);
   m.lockstep(opt_.lockstep);
@@ -246,6 +327,11 @@ void WorldNode::reset(const std::string& out_dir) {
   for (auto& c : controls_) c.clear();
   for (auto& p : plan_ms_) p.clear();
   for (auto& o : opinions_) o.clear();
+  for (auto& o : own_) o = OwnOpinion{};
+  const Eigen::VectorXd z0 = initial_opinions(s_);
+  z_now_.assign(n, Eigen::VectorXd());
+  lambda_now_.assign(n, s_.ginod.lambda0);
+  for (int v = 0; v < n; ++v) z_now_[v] = z0.segment(layout_.offset(v), layout_.num_options(v));
   step_wall_ms_.clear();
   step_plan_ms_.clear();
   counters_ = Counters{};
@@ -292,13 +378,22 @@ int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
   }
   writer_.emplace((fs::path(out_dir_) / "trajectory.csv").string(), s_);
   write_summary(false);  // a record exists, and says it is partial, from the start
-  const Eigen::VectorXd z0 = initial_opinions(s_);
   const double period = s_.dt / opt_.time_scale;
   auto tick = Clock::now();
   for (step_ = 0; step_ < s_.steps; ++step_) {
     if (stop) return finish(false, "stopped by signal");
     const int k = step_;
     const auto t0 = Clock::now();
+    // z_k and lambda_k of every vehicle, as its agent (or a model of it) said
+    for (int v = 0; k > 0 && v < n; ++v) {
+      if (const OpinionSample* o = opinion_for(v, k)) {
+        z_now_[v] = o->z;
+        lambda_now_[v] = o->lambda;
+      } else {
+        z_now_[v].setConstant(std::nan(""));
+        lambda_now_[v] = std::nan("");
+      }
+    }
     publish(og_msgs::STATUS_RUNNING);
     if (opt_.lockstep) {
       const auto deadline = t0 + std::chrono::duration<double>(opt_.step_timeout_s);
@@ -326,36 +421,32 @@ int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
       plan_ms_[v].erase(plan_ms_[v].begin(), plan_ms_[v].upper_bound(k));
       auto& slot = controls_[v];
       auto it = slot.find(k);
+      // The step's control; in real time a control one step late is reused
+      // once (a deadline miss); anything older, or an agent that is gone,
+      // gets the documented safe control (a fallback).
       VehControl uv;
+      const bool present = !owner_[v].empty();
       if (it != slot.end()) {
         uv = it->second;
-      } else if (!opt_.lockstep && !slot.empty()) {
+      } else if (!opt_.lockstep && present && !slot.empty() && slot.rbegin()->first == k - 1) {
         ++counters_.deadline_misses;
-        uv = slot.rbegin()->second;  // the newest control it has
+        uv = slot.rbegin()->second;
         spdlog::warn("step {}: no control from vehicle {} in time: deadline miss, reusing step "
-                     "{}'s", k, v + 1, slot.rbegin()->first);
+                     "{}'s", k, v + 1, k - 1);
       } else {
-        if (!opt_.lockstep) ++counters_.deadline_misses;
+        if (!opt_.lockstep && present) ++counters_.deadline_misses;
         ++counters_.fallbacks;
         uv = safety_.safe_control(xv);
-        spdlog::warn("step {}: no control from vehicle {}: safe fallback control", k, v + 1);
+        spdlog::warn("step {}: no control from vehicle {}{}: safe fallback control", k, v + 1,
+                     present ? "" : " (no agent)");
       }
       u.segment<kNu>(kNu * v) = uv;
       row.x.push_back(xv);
       row.u.push_back(uv);
-      const int m = layout_.num_options(v);
-      Eigen::VectorXd z = Eigen::VectorXd::Constant(m, std::nan(""));
-      double lambda = std::nan(""), poi = std::nan("");
-      if (k == 0) {
-        z = z0.segment(layout_.offset(v), m);
-        lambda = s_.ginod.lambda0;
-      } else if (const OpinionSample* o = opinion_for(v, k)) {
-        z = o->z;
-        lambda = o->lambda;
-      }
+      double poi = std::nan("");
       if (const OpinionSample* o = opinion_for(v, k + 1)) poi = o->poi;
-      row.z.push_back(z);
-      row.lambda.push_back(lambda);
+      row.z.push_back(z_now_[v]);
+      row.lambda.push_back(lambda_now_[v]);
       row.poi.push_back(poi);
       // keep only what later steps can still ask for
       slot.erase(slot.begin(), slot.lower_bound(k));

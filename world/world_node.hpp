@@ -30,7 +30,7 @@ struct Counters {
   int fallbacks = 0;        // controls the world substituted (safe control)
   int deadline_misses = 0;  // real time: a vehicle's control for the step was not there
   int rejected_samples = 0; // samples refused (bad value, unknown agent, wrong step, ...)
-  int clamped_controls = 0; // controls outside the box, clamped to it and used
+  int clamped_controls = 0; // controls outside the box by rounding (<= 1e-6), clamped and used
   int late_controls = 0;    // real time: controls that arrived after their step
 };
 
@@ -50,6 +50,14 @@ class WorldNode {
     int vehicle = 0;  // 0-based
     bool ginod = false;
     bool publishes_opinion = false;
+    bool alive = true;  // false once its liveliness was lost
+    dds::fdds::InstanceHandle_t handle;  // its announcement instance
+    dds::fdds::InstanceHandle_t writer;  // its announcement writer (liveliness)
+  };
+  struct OwnOpinion {  // the last opinion a vehicle's own agent published
+    Eigen::VectorXd z;
+    double lambda = 0.0;
+    int step = -1;
   };
   struct OpinionSample {
     Eigen::VectorXd z;
@@ -60,7 +68,10 @@ class WorldNode {
 
   void poll();
   // v: the vehicle whose partition the sample came from (0-based)
-  void on_announcement(const og_msgs::AgentAnnouncement& a, int v);
+  void on_announcement(const og_msgs::AgentAnnouncement& a, int v,
+                       const dds::fdds::SampleInfo& info);
+  void on_agent_gone(int v, const dds::fdds::InstanceHandle_t& handle, bool by_writer);
+  bool any_ginod_present() const;
   void on_control(const og_msgs::VehicleControl& c, int v);
   void on_opinion(const og_msgs::Opinion& o, int v);
   static int matched(const std::vector<std::unique_ptr<dds::Notifier>>& n);
@@ -95,11 +106,15 @@ class WorldNode {
   int step_ = 0;
   JointState x_;
   std::map<std::string, Agent> agents_;
+  std::vector<std::vector<Agent>> pending_;  // per vehicle: claims waiting for it to be free
   std::vector<std::string> owner_;                    // agent id per vehicle ("" if none)
   std::vector<std::map<int, VehControl>> controls_;   // per vehicle: step -> control
   std::vector<std::map<int, double>> plan_ms_;        // per vehicle: step -> agent's compute time
   std::vector<double> step_wall_ms_, step_plan_ms_;   // per step: wall time, slowest agent
   std::vector<std::map<int, OpinionSample>> opinions_; // per vehicle: step -> opinion
+  std::vector<OwnOpinion> own_;                       // per vehicle
+  std::vector<Eigen::VectorXd> z_now_;                // per vehicle: z_k as recorded
+  std::vector<double> lambda_now_;
   Counters counters_;
   EpisodeRecord record_;
   std::optional<TrajectoryWriter> writer_;

@@ -4,6 +4,8 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <sstream>
 
@@ -84,6 +86,86 @@ void split_host_port(const std::string& s, std::string& host, int& port) {
   port = c == std::string::npos ? 11811 : std::stoi(s.substr(c + 1));
 }
 
+// DDS Security (deploy/security/make_security.sh writes this layout):
+//   DIR/ca.pem                   identity CA and permissions CA
+//   DIR/governance.p7s           governance document signed by the CA
+//   DIR/NAME/cert.pem, key.pem   the identity NAME
+//   DIR/NAME/permissions.p7s     its permissions signed by the CA
+constexpr std::uint32_t kSecureSocketBuffer = 4u << 20;  // bursts overflow 208 KB (measured)
+
+void add_security(fdds::DomainParticipantQos& qos, const DdsOptions& opt) {
+  namespace fs = std::filesystem;
+  using DP = rtps::DiscoveryProtocol_t;
+  const DP protocol = qos.wire_protocol().builtin.discovery_config.discoveryProtocol;
+  const char* env_ds = std::getenv("ROS_DISCOVERY_SERVER");
+  std::string via;
+  if (!opt.discovery_server.empty()) {
+    via = "--discovery-server " + opt.discovery_server;
+  } else if (env_ds && *env_ds) {
+    via = std::string("ROS_DISCOVERY_SERVER=") + env_ds;
+  } else if (protocol == DP::CLIENT || protocol == DP::SUPER_CLIENT || protocol == DP::SERVER ||
+             protocol == DP::BACKUP) {
+    via = "participant profile '" + opt.participant_profile + "'";
+  }
+  if (!via.empty()) {
+    throw DdsError(
+        "DDS Security cannot be combined with a discovery server in Fast DDS 2.9.1 (an "
+        "assertion in its security manager; fixed only in later releases), asked for by " +
+        via + ": use multicast discovery (--lan) or unicast initial peers (--peers) with --secure");
+  }
+  if (opt.identity.empty()) throw DdsError("--secure needs an identity (--identity NAME)");
+  std::error_code ec;
+  const fs::path dir = fs::absolute(opt.secure_dir, ec);
+  if (ec || !fs::is_directory(dir)) {
+    throw DdsError("DDS Security directory '" + opt.secure_dir + "' not found");
+  }
+  const fs::path id = dir / opt.identity;
+  auto file = [&](const fs::path& p) {
+    const fs::path c = fs::weakly_canonical(p, ec);
+    if (!fs::is_regular_file(c, ec)) {
+      throw DdsError("DDS Security file missing: " + p.string() + " (identity '" + opt.identity +
+                     "' in " + dir.string() + "; make it with deploy/security/make_security.sh)");
+    }
+    return "file://" + c.string();
+  };
+  const std::string ca = file(dir / "ca.pem");
+  const std::string governance = file(dir / "governance.p7s");
+  const std::string cert = file(id / "cert.pem");
+  const std::string key = file(id / "key.pem");
+  const std::string permissions = file(id / "permissions.p7s");
+  auto& props = qos.properties().properties();
+  auto set = [&](const std::string& name, const std::string& value) {
+    for (auto& p : props) {
+      if (p.name() == name) {
+        p.value(value);
+        return;
+      }
+    }
+    props.emplace_back(name, value);
+  };
+  set("dds.sec.auth.plugin", "builtin.PKI-DH");
+  set("dds.sec.auth.builtin.PKI-DH.identity_ca", ca);
+  set("dds.sec.auth.builtin.PKI-DH.identity_certificate", cert);
+  set("dds.sec.auth.builtin.PKI-DH.private_key", key);
+  set("dds.sec.access.plugin", "builtin.Access-Permissions");
+  set("dds.sec.access.builtin.Access-Permissions.permissions_ca", ca);
+  set("dds.sec.access.builtin.Access-Permissions.governance", governance);
+  set("dds.sec.access.builtin.Access-Permissions.permissions", permissions);
+  set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  // larger socket buffers: secure traffic comes in bursts (handshakes, bigger
+  // samples) that overflow the default 208 KB buffers
+  qos.transport().send_socket_buffer_size = kSecureSocketBuffer;
+  qos.transport().listen_socket_buffer_size = kSecureSocketBuffer;
+  for (auto& t : qos.transport().user_transports) {
+    if (auto* sock = dynamic_cast<eprosima::fastdds::rtps::SocketTransportDescriptor*>(t.get())) {
+      if (sock->sendBufferSize < kSecureSocketBuffer) sock->sendBufferSize = kSecureSocketBuffer;
+      if (sock->receiveBufferSize < kSecureSocketBuffer) {
+        sock->receiveBufferSize = kSecureSocketBuffer;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 Participant::Participant(const DdsOptions& opt, const std::string& name) {
@@ -112,6 +194,15 @@ Participant::Participant(const DdsOptions& opt, const std::string& name) {
     qos.transport().use_builtin_transports = false;
   }
   qos.name(name);
+  // Quick discovery (a restarted agent rejoins within a second) and a short
+  // participant lease: a killed process is unmatched, and its agent known to
+  // be gone, within 2 s (Fast DDS 2.9 detects a dead writer by its
+  // participant's lease, whatever the writer's liveliness lease says).
+  auto& disc = qos.wire_protocol().builtin.discovery_config;
+  disc.initial_announcements.count = 10;
+  disc.initial_announcements.period = eprosima::fastrtps::Duration_t(0, 50000000);
+  disc.leaseDuration = eprosima::fastrtps::Duration_t(2, 0);
+  disc.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(0, 400000000);
   if (!opt.peers.empty()) {
     std::stringstream ss(opt.peers);
     std::string ip;
@@ -131,12 +222,18 @@ Participant::Participant(const DdsOptions& opt, const std::string& name) {
     rtps::IPLocator::setIPv4(loc, host);
     loc.port = static_cast<uint32_t>(port);
     server.metatrafficUnicastLocatorList.push_back(loc);
-    auto& disc = qos.wire_protocol().builtin.discovery_config;
     disc.discoveryProtocol = rtps::DiscoveryProtocol_t::CLIENT;
     disc.m_DiscoveryServers.push_back(server);
   }
+  if (!opt.secure_dir.empty()) add_security(qos, opt);
   participant_ = factory->create_participant(opt.domain, qos);
-  if (!participant_) throw DdsError("cannot create the DDS participant '" + name + "'");
+  if (!participant_) {
+    throw DdsError("cannot create the DDS participant '" + name + "'" +
+                   (opt.secure_dir.empty()
+                        ? std::string()
+                        : " with DDS Security (identity '" + opt.identity + "' in " +
+                              opt.secure_dir + "): see the Fast DDS SECURITY errors above"));
+  }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   for (TopicKind t : {TopicKind::Announce, TopicKind::State, TopicKind::Control,

@@ -20,6 +20,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace og::dds {
@@ -145,7 +146,19 @@ class Notifier : public fdds::DataReaderListener {
   void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
     alive_ = s.alive_count;
     ++liveliness_changes_;
+    // Fast DDS 2.9 reports a killed process's writers when its participant
+    // lease expires, as alive_count_change < 0 (not as not_alive)
+    if (s.not_alive_count_change > 0 || s.alive_count_change < 0) {
+      std::lock_guard<std::mutex> g(m_);
+      lost_.push_back(s.last_publication_handle);
+    }
     wake_.bump();
+  }
+  // Writers whose liveliness was lost since the last call (their handles are
+  // SampleInfo::publication_handle of their samples).
+  std::vector<fdds::InstanceHandle_t> take_lost() {
+    std::lock_guard<std::mutex> g(m_);
+    return std::exchange(lost_, {});
   }
   int matched() const { return matched_; }
   bool ever_matched() const { return ever_matched_; }
@@ -158,6 +171,8 @@ class Notifier : public fdds::DataReaderListener {
   std::atomic<bool> ever_matched_{false};
   std::atomic<int> alive_{0};
   std::atomic<unsigned long> liveliness_changes_{0};
+  std::mutex m_;
+  std::vector<fdds::InstanceHandle_t> lost_;
 };
 
 // A writer listener: wakes the process and keeps the matched-reader count.
@@ -186,6 +201,25 @@ std::vector<T> take_all(fdds::DataReader* r, std::vector<fdds::SampleInfo>* info
     if (!info.valid_data) continue;
     out.push_back(sample);
     if (infos) infos->push_back(info);
+  }
+  return out;
+}
+
+// Takes every sample waiting in a reader; `gone` receives the instances
+// whose writers left or died (not-alive instance states), by handle.
+template <class T>
+std::vector<T> take_all(fdds::DataReader* r, std::vector<fdds::SampleInfo>& infos,
+                        std::vector<fdds::InstanceHandle_t>& gone) {
+  std::vector<T> out;
+  T sample;
+  fdds::SampleInfo info;
+  while (r->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+    if (info.valid_data) {
+      out.push_back(sample);
+      infos.push_back(info);
+    } else if (info.instance_state != fdds::ALIVE_INSTANCE_STATE) {
+      gone.push_back(info.instance_handle);
+    }
   }
   return out;
 }

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Malformed scenario files and command-line arguments end every program with
+# a message naming what was wrong and a non-zero status.
+source "$(dirname "$0")/lib.sh"
+expect_fail() {  # expect_fail "message part" command...
+  local want="$1"; shift
+  set +e
+  out=$("$@" 2>&1 </dev/null)
+  rc=$?
+  set -e
+  [ $rc -ne 0 ] || fail "'$*' exited 0"
+  grep -q -- "$want" <<<"$out" || fail "'$*' said: $out -- expected it to mention '$want'"
+  echo "ok (status $rc): $* -> $(head -n 1 <<<"$out")"
+}
+sed 's/^dt: .*/dt: -0.2/' "$SCEN/e1_homogeneous.yaml" >"$WORK/neg_dt.yaml"
+grep -q '^dt: -0.2' "$WORK/neg_dt.yaml" || fail "test set-up: no top-level dt in e1_homogeneous.yaml"
+printf 'name: broken\ndt: 0.2\nsteps: [1, 2\n' >"$WORK/syntax.yaml"
+for prog in "$WORLD" "$AGENT --vehicle 1" "$SIM --out $WORK/o"; do
+  # shellcheck disable=SC2086
+  expect_fail "dt" $prog --scenario "$WORK/neg_dt.yaml"
+  # shellcheck disable=SC2086
+  expect_fail "line" $prog --scenario "$WORK/syntax.yaml"
+  # shellcheck disable=SC2086
+  expect_fail "not found\|cannot\|does not exist" $prog --scenario "$WORK/missing.yaml"
+done
+expect_fail "vehicle" "$AGENT" --scenario "$SCEN/e1_homogeneous.yaml" --vehicle 9
+expect_fail "policy" "$AGENT" --scenario "$SCEN/e1_homogeneous.yaml" --vehicle 1 --policy L7
+expect_fail "clock" "$WORLD" --scenario "$SCEN/e1_homogeneous.yaml" --clock sometimes
+expect_fail "time-scale" "$WORLD" --scenario "$SCEN/e1_homogeneous.yaml" --time-scale -1
+expect_fail "domain" "$WORLD" --scenario "$SCEN/e1_homogeneous.yaml" --domain 999
+expect_fail "vehicle" "$EXTERNAL" --booth-y 0
