@@ -73,12 +73,13 @@ struct LqGame {
     Eigen::Matrix<double, NUT, NX1> sol;  // [P | alpha], stacked over players
     MatB ZB;
     MatX ZF;
+    MatP RP;
     MatS Sinv;
     Eigen::PartialPivLU<MatS> lu;
     Workspace(int nx, int np)
         : S(NU * np, NU * np), Y(NU * np, nx), y(NU * np), F(nx, nx), beta(nx), Zn(nx, nx),
           zn(nx), rhs(NU * np, nx + 1), sol(NU * np, nx + 1), ZB(nx, NU), ZF(nx, nx),
-          Sinv(NU * np, NU * np), lu(NU * np) {}
+          RP(NU, nx), Sinv(NU * np, NU * np), lu(NU * np) {}
   };
 
   static void resize_stage(Stage& s, int nx, int np) {
@@ -107,27 +108,29 @@ struct LqGame {
     for (int k = K - 1; k >= 0; --k) {
       const Stage& st = stages[k];
       Solution& out = sol[k];
+      const bool last = (k == K - 1);
+      if (last) {
+        w.Zn.setZero(nx, nx);
+        w.zn.setZero(nx);
+      }
+      // (all products below are tiny: coefficient-wise lazy products beat
+      // the blocked kernels Eigen would pick)
       for (int i = 0; i < np; ++i) {
-        // next-stage value of player i
-        if (k == K - 1) {
-          w.Zn.setZero(nx, nx);
-          w.zn.setZero(nx);
-        } else {
-          w.Zn = sol[k + 1].Z[i];
-          w.zn = sol[k + 1].zeta[i];
-        }
+        // next-stage value of player i (zero after the last stage)
+        const MatX& Zn = last ? w.Zn : sol[k + 1].Z[i];
+        const VecX& zn = last ? w.zn : sol[k + 1].zeta[i];
         // row block i of the coupled system
-        w.ZB.noalias() = w.Zn * st.B[i];  // Z_i' B_i, so B_i' Z_i' = ZB' (Z symmetric)
+        w.ZB.noalias() = Zn.lazyProduct(st.B[i]);  // Z_i' B_i, so B_i' Z_i' = ZB' (Z symmetric)
         for (int j = 0; j < np; ++j) {
-          w.S.template block<NU, NU>(NU * i, NU * j).noalias() = w.ZB.transpose() * st.B[j];
+          w.S.template block<NU, NU>(NU * i, NU * j).noalias() =
+              w.ZB.transpose().lazyProduct(st.B[j]);
         }
         w.S.template block<NU, NU>(NU * i, NU * i) += st.R[i];
-        w.Y.template middleRows<NU>(NU * i).noalias() = w.ZB.transpose() * st.A;
-        w.y.template segment<NU>(NU * i).noalias() = st.B[i].transpose() * w.zn;
+        w.Y.template middleRows<NU>(NU * i).noalias() = w.ZB.transpose().lazyProduct(st.A);
+        w.y.template segment<NU>(NU * i).noalias() = st.B[i].transpose() * zn;
         if (keep_control_gradient) w.y.template segment<NU>(NU * i) += st.r[i];
       }
-      // The systems are tiny (2N x 2N): an explicit inverse with coefficient-
-      // wise products beats the blocked solvers Eigen picks by default.
+      // The system is 2N x 2N: an explicit inverse beats a blocked solve.
       w.lu.compute(w.S);
       const double det = w.lu.determinant();
       if (!std::isfinite(det) || det == 0.0) return false;
@@ -140,11 +143,10 @@ struct LqGame {
       for (int j = 0; j < np; ++j) {
         out.P[j] = w.sol.template block<NU, NX>(NU * j, 0, NU, nx);
         out.alpha[j] = w.sol.template block<NU, 1>(NU * j, nx);
-        w.F.noalias() -= st.B[j] * out.P[j];
+        w.F.noalias() -= st.B[j].lazyProduct(out.P[j]);
         w.beta.noalias() -= st.B[j] * out.alpha[j];
       }
       for (int i = 0; i < np; ++i) {
-        const bool last = (k == K - 1);
         if (last) {
           out.Z[i] = st.Q[i];
           out.zeta[i] = st.l[i];
@@ -159,7 +161,8 @@ struct LqGame {
           out.zeta[i].noalias() = w.F.transpose() * w.zn;
           out.zeta[i] += st.l[i];
         }
-        out.Z[i].noalias() += out.P[i].transpose() * st.R[i] * out.P[i];
+        w.RP.noalias() = st.R[i] * out.P[i];
+        out.Z[i].noalias() += out.P[i].transpose().lazyProduct(w.RP);
         VecU ra = st.R[i] * out.alpha[i];
         if (keep_control_gradient) ra -= st.r[i];
         out.zeta[i].noalias() += out.P[i].transpose() * ra;

@@ -46,9 +46,10 @@ void BM_SubgameSolve(benchmark::State& st) {
     benchmark::DoNotOptimize(games.solution(0).social_cost);
   }
   st.SetItemsProcessed(st.iterations() * games.num_combos());
-  st.counters["ms_per_subgame"] = benchmark::Counter(
-      games.num_combos() * 1e3, benchmark::Counter::kIsIterationInvariantRate |
-                                    benchmark::Counter::kInvert);
+  // seconds per subgame (printed with an SI prefix: "1.1m" is 1.1 ms)
+  st.counters["s_per_subgame"] = benchmark::Counter(
+      games.num_combos(),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_SubgameSolve)->Unit(benchmark::kMillisecond);
 

@@ -19,3 +19,31 @@ og_process_test(realtime_e1 realtime.sh 35)
 og_process_test(separate_hosts_netns netns_hosts.sh 36)
 # timing-sensitive: never beside another test
 set_tests_properties(realtime_e1 separate_hosts_netns PROPERTIES RUN_SERIAL TRUE)
+
+# DDS Security (deploy/security): a probe participant that subscribes and
+# forges samples with any identity, and the secure runs. Domains 50-59.
+add_executable(og_dds_probe dds_probe.cpp)
+target_link_libraries(og_dds_probe PRIVATE og_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
+og_process_test(secure_e1 secure_e1.sh 50)
+og_process_test(secure_rogue_rejected secure_rogue.sh 51)
+og_process_test(secure_partition_denied secure_partition.sh 52)
+og_process_test(secure_separate_hosts_netns secure_netns.sh 53)
+# timing-sensitive (handshakes on 2 cores) and namespaces: never beside another test
+set_tests_properties(secure_e1 secure_rogue_rejected secure_partition_denied
+  secure_separate_hosts_netns PROPERTIES RUN_SERIAL TRUE)
+
+# faults and bad input
+add_executable(og_inject inject.cpp)
+target_link_libraries(og_inject PRIVATE og_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
+og_process_test(bad_input bad_input.sh 41)
+og_process_test(fault_agent_restart fault_agent_restart.sh 42)
+og_process_test(fault_world_killed fault_world_killed.sh 43)
+og_process_test(bad_arguments bad_arguments.sh)
+set_tests_properties(fault_agent_restart fault_world_killed PROPERTIES RUN_SERIAL TRUE)
+# two minutes of real-time episodes on cores 0-1 with every process's memory
+# watched (deploy/soak.sh); timing-sensitive, so alone
+og_process_test(soak_short soak_short.sh 60)
+set_tests_properties(soak_short PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+
+# the paper's experiments over seeds (single process)
+og_process_test(sweep_outcomes sweep_outcomes.sh)
