@@ -132,14 +132,15 @@ ginod:
 #   keep_control_gradient: false  departure 2 (LQ affine terms drop the control gradient)
 #   value_half: false             departure 3 (V = e'Ze + zeta'e + c, no 1/2)
 #   swap_nominal_index: true      departure 5 (player 2's ubar from the swapped subgame)
-#   l1_opinion_step: ginod        car 1's L1 planner predicts the opinions one step
-#                                 ahead with the same GiNOD step the agents use
-#                                 (lemma3 would be the authors' departure 6)
+#   l1_opinion_step: lemma3       departure 6: car 1's L1 planner predicts the
+#                                 opinions one step ahead with Lemma 3's Gamma
+#                                 minus its mean (the authors' shortcut); `ginod`
+#                                 would use the agents' own GiNOD step
 options:
   keep_control_gradient: false
   value_half: false
   swap_nominal_index: true
-  l1_opinion_step: ginod
+  l1_opinion_step: lemma3
 
 # Explicit symmetry breaking (model.md section 9.2): all-equal initial opinions
 # are an exact equilibrium of the operational GiNOD, so nobody would ever

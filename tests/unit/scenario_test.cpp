@@ -123,7 +123,6 @@ void expect_paper_common(const Scenario& s) {
   EXPECT_FALSE(s.options.keep_control_gradient);
   EXPECT_FALSE(s.options.value_half);
   EXPECT_TRUE(s.options.swap_nominal_index);
-  EXPECT_EQ(s.options.l1_opinion_step, L1OpinionStep::Ginod);
 }
 
 TEST(ScenarioFiles, E1Homogeneous) {
@@ -141,6 +140,7 @@ TEST(ScenarioFiles, E1Homogeneous) {
   EXPECT_EQ(s.vehicles[1].z0, (std::vector<double>{-0.01, 0.01}));
   EXPECT_EQ(s.symmetry.seed, 0u);
   EXPECT_EQ(s.symmetry.sigma, 0.0);
+  EXPECT_EQ(s.options.l1_opinion_step, L1OpinionStep::Ginod);
 }
 
 void expect_heterogeneous(const Scenario& s) {
@@ -172,6 +172,8 @@ TEST(ScenarioFiles, E3L1VsL0) {
   EXPECT_EQ(s.vehicles[0].policy, Policy::L1);
   EXPECT_EQ(s.vehicles[1].policy, Policy::L0);
   for (const VehicleSpec& v : s.vehicles) EXPECT_EQ(v.z0, (std::vector<double>{0.01, 0.01}));
+  // the authors' L1 shortcut (departure 6) for the L1 car's opinion prediction
+  EXPECT_EQ(s.options.l1_opinion_step, L1OpinionStep::Lemma3);
 }
 
 TEST(ScenarioFiles, ThreeCars) {
