@@ -15,11 +15,17 @@
 #   --duration S          run episodes back to back for S wall seconds
 #   --taskset CPUS        pin every process to these CPUs (taskset -c CPUS)
 #   --bin DIR             where the binaries are (default build/)
+#   --secure DIR          DDS Security material (deploy/security/make_security.sh DIR): the
+#                         world runs as identity "world", the agent of vehicle K as "carK".
+#                         Not with --external (og_external_driver has no security support)
+#                         nor with a discovery server (Fast DDS 2.9.1 cannot combine them)
+#   --pidfile FILE        write "ROLE PID" lines (world, car1, car2, ...) once all are started
 # Anything after `--` goes to every process (e.g. -- --profiles deploy/dds/profiles.xml).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="${OG_BUILD_DIR:-$root/build}"
-scenario="" out="" clock="lockstep" scale="1" domain="0" cpus="" episodes="1" duration="0"
+scenario="" out="" secure="" clock="lockstep" scale="1" domain="0" cpus="" episodes="1" duration="0"
+pidfile=""
 declare -A external=()
 extra=()
 while [ $# -gt 0 ]; do
@@ -34,12 +40,26 @@ while [ $# -gt 0 ]; do
     --episodes) episodes="$2"; shift 2 ;;
     --duration) duration="$2"; shift 2 ;;
     --bin) bin="$2"; shift 2 ;;
+    --secure) secure="$2"; shift 2 ;;
+    --pidfile) pidfile="$2"; shift 2 ;;
     --) shift; extra=("$@"); break ;;
     *) echo "launch: unknown option '$1' (see the header of $0)" >&2; exit 2 ;;
   esac
 done
 [ -n "$scenario" ] || { echo "launch: --scenario FILE is required" >&2; exit 2; }
 [ -f "$scenario" ] || { echo "launch: scenario '$scenario' not found" >&2; exit 2; }
+sec=()
+if [ -n "$secure" ]; then
+  [ -d "$secure" ] || { echo "launch: --secure '$secure': no such directory (make it with deploy/security/make_security.sh)" >&2; exit 2; }
+  [ ${#external[@]} -eq 0 ] || { echo "launch: --secure cannot be combined with --external: og_external_driver does not support DDS Security (it would not be let in)" >&2; exit 2; }
+  for a in "${extra[@]}"; do
+    case "$a" in --discovery-server*)
+      echo "launch: --secure cannot be combined with --discovery-server: Fast DDS 2.9.1 fails with security and a discovery server; use --lan or --peers" >&2; exit 2 ;;
+    esac
+  done
+  secure="$(cd "$secure" && pwd)"
+  sec=(--secure "$secure")
+fi
 for b in og_world og_agent og_external_driver; do
   f=$(find "$bin" -maxdepth 2 -name "$b" -type f -perm -u+x | head -n 1)
   [ -n "$f" ] || { echo "launch: $b not found under $bin: build first (deploy/build.sh)" >&2; exit 2; }
@@ -62,8 +82,9 @@ trap cleanup EXIT INT TERM
 
 "${pin[@]}" "$BIN_og_world" --scenario "$scenario" --out "$out" --clock "$clock" \
   --time-scale "$scale" --domain "$domain" --episodes "$episodes" --duration "$duration" \
-  "${extra[@]}" >"$out/logs/world.log" 2>&1 &
+  "${sec[@]}" "${extra[@]}" >"$out/logs/world.log" 2>&1 &
 world=$!
+roles=("world $world")
 while read -r k vname policy; do
   if [ -n "${external[$k]:-}" ]; then
     "${pin[@]}" "$BIN_og_external_driver" --vehicle "$k" --booth-y "${external[$k]}" \
@@ -71,12 +92,17 @@ while read -r k vname policy; do
     echo "launch: vehicle $k ($vname): external driver towards y = ${external[$k]}"
   else
     "${pin[@]}" "$BIN_og_agent" --scenario "$scenario" --vehicle "$k" --domain "$domain" \
-      "${agent_extra[@]}" "${extra[@]}" >"$out/logs/car$k.log" 2>&1 &
+      "${sec[@]}" "${agent_extra[@]}" "${extra[@]}" >"$out/logs/car$k.log" 2>&1 &
     echo "launch: vehicle $k ($vname): og_agent, $policy"
   fi
   pids+=($!)
+  roles+=("car$k $!")
 done <<<"$vehicles"
-echo "launch: world pid $world, $clock clock, domain $domain, logs in $out/logs/"
+if [ -n "$pidfile" ]; then
+  # complete or absent: written aside, then renamed
+  printf '%s\n' "${roles[@]}" >"$pidfile.tmp" && mv -f "$pidfile.tmp" "$pidfile"
+fi
+echo "launch: world pid $world, $clock clock, domain $domain${secure:+, DDS Security from $secure}, logs in $out/logs/"
 
 tail -n +1 -f "$out/logs/world.log" --pid "$world" &
 tailer=$!

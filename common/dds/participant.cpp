@@ -4,6 +4,7 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
@@ -152,16 +153,39 @@ void add_security(fdds::DomainParticipantQos& qos, const DdsOptions& opt) {
   set("dds.sec.access.builtin.Access-Permissions.governance", governance);
   set("dds.sec.access.builtin.Access-Permissions.permissions", permissions);
   set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
-  // larger socket buffers: secure traffic comes in bursts (handshakes, bigger
-  // samples) that overflow the default 208 KB buffers
-  qos.transport().send_socket_buffer_size = kSecureSocketBuffer;
-  qos.transport().listen_socket_buffer_size = kSecureSocketBuffer;
-  for (auto& t : qos.transport().user_transports) {
-    if (auto* sock = dynamic_cast<eprosima::fastdds::rtps::SocketTransportDescriptor*>(t.get())) {
-      if (sock->sendBufferSize < kSecureSocketBuffer) sock->sendBufferSize = kSecureSocketBuffer;
-      if (sock->receiveBufferSize < kSecureSocketBuffer) {
-        sock->receiveBufferSize = kSecureSocketBuffer;
-      }
+  // Transports: UDP only, with 4 MiB socket buffers. Secure traffic comes in
+  // bursts (every pair of participants runs a handshake and exchanges keys at
+  // start) that overflow the default 208 KB socket buffers and, over shared
+  // memory, the segment ("Buffer is being invalidated, segment_size may be
+  // insufficient": samples lost, the best-effort handshake messages among
+  // them). Loopback UDP is no slower on one host. (An occasional pair of
+  // secure participants that never matches remains with Fast DDS 2.9.1 even
+  // so: deploy/security/README.md, "Known issue".)
+  auto& tr = qos.transport();
+  tr.send_socket_buffer_size = kSecureSocketBuffer;
+  tr.listen_socket_buffer_size = kSecureSocketBuffer;
+  namespace ft = eprosima::fastdds::rtps;
+  if (tr.use_builtin_transports) {
+    // builtin = UDPv4 on every interface plus shared memory: UDPv4 alone
+    tr.use_builtin_transports = false;
+    tr.user_transports.push_back(std::make_shared<ft::UDPv4TransportDescriptor>());
+  }
+  auto& ut = tr.user_transports;
+  ut.erase(std::remove_if(ut.begin(), ut.end(),
+                          [](const auto& t) {
+                            return dynamic_cast<ft::SharedMemTransportDescriptor*>(t.get()) !=
+                                   nullptr;
+                          }),
+           ut.end());
+  if (ut.empty()) {  // a profile with shared memory only: this host over loopback UDP
+    auto udp = std::make_shared<ft::UDPv4TransportDescriptor>();
+    udp->interfaceWhiteList.emplace_back("127.0.0.1");
+    ut.push_back(udp);
+  }
+  for (auto& t : ut) {
+    if (auto* sock = dynamic_cast<ft::SocketTransportDescriptor*>(t.get())) {
+      sock->sendBufferSize = std::max(sock->sendBufferSize, kSecureSocketBuffer);
+      sock->receiveBufferSize = std::max(sock->receiveBufferSize, kSecureSocketBuffer);
     }
   }
 }

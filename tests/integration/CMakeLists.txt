@@ -27,10 +27,11 @@ target_link_libraries(og_dds_probe PRIVATE og_dds CLI11::CLI11 nlohmann_json::nl
 og_process_test(secure_e1 secure_e1.sh 50)
 og_process_test(secure_rogue_rejected secure_rogue.sh 51)
 og_process_test(secure_partition_denied secure_partition.sh 52)
-og_process_test(secure_separate_hosts_netns secure_netns.sh 53)
+og_process_test(secure_separate_hosts_netns secure_netns.sh 53 lan)
+og_process_test(secure_separate_hosts_netns_peers secure_netns.sh 54 peers)
 # timing-sensitive (handshakes on 2 cores) and namespaces: never beside another test
 set_tests_properties(secure_e1 secure_rogue_rejected secure_partition_denied
-  secure_separate_hosts_netns PROPERTIES RUN_SERIAL TRUE)
+  secure_separate_hosts_netns secure_separate_hosts_netns_peers PROPERTIES RUN_SERIAL TRUE)
 
 # faults and bad input
 add_executable(og_inject inject.cpp)

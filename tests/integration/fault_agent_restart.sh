@@ -21,13 +21,9 @@ world=$!; pids+=($world)
 car1=$!; pids+=($car1)
 "$AGENT" --scenario "$scenario" --vehicle 2 --domain "$domain" >"$WORK/car2.log" 2>&1 &
 pids+=($!)
-# kill car 1 once 60 steps are on disk (bounded wait: 60 s)
-for _ in $(seq 600); do
-  rows=$(($(wc -l <"$out/trajectory.csv" 2>/dev/null || echo 1) - 1))
-  [ "$rows" -ge 60 ] && break
-  sleep 0.1
-done
-[ "$rows" -ge 60 ] || fail "the episode did not reach step 60"
+# kill car 1 once 60 steps are on disk
+wait_rows "$out/trajectory.csv" 60
+rows=$ROWS
 kill -9 "$car1"
 echo "killed car 1's agent at about step $rows"
 for _ in $(seq 100); do

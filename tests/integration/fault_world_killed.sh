@@ -18,12 +18,8 @@ car1=$!; pids+=($car1)
 "$AGENT" --scenario "$scenario" --vehicle 2 --domain "$domain" --world-timeout 3 \
   >"$WORK/car2.log" 2>&1 &
 car2=$!; pids+=($car2)
-for _ in $(seq 600); do
-  rows=$(($(wc -l <"$WORK/a/trajectory.csv" 2>/dev/null || echo 1) - 1))
-  [ "$rows" -ge 30 ] && break
-  sleep 0.1
-done
-[ "$rows" -ge 30 ] || fail "the episode did not reach step 30"
+wait_rows "$WORK/a/trajectory.csv" 30
+rows=$ROWS
 kill -9 "$world"
 killed=$(date +%s.%N)
 for car in "$car1" "$car2"; do
