@@ -25,6 +25,38 @@ wait_rows() {
   fail "the episode did not reach step $2 ($1 holds $ROWS)"
 }
 
+# make_hosts TAG PREFIX [multicast]: test hosts TAGa, TAGb, TAGc (network
+# namespaces, addresses PREFIX.1, .2, .3 on eth0) joined by veth pairs to a
+# bridge in namespace TAGsw: a subnet that exists only inside them. With
+# "multicast", a multicast route through eth0. Skips the test where
+# namespaces cannot be made. delete_hosts TAG removes everything.
+HOSTS=(a b c)
+make_hosts() {
+  local tag="$1" prefix="$2" mcast="${3:-}" h ns i=0
+  ip netns add "${tag}sw" 2>/dev/null || skip "cannot create network namespaces here (ip netns add failed)"
+  ip -n "${tag}sw" link add br0 type bridge
+  ip -n "${tag}sw" link set br0 up
+  for h in "${HOSTS[@]}"; do
+    i=$((i + 1))
+    ns="${tag}$h"
+    ip netns add "$ns"
+    ip link add "${tag}$h" type veth peer name "${tag}${h}p"
+    ip link set "${tag}$h" netns "$ns"
+    ip link set "${tag}${h}p" netns "${tag}sw"
+    ip -n "${tag}sw" link set "${tag}${h}p" master br0 up
+    ip -n "$ns" link set "${tag}$h" name eth0
+    ip -n "$ns" addr add "$prefix.$i/24" dev eth0
+    ip -n "$ns" link set eth0 up
+    ip -n "$ns" link set lo up
+    if [ "$mcast" = multicast ]; then ip -n "$ns" route add 224.0.0.0/4 dev eth0; fi
+  done
+}
+delete_hosts() {
+  local h
+  for h in "${HOSTS[@]}"; do ip netns del "$1$h" 2>/dev/null || true; done
+  ip netns del "$1sw" 2>/dev/null || true
+}
+
 # skip: ctest maps exit code 77 to "skipped" (SKIP_RETURN_CODE)
 skip() { echo "SKIP: $*"; exit 77; }
 fail() { echo "FAIL: $*" >&2; exit 1; }

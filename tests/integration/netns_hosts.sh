@@ -9,32 +9,15 @@ source "$(dirname "$0")/lib.sh"
 command -v ip >/dev/null || skip "iproute2 (ip) is not installed"
 command -v fastdds >/dev/null || skip "fastdds (fastdds-tools) is not installed"
 tag="og$$"
-sw="${tag}sw"
-hosts=(a b c)
 declare -A ipof=([a]=10.77.0.1 [b]=10.77.0.2 [c]=10.77.0.3)
 pids=()
 cleanup_net() {
   for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
   sleep 0.2
-  for h in "${hosts[@]}"; do ip netns del "${tag}$h" 2>/dev/null || true; done
-  ip netns del "$sw" 2>/dev/null || true
+  delete_hosts "$tag"
 }
 trap 'rc=$?; cleanup_net; [ $rc -eq 0 ] && rm -rf "$WORK" || keep_work; exit $rc' EXIT
-ip netns add "$sw" 2>/dev/null || skip "cannot create network namespaces here (ip netns add failed)"
-ip -n "$sw" link add br0 type bridge
-ip -n "$sw" link set br0 up
-for h in "${hosts[@]}"; do
-  ns="${tag}$h"
-  ip netns add "$ns"
-  ip link add "${tag}$h" type veth peer name "${tag}${h}p"
-  ip link set "${tag}$h" netns "$ns"
-  ip link set "${tag}${h}p" netns "$sw"
-  ip -n "$sw" link set "${tag}${h}p" master br0 up
-  ip -n "$ns" link set "${tag}$h" name eth0
-  ip -n "$ns" addr add "${ipof[$h]}/24" dev eth0
-  ip -n "$ns" link set eth0 up
-  ip -n "$ns" link set lo up
-done
+make_hosts "$tag" 10.77.0
 
 scenario="$SCEN/e1_homogeneous.yaml"
 ds="${ipof[a]}:11811"

@@ -15,30 +15,10 @@ domain="$1"
 mode="${2:-lan}"
 case "$mode" in lan|peers) ;; *) fail "mode '$mode': lan or peers" ;; esac
 tag="ogs$$"
-sw="${tag}sw"
-hosts=(a b c)
 declare -A ipof=([a]=10.78.0.1 [b]=10.78.0.2 [c]=10.78.0.3)
-extra_cleanup() {
-  for h in "${hosts[@]}"; do ip netns del "${tag}$h" 2>/dev/null || true; done
-  ip netns del "$sw" 2>/dev/null || true
-}
-ip netns add "$sw" 2>/dev/null || skip "cannot create network namespaces here (ip netns add failed)"
-ip -n "$sw" link add br0 type bridge
-ip -n "$sw" link set br0 up
-for h in "${hosts[@]}"; do
-  ns="${tag}$h"
-  ip netns add "$ns"
-  ip link add "${tag}$h" type veth peer name "${tag}${h}p"
-  ip link set "${tag}$h" netns "$ns"
-  ip link set "${tag}${h}p" netns "$sw"
-  ip -n "$sw" link set "${tag}${h}p" master br0 up
-  ip -n "$ns" link set "${tag}$h" name eth0
-  ip -n "$ns" addr add "${ipof[$h]}/24" dev eth0
-  ip -n "$ns" link set eth0 up
-  ip -n "$ns" link set lo up
-  # multicast discovery leaves by eth0; with peers, no multicast route at all
-  [ "$mode" = lan ] && ip -n "$ns" route add 224.0.0.0/4 dev eth0
-done
+extra_cleanup() { delete_hosts "$tag"; }
+# multicast discovery leaves by eth0; with peers, no multicast route at all
+if [ "$mode" = lan ]; then make_hosts "$tag" 10.78.0 multicast; else make_hosts "$tag" 10.78.0; fi
 
 scenario="$SCEN/e1_homogeneous.yaml"
 sec="$WORK/sec"
