@@ -277,30 +277,34 @@ Participant::~Participant() {
   }
 }
 
-fdds::DataWriterQos Participant::writer_qos(TopicKind t) const {
-  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+namespace {
+
+// The built-in QoS of a topic's endpoint, replaced by the XML profile of the
+// same name when a profiles file is loaded and has it.
+template <class Qos, class Lookup>
+Qos endpoint_qos(Qos q, TopicKind t, bool writer, bool have_profiles, Lookup lookup) {
   default_qos(t, q.reliability(), q.durability(), q.history(), q.liveliness());
-  if (have_profiles_) {
-    fdds::DataWriterQos p;
-    if (publisher_->get_datawriter_qos_from_profile(qos_profile_name(t, true), p) ==
-        ReturnCode_t::RETCODE_OK) {
-      q = p;
-    }
+  Qos from_file;
+  if (have_profiles && lookup(qos_profile_name(t, writer), from_file) == ReturnCode_t::RETCODE_OK) {
+    q = from_file;
   }
   return q;
 }
 
+}  // namespace
+
+fdds::DataWriterQos Participant::writer_qos(TopicKind t) const {
+  return endpoint_qos(fdds::DataWriterQos(fdds::DATAWRITER_QOS_DEFAULT), t, true, have_profiles_,
+                      [this](const std::string& n, fdds::DataWriterQos& q) {
+                        return publisher_->get_datawriter_qos_from_profile(n, q);
+                      });
+}
+
 fdds::DataReaderQos Participant::reader_qos(TopicKind t) const {
-  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
-  default_qos(t, q.reliability(), q.durability(), q.history(), q.liveliness());
-  if (have_profiles_) {
-    fdds::DataReaderQos p;
-    if (subscriber_->get_datareader_qos_from_profile(qos_profile_name(t, false), p) ==
-        ReturnCode_t::RETCODE_OK) {
-      q = p;
-    }
-  }
-  return q;
+  return endpoint_qos(fdds::DataReaderQos(fdds::DATAREADER_QOS_DEFAULT), t, false,
+                      have_profiles_, [this](const std::string& n, fdds::DataReaderQos& q) {
+                        return subscriber_->get_datareader_qos_from_profile(n, q);
+                      });
 }
 
 fdds::Publisher* Participant::publisher(const std::string& partition) {

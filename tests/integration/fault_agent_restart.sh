@@ -35,11 +35,7 @@ sleep 0.5
 restart=$(date +"%Y-%m-%d %H:%M:%S.%N")
 "$AGENT" --scenario "$scenario" --vehicle 1 --domain "$domain" >"$WORK/car1b.log" 2>&1 &
 pids+=($!)
-set +e
-wait "$world"
-rc=$?
-set -e
-[ $rc -eq 0 ] || { tail -n 20 "$WORK/world.log"; fail "the world exited with $rc"; }
+wait_world "$world" "$WORK/world.log"
 "$CHECK" csv-rows "$out/trajectory.csv" 130
 "$CHECK" json "$out/summary.json" partial == false
 "$CHECK" json "$out/summary.json" collision == false

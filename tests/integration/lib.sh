@@ -57,6 +57,17 @@ delete_hosts() {
   ip netns del "$1sw" 2>/dev/null || true
 }
 
+# wait_world PID LOG: wait for the world process; fail (with its log's tail)
+# unless it completed its episode
+wait_world() {
+  local rc
+  set +e
+  wait "$1"
+  rc=$?
+  set -e
+  [ $rc -eq 0 ] || { tail -n 20 "$2"; fail "the world exited with $rc"; }
+}
+
 # skip: ctest maps exit code 77 to "skipped" (SKIP_RETURN_CODE)
 skip() { echo "SKIP: $*"; exit 77; }
 fail() { echo "FAIL: $*" >&2; exit 1; }

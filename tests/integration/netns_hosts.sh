@@ -34,11 +34,7 @@ pids+=($!)
 ip netns exec "${tag}c" "$AGENT" --scenario "$scenario" --vehicle 2 --discovery-server "$ds" \
   >"$WORK/car2.log" 2>&1 &
 pids+=($!)
-set +e
-wait "$world"
-rc=$?
-set -e
-[ $rc -eq 0 ] || { tail -n 20 "$WORK/world.log"; fail "the world exited with $rc"; }
+wait_world "$world" "$WORK/world.log"
 "$SIM" --scenario "$scenario" --out "$WORK/sim" --quiet
 "$CHECK" csv-equal "$WORK/sim/trajectory.csv" "$WORK/net/trajectory.csv" 1e-9
 "$CHECK" json "$WORK/net/summary.json" fallbacks == 0

@@ -19,3 +19,7 @@ og_unit_test(test_qmdp qmdp_test.cpp)
 target_link_libraries(test_qmdp PRIVATE og_planning)
 og_unit_test(test_sim sim_test.cpp)
 target_link_libraries(test_sim PRIVATE og_sim_core og_util)
+
+# dds/: the XML profiles agree with the built-in QoS
+og_unit_test(test_dds_qos dds_qos_test.cpp)
+target_link_libraries(test_dds_qos PRIVATE og_dds)
