@@ -18,7 +18,6 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include <algorithm>
 #include <chrono>
@@ -104,8 +103,6 @@ int main(int argc, char** argv) {
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   udp->interfaceWhiteList.emplace_back("127.0.0.1");
   pq.transport().user_transports.push_back(udp);
-  pq.transport().user_transports.push_back(
-      std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
   pq.transport().use_builtin_transports = false;
   pq.name("og_external_driver");
   DomainParticipant* dp = DomainParticipantFactory::get_instance()->create_participant(a.domain, pq);

@@ -288,6 +288,21 @@ int GinodAgent::run(const std::atomic<bool>& stop) {
                     dds::str(st.status_reason()));
       return 4;
     }
+    if (st.status() == og_msgs::STATUS_WAITING && st.episode_id() != ready_episode_) {
+      // ready: the world starts an episode once every GiNOD agent has
+      // answered its waiting state with its initial opinion (step 0)
+      ready_episode_ = st.episode_id();
+      const unsigned long long keep = episode_;
+      episode_ = st.episode_id();
+      OpinionUpdate init;
+      const Eigen::VectorXd z0 = initial_opinions(s_);
+      init.z_next = z0.segment(layout_.offset(opt_.vehicle), layout_.num_options(opt_.vehicle));
+      init.lambda_next = s_.ginod.lambda0;
+      init.poi = 1.0;
+      publish_opinion(opt_.vehicle, 0, init, false);
+      episode_ = keep;
+      continue;
+    }
     if (st.status() != og_msgs::STATUS_RUNNING) continue;
     if (st.episode_id() != episode_) {
       if (episode_ != 0) spdlog::info("new episode {}", st.episode_id());

@@ -66,6 +66,7 @@ class GinodAgent {
   std::string world_id_;  // the world this agent follows (the first it sees)
   unsigned long long episode_ = 0;
   unsigned long long finished_ = 0;  // last episode seen finished (with stay)
+  unsigned long long ready_episode_ = 0;  // last waiting episode answered
   int last_step_ = -1;
   std::vector<int> publishes_;  // per vehicle: 1 if its agent publishes its own opinion
   // per agent id: its announcement instance and writer

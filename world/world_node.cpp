@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <spdlog/spdlog.h>
 #include <thread>
+#include <utility>
 
 #include "planning/agent_planner.hpp"
 #include "sim/simulator.hpp"
@@ -52,6 +53,8 @@ int WorldNode::matched(const std::vector<std::unique_ptr<dds::Notifier>>& n) {
 }
 
 void WorldNode::poll() {
+  // every vehicle's announcements first: a new agent is registered before
+  // its first control or opinion is looked at
   for (int v = 0; v < s_.num_vehicles(); ++v) {
     std::vector<dds::fdds::SampleInfo> infos;
     std::vector<dds::fdds::InstanceHandle_t> gone;
@@ -59,6 +62,10 @@ void WorldNode::poll() {
     for (std::size_t i = 0; i < anns.size(); ++i) on_announcement(anns[i], v, infos[i]);
     for (const auto& h : gone) on_agent_gone(v, h, false);
     for (const auto& h : announce_n_[v]->take_lost()) on_agent_gone(v, h, true);
+  }
+  // opinions that came before their agent's announcement (while joining)
+  for (auto& [o, v] : std::exchange(early_, {})) on_opinion(o, v);
+  for (int v = 0; v < s_.num_vehicles(); ++v) {
     for (const auto& c : dds::take_all<og_msgs::VehicleControl>(control_r_[v])) on_control(c, v);
     for (const auto& o : dds::take_all<og_msgs::Opinion>(opinion_r_[v])) on_opinion(o, v);
   }
@@ -204,6 +211,10 @@ void WorldNode::on_control(const og_msgs::VehicleControl& c, int from) {
 void WorldNode::on_opinion(const og_msgs::Opinion& o, int from) {
   const std::string id = dds::str(o.agent_id());
   const auto it = agents_.find(id);
+  if (it == agents_.end() && joining_ && o.step() == 0) {
+    early_.emplace_back(o, from);  // its announcement is on the way
+    return;
+  }
   if (it == agents_.end()) return reject("opinion from unknown agent id '" + id + "'");
   if (it->second.vehicle != from) {
     return reject("opinion signed '" + id + "' arrived from vehicle " + std::to_string(from + 1) +
@@ -351,14 +362,24 @@ int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
   const auto join_deadline = Clock::now() + std::chrono::duration<double>(opt_.join_timeout_s);
   // joined, and every agent's endpoints matched ours, so that no state,
   // control or opinion of the first step is lost or late
+  joining_ = true;
   const bool joined = wake_.wait_until(join_deadline, [&] {
     poll();
+    if (stop) return true;
+    if (!all_joined()) return false;
+    // every agent that publishes opinions answered this episode's waiting
+    // state (its initial opinion for step 0): it hears us, and we hear it
     int ginod = 0;
-    for (const auto& [id, a] : agents_) ginod += a.publishes_opinion;
-    const int na = static_cast<int>(agents_.size());
-    return stop || (all_joined() && matched(control_n_) >= na && state_n_.matched() >= na &&
-                    matched(opinion_n_) >= ginod);
+    for (int v = 0; v < n; ++v) {
+      if (!agents_.at(owner_[v]).publishes_opinion) continue;
+      ++ginod;
+      if (!opinions_[v].count(0)) return false;
+    }
+    const int na = n;  // one agent per vehicle
+    return matched(control_n_) >= na && state_n_.matched() >= na && matched(opinion_n_) >= ginod;
   });
+  joining_ = false;
+  early_.clear();
   if (stop) return finish(false, "stopped while waiting for agents");
   if (!joined) {
     std::string miss;

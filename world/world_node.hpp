@@ -107,6 +107,8 @@ class WorldNode {
   JointState x_;
   std::map<std::string, Agent> agents_;
   std::vector<std::vector<Agent>> pending_;  // per vehicle: claims waiting for it to be free
+  bool joining_ = false;                     // waiting for the agents of an episode
+  std::vector<std::pair<og_msgs::Opinion, int>> early_;  // opinions ahead of announcements
   std::vector<std::string> owner_;                    // agent id per vehicle ("" if none)
   std::vector<std::map<int, VehControl>> controls_;   // per vehicle: step -> control
   std::vector<std::map<int, double>> plan_ms_;        // per vehicle: step -> agent's compute time

@@ -209,12 +209,13 @@ Participant::Participant(const DdsOptions& opt, const std::string& name) {
                      opt.profiles_file + "'");
     }
   } else if (!opt.lan && opt.discovery_server.empty() && opt.peers.empty()) {
-    // this host only: loopback UDP plus shared memory
+    // this host only: loopback UDP. No shared memory: a process restarted
+    // after a SIGKILL may take the dead one's port, whose stale segment
+    // Fast DDS only gives up after a second's health check, and a restarted
+    // agent must rejoin faster than that (loopback UDP is as fast here).
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList.emplace_back("127.0.0.1");
     qos.transport().user_transports.push_back(udp);
-    qos.transport().user_transports.push_back(
-        std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
     qos.transport().use_builtin_transports = false;
   }
   qos.name(name);

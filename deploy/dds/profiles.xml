@@ -14,8 +14,9 @@
                  restarted agent recovers its last published opinion
 
   Participant profiles (choose with - -participant-profile NAME):
-    og_localhost  this host only: loopback UDP and shared memory (the default
-                  when no profile is given)
+    og_localhost  this host only: loopback UDP (the default when no profile
+                  is given; no shared memory, whose stale segments slow a
+                  restarted process's discovery by a second)
     og_lan        every interface, multicast discovery: hosts on one LAN find
                   each other. Going multi-host is an explicit choice.
   For a discovery server use `- -discovery-server IP:PORT` instead (README).
@@ -31,10 +32,6 @@
         </interfaceWhiteList>
       </transport_descriptor>
       <transport_descriptor>
-        <transport_id>og_shm</transport_id>
-        <type>SHM</type>
-      </transport_descriptor>
-      <transport_descriptor>
         <transport_id>og_udp_large_buffers</transport_id>
         <type>UDPv4</type>
         <sendBufferSize>4194304</sendBufferSize>
@@ -46,7 +43,6 @@
       <rtps>
         <userTransports>
           <transport_id>og_udp_loopback</transport_id>
-          <transport_id>og_shm</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
