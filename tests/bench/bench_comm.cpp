@@ -3,8 +3,8 @@
 //   og_bench_comm [--scenario FILE] [--round-trips N] [--domain D] [--episodes N]
 //
 // (a) Raw round trip: a forked echo process and this one, each with its own
-//     og::dds::Participant (the real processes' transports: loopback UDP and
-//     shared memory), bounce an og_msgs::WorldState with the scenario's
+//     og::dds::Participant (the real processes' transport: loopback UDP),
+//     bounce an og_msgs::WorldState with the scenario's
 //     vehicles (2 in E1) over the og/state topic's reliable QoS, waiting the
 //     way the world does (a reader listener waking a condition variable).
 //     p50/p90/p99 over N round trips (default 5000) after a warm-up.
@@ -407,8 +407,8 @@ int main(int argc, char** argv) {
     out = tmpl;
   }
 
-  std::printf("og_bench_comm: scenario '%s' (%d vehicles), Fast DDS, loopback UDP + shared "
-              "memory, 2 processes\n", s.name.c_str(), s.num_vehicles());
+  std::printf("og_bench_comm: scenario '%s' (%d vehicles), Fast DDS, loopback UDP, "
+              "2 processes\n", s.name.c_str(), s.num_vehicles());
   std::printf("(a) raw round trip: %d + %d warm-up, og_msgs::WorldState, og/state QoS "
               "(reliable, keep-last 1, transient-local), domain %d ...\n",
               round_trips, warmup, domain);
