@@ -56,13 +56,7 @@ void default_qos(TopicKind t, fdds::ReliabilityQosPolicy& rel, fdds::DurabilityQ
   rel.kind = fdds::RELIABLE_RELIABILITY_QOS;
   hist.kind = fdds::KEEP_LAST_HISTORY_QOS;
   switch (t) {
-    case TopicKind::Announce:
-      dur.kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
-      hist.depth = 1;
-      live.kind = fdds::AUTOMATIC_LIVELINESS_QOS;
-      live.lease_duration = eprosima::fastrtps::Duration_t(2, 0);
-      live.announcement_period = eprosima::fastrtps::Duration_t(0, 500000000);
-      break;
+    case TopicKind::Announce:  // announcements and state: the newest sample, kept
     case TopicKind::State:
       dur.kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
       hist.depth = 1;
