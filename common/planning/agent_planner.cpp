@@ -31,22 +31,17 @@ PlanResult AgentPlanner::control(int ego, Policy policy) const {
 }
 
 OpinionUpdate AgentPlanner::opinion(int j) const {
+  if (ok_) {
+    OpinionUpdate u = ginod_.step(j, probs_zbar_, values_, input_.z, input_.lambda(j));
+    if (u.z_next.allFinite() && std::isfinite(u.lambda_next)) return u;
+  }
+  // no trustworthy values this step: hold the opinion and the attention
   const OptionLayout& lay = games_.layout();
-  if (!ok_) {
-    // no trustworthy values this step: hold the opinion and the attention
-    OpinionUpdate u;
-    u.z_next = input_.z.segment(lay.offset(j), lay.num_options(j));
-    u.lambda_next = input_.lambda(j);
-    u.poi = 1.0;
-    return u;
-  }
-  OpinionUpdate u = ginod_.step(j, probs_zbar_, values_, input_.z, input_.lambda(j));
-  if (!u.z_next.allFinite() || !std::isfinite(u.lambda_next)) {
-    u.z_next = input_.z.segment(lay.offset(j), lay.num_options(j));
-    u.lambda_next = input_.lambda(j);
-    u.poi = 1.0;
-  }
-  return u;
+  OpinionUpdate held;
+  held.z_next = input_.z.segment(lay.offset(j), lay.num_options(j));
+  held.lambda_next = input_.lambda(j);
+  held.poi = 1.0;
+  return held;
 }
 
 Eigen::VectorXd initial_opinions(const Scenario& s) {
