@@ -1,48 +1,57 @@
-# The planning library, one target per concept of the paper. None of them
-# links DDS: the world and agent processes wrap these.
+# The planning library, one target per concept of the paper, layered from the
+# bottom up (common/README.md draws it): a target links only those below it.
+# None of them links DDS: the world and agent processes wrap these.
 
 # Concept headers are included as "concept/file.hpp" from this folder.
 
-# model/: vehicle dynamics and the N-player product system (header only)
-add_library(og_model INTERFACE)
-target_include_directories(og_model INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(og_model INTERFACE Eigen3::Eigen)
-
-# scenario/: the YAML scenario, its validation and digest
-add_library(og_scenario scenario/scenario_loader.cpp)
-target_link_libraries(og_scenario PUBLIC og_model PRIVATE yaml-cpp)
-
-# util/: small shared helpers (header only)
+# util/: field lists, order statistics, the portable normal generator (header only)
 add_library(og_util INTERFACE)
 target_include_directories(og_util INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 
+# model/: vehicle dynamics, the N-vehicle product system, the road and
+# station, the safe control (header only)
+add_library(og_model INTERFACE)
+target_link_libraries(og_model INTERFACE og_util Eigen3::Eigen)
+
 # cost/: the stage-cost terms of model.md section 3 and a player's cost
 add_library(og_cost cost/cost_terms.cpp cost/player_cost.cpp)
-target_link_libraries(og_cost PUBLIC og_model og_scenario)
+target_link_libraries(og_cost PUBLIC og_model)
 
 # game/: LQ game (coupled Riccati), iLQ solver, subgames
 add_library(og_game game/ilq_solver.cpp game/subgames.cpp)
 target_link_libraries(og_game PUBLIC og_cost)
 
-# opinion/: GiNOD, Price of Indecision, attention
+# opinion/: softmax, values, GiNOD, Price of Indecision, attention
 add_library(og_opinion opinion/ginod.cpp)
 target_link_libraries(og_opinion PUBLIC og_game)
 
 # planning/: L0- and L1-QMDP and one agent's planning step
 add_library(og_planning planning/qmdp.cpp planning/agent_planner.cpp)
-target_link_libraries(og_planning PUBLIC og_opinion PRIVATE og_util NLopt::nlopt)
+target_link_libraries(og_planning PUBLIC og_opinion PRIVATE NLopt::nlopt)
 
-# record/: episode record, summary, trajectory.csv, summary.json, episode.png
+# scenario/: the YAML scenario (an aggregate of the concepts' configs), its
+# validation, digest and reference; it needs the configs' headers only
+add_library(og_scenario scenario/scenario_loader.cpp)
+target_link_libraries(og_scenario PUBLIC og_model PRIVATE yaml-cpp)
+
+# record/: episode record, summary, trajectory.csv, summary.json, episode.png,
+# progress lines
 add_library(og_record record/record.cpp record/plot.cpp)
 target_link_libraries(og_record PUBLIC og_scenario PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(og_record PRIVATE OG_GNUPLOT="${GNUPLOT_EXECUTABLE}")
 
+# episode/: from a scenario to the planning objects and the initial state;
+# the transport-free episode core (physics, fallbacks, record) and the
+# opinion book a distributed agent keeps
+add_library(og_episode episode/problem.cpp episode/stepper.cpp episode/opinion_book.cpp)
+target_link_libraries(og_episode PUBLIC og_planning og_record og_scenario)
+
 # sim/: the single-process receding-horizon simulator and the seed sweep
 add_library(og_sim_core sim/simulator.cpp sim/sweep.cpp)
-target_link_libraries(og_sim_core PUBLIC og_planning og_record)
+target_link_libraries(og_sim_core PUBLIC og_episode)
 
-# dds/: the DDS adaptor (participant, topics, QoS). Only the world and agent
-# processes link it; nothing above does.
+# dds/: the DDS adaptor (participant, topics, QoS, sample conversion). Only
+# the world and agent processes link it; nothing above does.
 add_library(og_dds dds/participant.cpp dds/convert.cpp)
 target_include_directories(og_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(og_dds PUBLIC og_idl og_scenario og_record)
+target_link_libraries(og_dds PUBLIC og_idl og_episode)

@@ -3,7 +3,10 @@
 add_executable(og_sim sim_main.cpp)
 target_link_libraries(og_sim PRIVATE og_sim_core CLI11::CLI11 spdlog::spdlog)
 
-# og_world: the world process over DDS
+# og_world: the world process: the episode core and the referee (no DDS in
+# either), behind a Fast DDS adaptor (world_node.cpp)
+add_library(og_referee STATIC referee.cpp)
+target_include_directories(og_referee PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(og_referee PUBLIC og_episode PRIVATE spdlog::spdlog)
 add_executable(og_world world_main.cpp world_node.cpp)
-target_include_directories(og_world PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(og_world PRIVATE og_dds og_sim_core CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(og_world PRIVATE og_referee og_dds CLI11::CLI11 spdlog::spdlog)

@@ -20,8 +20,10 @@ int main(int argc, char** argv) {
   std::uint64_t seed_start = 1;
   std::optional<std::uint64_t> seed;
   std::optional<double> sigma;
-  bool quiet = false;
-  app.add_option("--scenario", scenario_path, "scenario YAML file")->required();
+  bool quiet = false, reference = false;
+  app.add_option("--scenario", scenario_path, "scenario YAML file");
+  app.add_flag("--scenario-reference", reference,
+               "print every key of a scenario file with its default and bound, and exit");
   app.add_option("--out", out_dir, "output directory (created if missing)");
   app.add_option("--steps", steps, "number of steps (default: the scenario's; 200 in a sweep)")
       ->check(CLI::PositiveNumber);
@@ -36,6 +38,14 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_flag("--quiet", quiet, "no progress lines");
   CLI11_PARSE(app, argc, argv);
+  if (reference) {
+    std::cout << og::scenario_reference();
+    return 0;
+  }
+  if (scenario_path.empty()) {
+    std::fprintf(stderr, "og_sim: --scenario FILE is required (see --help)\n");
+    return 2;
+  }
 
   og::Scenario s;
   try {

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "model/road.hpp"
 #include "model/vehicle.hpp"
-#include "scenario/scenario.hpp"
 
 namespace og {
 

@@ -18,25 +18,24 @@ double PlayerCost::quadratise(const XRef& x, const VehControl& u, int self, Quad
   return sum;
 }
 
-PlayerCost make_independent_cost(const Scenario& s) {
+PlayerCost make_independent_cost(const TollCostInputs& in) {
   using Src = ScalarTerm::Source;
-  const CostConfig& c = s.costs;
-  const VehicleParams& v = s.vehicle;
+  const CostConfig& c = in.costs;
+  const VehicleParams& v = in.vehicle;
   PlayerCost pc;
   pc.add(c.w_heading, std::make_shared<SquareTerm>("heading", Src::State, PHI, 0.0));
   pc.add(c.w_speed, std::make_shared<SquareTerm>("speed", Src::State, V, c.v_ref));
   pc.add(c.w_road, std::make_shared<ExpBarrierTerm>("road_lower", Src::State, PY,
-                                                    s.geometry.road_y_min, true));
+                                                    in.geometry.road_y_min, true));
   pc.add(c.w_road, std::make_shared<ExpBarrierTerm>("road_upper", Src::State, PY,
-                                                    s.geometry.road_y_max, false));
+                                                    in.geometry.road_y_max, false));
   pc.add(c.w_min_speed,
          std::make_shared<ExpBarrierTerm>("min_speed", Src::State, V, c.v_min, true));
-  if (s.num_vehicles() > 1) {
+  if (in.num_vehicles > 1) {
     pc.add(c.w_proximity, std::make_shared<ProximityTerm>(c.d_prox, c.proximity_cap));
   }
-  if (!s.geometry.obstacles.empty()) {
-    pc.add(c.w_obstacle, std::make_shared<ObstacleTerm>(s.geometry.obstacles));
-  }
+  std::vector<Circle> circles = in.geometry.all_circles();
+  if (!circles.empty()) pc.add(c.w_obstacle, std::make_shared<ObstacleTerm>(std::move(circles)));
   pc.add(c.w_steer, std::make_shared<SquareTerm>("steer", Src::Control, STEER, 0.0));
   pc.add(c.w_accel, std::make_shared<SquareTerm>("accel", Src::Control, ACC, 0.0));
   pc.add(c.w_barrier, std::make_shared<ControlBoxBarrierTerm>("accel_box", ACC, v.a_min,
@@ -48,16 +47,14 @@ PlayerCost make_independent_cost(const Scenario& s) {
   return pc;
 }
 
-PlayerCost make_player_cost(const Scenario& s, int player, int option) {
-  PlayerCost pc = make_independent_cost(s);
-  const OptionSpec& o = s.vehicles.at(player).options.at(option);
-  const double y = s.geometry.booth_y.at(o.booth);
-  if (s.costs.lane_form == LaneCostForm::Tracking) {
-    pc.add(o.weight, std::make_shared<SquareTerm>("lane", ScalarTerm::Source::State, PY, y,
-                                                  s.costs.px_lb));
+PlayerCost make_player_cost(const TollCostInputs& in, double lane_y, double weight) {
+  PlayerCost pc = make_independent_cost(in);
+  const CostConfig& c = in.costs;
+  if (c.lane_form == LaneCostForm::Tracking) {
+    pc.add(weight, std::make_shared<SquareTerm>("lane", ScalarTerm::Source::State, PY, lane_y,
+                                                c.px_lb));
   } else {
-    pc.add(o.weight,
-           std::make_shared<LaneRewardTerm>("lane", y, s.costs.reward_width, s.costs.px_lb));
+    pc.add(weight, std::make_shared<LaneRewardTerm>("lane", lane_y, c.reward_width, c.px_lb));
   }
   return pc;
 }

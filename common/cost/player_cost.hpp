@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "cost/cost_config.hpp"
 #include "cost/cost_terms.hpp"
 
 namespace og {
@@ -30,10 +31,20 @@ class PlayerCost {
   std::vector<std::pair<double, std::shared_ptr<const CostTerm>>> terms_;
 };
 
-// c_I of model.md section 3 for one player, from the scenario's weights.
-PlayerCost make_independent_cost(const Scenario& s);
+// What a toll-station player's cost is made of: the shared weights, the road
+// and station, the player's own control box, and how many cars share the road.
+struct TollCostInputs {
+  const CostConfig& costs;
+  const Geometry& geometry;
+  const VehicleParams& vehicle;  // the player's own dynamics (its control box)
+  int num_vehicles = 1;
+};
 
-// c_I + c_D: the cost of player `player` when it chooses option `option`.
-PlayerCost make_player_cost(const Scenario& s, int player, int option);
+// c_I of model.md section 3 for one player.
+PlayerCost make_independent_cost(const TollCostInputs& in);
+
+// c_I + c_D: the player's cost when it goes for the booth lane at lane_y
+// with lane weight `weight`.
+PlayerCost make_player_cost(const TollCostInputs& in, double lane_y, double weight);
 
 }  // namespace og

@@ -1,5 +1,6 @@
 #include "dds/convert.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <random>
@@ -51,6 +52,77 @@ JointState get_state(const og_msgs::WorldState& m, int n) {
   }
   if (!x.allFinite()) throw DdsError("world state holds a non-finite number");
   return x;
+}
+
+EndpointKey key_of(const eprosima::fastrtps::rtps::InstanceHandle_t& h) {
+  EndpointKey k{};
+  for (std::size_t i = 0; i < k.size(); ++i) k[i] = h.value[static_cast<unsigned>(i)];
+  return k;
+}
+
+AnnouncementMsg from_msg(const og_msgs::AgentAnnouncement& a) {
+  AnnouncementMsg m;
+  m.agent_id = str(a.agent_id());
+  m.vehicle = static_cast<int>(std::min<uint32_t>(a.vehicle(), 1u << 30));
+  m.ginod = a.kind() == og_msgs::AGENT_GINOD;
+  m.publishes_opinion = a.publishes_opinion();
+  m.scenario_digest = str(a.scenario_digest());
+  m.idl_version = a.idl_version();
+  return m;
+}
+
+ControlMsg from_msg(const og_msgs::VehicleControl& c) {
+  ControlMsg m;
+  m.agent_id = str(c.agent_id());
+  m.vehicle = static_cast<int>(std::min<uint32_t>(c.vehicle(), 1u << 30));
+  m.episode = c.episode_id();
+  m.step = c.step();
+  m.accel = c.accel();
+  m.steer = c.steer();
+  m.plan_ms = c.plan_ms();
+  m.fallback = c.fallback();
+  return m;
+}
+
+OpinionMsg from_msg(const og_msgs::Opinion& o) {
+  OpinionMsg m;
+  m.agent_id = str(o.agent_id());
+  m.vehicle = static_cast<int>(std::min<uint32_t>(o.vehicle(), 1u << 30));
+  m.episode = o.episode_id();
+  m.step = o.step();
+  m.modelled = o.modelled();
+  m.z = o.z();
+  m.lambda = o.lambda();
+  m.poi = o.poi();
+  return m;
+}
+
+og_msgs::VehicleControl to_msg(const ControlMsg& c) {
+  og_msgs::VehicleControl m;
+  m.agent_id(c.agent_id);
+  m.vehicle(static_cast<uint32_t>(c.vehicle));
+  m.episode_id(c.episode);
+  m.step(static_cast<uint32_t>(c.step));
+  m.accel(c.accel);
+  m.steer(c.steer);
+  m.plan_ms(c.plan_ms);
+  m.fallback(c.fallback);
+  m.idl_version(og_msgs::CONTRACT_VERSION);
+  return m;
+}
+
+og_msgs::Opinion to_msg(const OpinionMsg& o) {
+  og_msgs::Opinion m;
+  m.agent_id(o.agent_id);
+  m.vehicle(static_cast<uint32_t>(o.vehicle));
+  m.episode_id(o.episode);
+  m.step(static_cast<uint32_t>(o.step));
+  m.modelled(o.modelled);
+  m.z(o.z);
+  m.lambda(o.lambda);
+  m.poi(o.poi);
+  m.idl_version(og_msgs::CONTRACT_VERSION);
+  return m;
 }
 
 std::string process_id(const std::string& role) {

@@ -2,8 +2,10 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <fastdds/rtps/common/InstanceHandle.h>
 #include <string>
 
+#include "episode/messages.hpp"
 #include "model/joint.hpp"
 #include "opinion_game.h"
 #include "scenario/scenario.hpp"
@@ -22,6 +24,16 @@ JointState get_state(const og_msgs::WorldState& m, int n);
 inline std::string str(const eprosima::fastrtps::fixed_string<64>& s) { return s.to_string(); }
 inline std::string str(const eprosima::fastrtps::fixed_string<32>& s) { return s.to_string(); }
 inline std::string str(const eprosima::fastrtps::fixed_string<128>& s) { return s.to_string(); }
+
+// The transport's identity of an instance or writer, for the referee.
+EndpointKey key_of(const eprosima::fastrtps::rtps::InstanceHandle_t& h);
+
+// The samples as plain values (episode/messages.hpp) and back.
+AnnouncementMsg from_msg(const og_msgs::AgentAnnouncement& a);
+ControlMsg from_msg(const og_msgs::VehicleControl& c);
+OpinionMsg from_msg(const og_msgs::Opinion& o);
+og_msgs::VehicleControl to_msg(const ControlMsg& c);
+og_msgs::Opinion to_msg(const OpinionMsg& o);
 
 // A short identifier for this process: "<role>-<host>-<pid>".
 std::string process_id(const std::string& role);

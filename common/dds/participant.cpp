@@ -265,9 +265,19 @@ Participant::Participant(const DdsOptions& opt, const std::string& name) {
   }
 }
 
+void Participant::delete_entities() {
+  if (!participant_) return;
+  participant_->delete_contained_entities();
+  publishers_.clear();
+  subscribers_.clear();
+  topics_.clear();
+  publisher_ = nullptr;
+  subscriber_ = nullptr;
+}
+
 Participant::~Participant() {
   if (participant_) {
-    participant_->delete_contained_entities();
+    delete_entities();
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   }
 }

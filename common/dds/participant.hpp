@@ -75,6 +75,11 @@ class Participant {
 
   fdds::DomainParticipant* raw() { return participant_; }
 
+  // Deletes every reader, writer, publisher, subscriber and topic. An owner
+  // of listeners calls this before its listeners die, so that no reader
+  // calls into a destroyed listener. Idempotent; the destructor calls it too.
+  void delete_entities();
+
   // The QoS a topic's endpoints use: the XML profile of that name when a
   // profiles file is loaded and has it, else the built-in default.
   fdds::DataWriterQos writer_qos(TopicKind t) const;

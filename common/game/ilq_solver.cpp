@@ -1,7 +1,9 @@
 #include "game/ilq_solver.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <stdexcept>
 
 #include "game/lq_game.hpp"
 
@@ -23,11 +25,16 @@ class Engine final : public IlqSolver::Engine {
   using Lq = LqGame<NX, kNu, NP>;
   using VecX = typename Lq::VecX;
   using MatX = typename Lq::MatX;
+  using VecUJ = typename Lq::VecY;  // joint control (kNu per player)
 
  public:
   Engine(const IlqSettings& s, std::vector<PlayerCost> costs)
       : set_(s), costs_(std::move(costs)), np_(static_cast<int>(costs_.size())),
         nx_(kNx * np_), K_(s.solver.horizon), ws_(nx_, np_) {
+    if (static_cast<int>(set_.vehicles.size()) != np_) {
+      throw std::invalid_argument("IlqSolver: " + std::to_string(np_) + " player costs but " +
+                                  std::to_string(set_.vehicles.size()) + " vehicle models");
+    }
     stages_.resize(K_);
     sols_.resize(K_);
     for (auto& st : stages_) Lq::resize_stage(st, nx_, np_);
@@ -55,7 +62,7 @@ class Engine final : public IlqSolver::Engine {
       for (int i = 0; i < np_; ++i) {
         VehControl u = VehControl::Zero();
         if (use_warm) u = warm->us[std::min(k + 1, K_ - 1)].segment<kNu>(kNu * i);
-        op_.u[k][i] = set_.vehicle.clip(u);
+        op_.u[k].template segment<kNu>(kNu * i) = set_.vehicles[i].clip(u);
       }
     }
     out_.ok = false;
@@ -76,9 +83,13 @@ class Engine final : public IlqSolver::Engine {
     double prev_social = op_.social;
     for (int it = 0; it < set_.solver.iterations; ++it) {
       linearise();
-      if (!Lq::solve(stages_, sols_, set_.keep_control_gradient, ws_)) {
+      const LqStatus lq = Lq::solve(stages_, sols_, set_.keep_control_gradient, ws_);
+      if (!lq) {
         if (std::isfinite(best_social)) break;  // keep the best point found so far
-        return fail("LQ game step is singular or not finite");
+        std::snprintf(lq_error_, sizeof lq_error_,
+                      "LQ game step of iteration %d: stage %d: %s (rcond %.3g)", it + 1,
+                      lq.stage, lq.what, lq.rcond);
+        return fail(lq_error_);
       }
       // line search over the step scalings: the lowest social cost wins
       best_cand_.social = std::numeric_limits<double>::infinity();
@@ -110,13 +121,13 @@ class Engine final : public IlqSolver::Engine {
 
  private:
   struct Trajectory {
-    std::vector<VecX> x;                     // K + 1
-    std::vector<std::vector<VehControl>> u;  // K x np
+    std::vector<VecX> x;   // K + 1
+    std::vector<VecUJ> u;  // K joint controls
     Eigen::VectorXd cost;
     double social = 0.0;
     void init(int nx, int np, int K) {
       x.assign(K + 1, VecX::Zero(nx));
-      u.assign(K, std::vector<VehControl>(np, VehControl::Zero()));
+      u.assign(K, VecUJ::Zero(kNu * np));
       cost = Eigen::VectorXd::Zero(np);
     }
   };
@@ -134,17 +145,15 @@ class Engine final : public IlqSolver::Engine {
     for (int k = 0; k < K_; ++k) {
       dx_ = t.x[k] - ref.x[k];
       for (int i = 0; i < np_; ++i) {
-        VehControl u = ref.u[k][i];
+        VehControl u = ref.u[k].template segment<kNu>(kNu * i);
         u.noalias() -= sols_[k].P[i] * dx_;
         u -= s * sols_[k].alpha[i];
-        t.u[k][i] = set_.vehicle.clip(u);
+        t.u[k].template segment<kNu>(kNu * i) = set_.vehicles[i].clip(u);
       }
-      for (int i = 0; i < np_; ++i) t.cost(i) += costs_[i].value(t.x[k], t.u[k][i], i);
       for (int i = 0; i < np_; ++i) {
-        t.x[k + 1].template segment<kNx>(kNx * i) =
-            vehicle_step(set_.vehicle, t.x[k].template segment<kNx>(kNx * i), t.u[k][i],
-                         set_.dt);
+        t.cost(i) += costs_[i].value(t.x[k], t.u[k].template segment<kNu>(kNu * i), i);
       }
+      joint_step(set_.vehicles, t.x[k], t.u[k], set_.dt, t.x[k + 1]);
     }
     t.social = t.cost.sum();
     if (!std::isfinite(t.social) || !t.x[K_].allFinite()) {
@@ -158,22 +167,21 @@ class Engine final : public IlqSolver::Engine {
       auto& st = stages_[k];
       st.A.setZero();
       for (int i = 0; i < np_; ++i) {
-        vehicle_step_jacobians(set_.vehicle, op_.x[k].template segment<kNx>(kNx * i),
-                               op_.u[k][i], set_.dt, Ablk_, Bblk_);
+        const VehControl ui = op_.u[k].template segment<kNu>(kNu * i);
+        vehicle_step_jacobians(set_.vehicles[i], op_.x[k].template segment<kNx>(kNx * i), ui,
+                               set_.dt, Ablk_, Bblk_);
         st.A.template block<kNx, kNx>(kNx * i, kNx * i) = Ablk_;
         st.B[i].setZero();
         st.B[i].template block<kNx, kNu>(kNx * i, 0) = Bblk_;
         QuadRefs q{st.l[i], st.Q[i], st.r[i], st.R[i]};
-        costs_[i].quadratise(op_.x[k], op_.u[k][i], i, q);
+        costs_[i].quadratise(op_.x[k], ui, i, q);
       }
     }
   }
 
   void store(const Trajectory& t) {
     for (int k = 0; k <= K_; ++k) out_.xs[k] = t.x[k];
-    for (int k = 0; k < K_; ++k) {
-      for (int i = 0; i < np_; ++i) out_.us[k].segment<kNu>(kNu * i) = t.u[k][i];
-    }
+    for (int k = 0; k < K_; ++k) out_.us[k] = t.u[k];
     out_.cost = t.cost;
     out_.social_cost = t.social;
     for (int i = 0; i < np_; ++i) {
@@ -195,6 +203,7 @@ class Engine final : public IlqSolver::Engine {
   VehA Ablk_;
   VehB Bblk_;
   SubgameSolution out_;
+  char lq_error_[160] = "";
 };
 
 std::unique_ptr<IlqSolver::Engine> make_engine(const IlqSettings& s, std::vector<PlayerCost> c) {

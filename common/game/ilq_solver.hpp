@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "cost/player_cost.hpp"
+#include "game/solver_config.hpp"
 #include "model/joint.hpp"
-#include "scenario/scenario.hpp"
 
 namespace og {
 
@@ -34,7 +34,7 @@ struct SubgameSolution {
 
 struct IlqSettings {
   SolverConfig solver;
-  VehicleParams vehicle;
+  std::vector<VehicleParams> vehicles;  // one per player, in player order
   double dt = 0.2;
   bool keep_control_gradient = true;
 };

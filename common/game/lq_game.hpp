@@ -23,6 +23,21 @@
 
 namespace og {
 
+// How a backward pass ended: ok, or the first stage (counted back from the
+// end, k = K-1 .. 0) whose coupled Nash system was ill-conditioned or whose
+// value was not finite.
+struct LqStatus {
+  bool ok = true;
+  int stage = -1;     // the failing stage k
+  double rcond = 0.0; // its reciprocal condition number estimate (1-norm)
+  const char* what = "";
+  explicit operator bool() const { return ok; }
+};
+
+// Below this reciprocal condition number the stage's Nash system counts as
+// singular: its solution would be mostly rounding.
+inline constexpr double kMinNashRcond = 1e-12;
+
 constexpr int dim_mul(int a, int b) {
   return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a * b;
 }
@@ -97,12 +112,13 @@ struct LqGame {
     s.zeta.assign(np, VecX(nx));
   }
 
-  // Solves the game backwards over stages[0..K-1] into sol[0..K-1].
-  // Returns false if a stage's Nash system is singular or a number is not finite.
-  static bool solve(const std::vector<Stage>& stages, std::vector<Solution>& sol,
-                    bool keep_control_gradient, Workspace& w) {
+  // Solves the game backwards over stages[0..K-1] into sol[0..K-1]. Fails
+  // at the first stage whose Nash system is ill-conditioned (LU with a
+  // condition estimate) or whose value is not finite.
+  static LqStatus solve(const std::vector<Stage>& stages, std::vector<Solution>& sol,
+                        bool keep_control_gradient, Workspace& w) {
     const int K = static_cast<int>(stages.size());
-    if (K == 0) return true;
+    if (K == 0) return {};
     const int np = static_cast<int>(stages[0].B.size());
     const int nx = static_cast<int>(stages[0].A.rows());
     for (int k = K - 1; k >= 0; --k) {
@@ -132,8 +148,8 @@ struct LqGame {
       }
       // The system is 2N x 2N: an explicit inverse beats a blocked solve.
       w.lu.compute(w.S);
-      const double det = w.lu.determinant();
-      if (!std::isfinite(det) || det == 0.0) return false;
+      const double rcond = w.S.allFinite() ? w.lu.rcond() : 0.0;
+      if (!(rcond >= kMinNashRcond)) return {false, k, rcond, "ill-conditioned Nash system"};
       w.Sinv = w.lu.inverse();
       w.rhs.leftCols(nx) = w.Y;
       w.rhs.col(nx) = w.y;
@@ -166,10 +182,12 @@ struct LqGame {
         VecU ra = st.R[i] * out.alpha[i];
         if (keep_control_gradient) ra -= st.r[i];
         out.zeta[i].noalias() += out.P[i].transpose() * ra;
-        if (!out.Z[i].allFinite() || !out.zeta[i].allFinite()) return false;
+        if (!out.Z[i].allFinite() || !out.zeta[i].allFinite()) {
+          return {false, k, rcond, "value not finite"};
+        }
       }
     }
-    return true;
+    return {};
   }
 };
 

@@ -26,9 +26,9 @@ OptionLayout::OptionLayout(std::vector<int> m) : m_(std::move(m)) {
   }
 }
 
-OptionLayout OptionLayout::from(const Scenario& s) {
+OptionLayout GameSpec::layout() const {
   std::vector<int> m;
-  for (const auto& v : s.vehicles) m.push_back(static_cast<int>(v.options.size()));
+  for (const auto& costs : option_costs) m.push_back(static_cast<int>(costs.size()));
   return OptionLayout(std::move(m));
 }
 
@@ -38,14 +38,13 @@ int OptionLayout::combo_index(const std::vector<int>& l) const {
   return c;
 }
 
-SubgameSet::SubgameSet(const Scenario& s) : layout_(OptionLayout::from(s)) {
-  IlqSettings set{s.solver, s.vehicle, s.dt, s.options.keep_control_gradient};
+SubgameSet::SubgameSet(const GameSpec& spec) : layout_(spec.layout()) {
   for (int c = 0; c < layout_.num_combos(); ++c) {
     std::vector<PlayerCost> costs;
     for (int i = 0; i < layout_.num_players(); ++i) {
-      costs.push_back(make_player_cost(s, i, layout_.combo(c)[i]));
+      costs.push_back(spec.option_costs[i][layout_.combo(c)[i]]);
     }
-    solvers_.emplace_back(set, std::move(costs));
+    solvers_.emplace_back(spec.settings, std::move(costs));
   }
   results_.assign(layout_.num_combos(), nullptr);
 }

@@ -16,7 +16,6 @@ namespace og {
 class OptionLayout {
  public:
   explicit OptionLayout(std::vector<int> options_per_player);
-  static OptionLayout from(const Scenario& s);
 
   int num_players() const { return static_cast<int>(m_.size()); }
   int num_options(int i) const { return m_[i]; }
@@ -34,9 +33,18 @@ class OptionLayout {
   std::vector<std::vector<int>> combos_;
 };
 
+// Everything that defines the subgames: the solver settings (with every
+// player's dynamics) and each player's cost for each of its options.
+struct GameSpec {
+  IlqSettings settings;
+  std::vector<std::vector<PlayerCost>> option_costs;  // [player][option]
+
+  OptionLayout layout() const;
+};
+
 class SubgameSet {
  public:
-  explicit SubgameSet(const Scenario& s);
+  explicit SubgameSet(const GameSpec& spec);
 
   const OptionLayout& layout() const { return layout_; }
   int num_combos() const { return layout_.num_combos(); }

@@ -5,6 +5,9 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <string>
+
+#include "util/fields.hpp"
 
 namespace og {
 
@@ -19,6 +22,9 @@ using VehB = Eigen::Matrix<double, kNx, kNu>;
 enum StateIndex { PX = 0, PY = 1, PHI = 2, V = 3 };
 enum ControlIndex { ACC = 0, STEER = 1 };
 
+// One vehicle's dynamics parameters: wheelbase and control box. Every
+// vehicle has its own (a truck beside a car); the scenario's top-level
+// `vehicle` section is the default each vehicle's `dynamics` starts from.
 struct VehicleParams {
   double wheelbase = 3.0;
   double a_min = -2.0;
@@ -30,6 +36,26 @@ struct VehicleParams {
   VehControl upper() const { return {a_max, delta_max}; }
   VehControl clip(const VehControl& u) const {
     return u.cwiseMax(lower()).cwiseMin(upper());
+  }
+
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v({"wheelbase", "wheelbase L (m)", positive(50.0)}, s.wheelbase);
+    v({"a_min", "control box: lowest acceleration (m/s^2)", magnitude(50.0)}, s.a_min);
+    v({"a_max", "control box: highest acceleration (m/s^2)", magnitude(50.0)}, s.a_max);
+    v({"delta_min", "control box: lowest steering angle (rad)", magnitude(1.5)}, s.delta_min);
+    v({"delta_max", "control box: highest steering angle (rad)", magnitude(1.5)}, s.delta_max);
+  }
+  template <class Report>
+  void check(Report& r) const {
+    if (!(a_min < a_max)) {
+      r("a_min", "control box: a_min must be less than a_max, got a_min = " +
+                     r.number(a_min) + ", a_max = " + r.number(a_max));
+    }
+    if (!(delta_min < delta_max)) {
+      r("delta_min", "control box: delta_min must be less than delta_max, got delta_min = " +
+                         r.number(delta_min) + ", delta_max = " + r.number(delta_max));
+    }
   }
 };
 

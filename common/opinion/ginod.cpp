@@ -6,27 +6,20 @@
 
 namespace og {
 
-Eigen::VectorXd softmax(const Eigen::Ref<const Eigen::VectorXd>& z) {
-  const double m = z.maxCoeff();
-  Eigen::VectorXd e = (z.array() - m).exp();
-  return e / e.sum();
-}
-
-int argmax_lowest(const Eigen::Ref<const Eigen::VectorXd>& v) {
-  int best = 0;
-  for (int i = 1; i < v.size(); ++i) {
-    if (v(i) > v(best)) best = i;
-  }
-  return best;
+double quadratic_value(const Eigen::MatrixXd& Z, const Eigen::VectorXd& zeta, double q,
+                       const Eigen::VectorXd& e, Eigen::VectorXd& Ze) {
+  Ze.noalias() = Z * e;
+  return q * e.dot(Ze) + zeta.dot(e);
 }
 
 double subgame_value(const SubgameSolution& g, int player, const JointState& x, int lookahead,
                      bool value_half, Eigen::VectorXd* grad) {
   const Eigen::VectorXd e = x - g.xs[lookahead];
-  const Eigen::VectorXd Ze = g.Z0[player] * e;
+  Eigen::VectorXd Ze;
   const double q = value_half ? 0.5 : 1.0;
-  if (grad) *grad = 2.0 * q * Ze + g.zeta0[player];  // Z symmetric
-  return q * e.dot(Ze) + g.zeta0[player].dot(e) + g.cost(player);
+  const double w = quadratic_value(g.Z0[player], g.zeta0[player], q, e, Ze);
+  if (grad) *grad = value_gradient(q, Ze, g.zeta0[player]);
+  return w + g.cost(player);
 }
 
 Eigen::MatrixXd subgame_values(const SubgameSet& games, const JointState& x, int lookahead,
@@ -93,6 +86,22 @@ void CombinationProbabilities::evaluate(const Eigen::VectorXd& z, bool with_hess
       }
     }
   }
+}
+
+Eigen::MatrixXd hessian_rows(const CombinationProbabilities& probs,
+                             const Eigen::Ref<const Eigen::VectorXd>& v, int i,
+                             const Eigen::MatrixXd* dv, std::vector<Eigen::MatrixXd>* d_rows) {
+  const OptionLayout& lay = probs.layout();
+  const int mi = lay.num_options(i), oi = lay.offset(i), t = lay.total();
+  const bool deriv = dv && d_rows;
+  Eigen::MatrixXd rows = Eigen::MatrixXd::Zero(mi, t);
+  if (deriv) d_rows->assign(dv->cols(), Eigen::MatrixXd::Zero(mi, t));
+  for (int c = 0; c < lay.num_combos(); ++c) {
+    const auto Hc = probs.hessian(c).middleRows(oi, mi);
+    rows += v(c) * Hc;
+    for (int k = 0; deriv && k < dv->cols(); ++k) (*d_rows)[k] += (*dv)(c, k) * Hc;
+  }
+  return rows;
 }
 
 double vhat(const CombinationProbabilities& probs, const Eigen::Ref<const Eigen::VectorXd>& v) {
@@ -217,8 +226,55 @@ Eigen::VectorXd Ginod::rhs_form(GinodForm form, int i, const Eigen::MatrixXd& ro
   return out;
 }
 
+Eigen::VectorXd Ginod::z_step(int i, const Eigen::MatrixXd& rows, const Eigen::VectorXd& z,
+                              double lambda, const std::vector<Eigen::MatrixXd>* d_rows,
+                              Eigen::MatrixXd* dz) const {
+  const Eigen::VectorXd r = rhs(i, rows, z, lambda, d_rows, dz);
+  if (dz) *dz *= dt_;
+  return z.segment(layout_.offset(i), layout_.num_options(i)) + dt_ * r;
+}
+
+Eigen::VectorXd Ginod::lemma3_z_step(const std::vector<Eigen::MatrixXd>& rows,
+                                     const Eigen::VectorXd& z, const Eigen::VectorXd& lambda,
+                                     const std::vector<std::vector<Eigen::MatrixXd>>* d_rows,
+                                     Eigen::MatrixXd* dz) const {
+  if (!(layout_.num_players() == 2 && layout_.num_options(0) == 2 &&
+        layout_.num_options(1) == 2)) {
+    throw std::invalid_argument("lemma3_z_step: defined for two agents with two options");
+  }
+  const int t = layout_.total();
+  auto centred = [&](const Eigen::MatrixXd& r0, const Eigen::MatrixXd& r1) {
+    Eigen::MatrixXd M(t, t);
+    M << -r0, -r1;
+    const double mean = (M(0, 0) + M(0, 2) + M(2, 0) + M(2, 2)) / 4.0;
+    Eigen::Matrix4d K;
+    K << 1, -1, 1, -1, -1, 1, -1, 1, 1, -1, 1, -1, -1, 1, -1, 1;
+    return Eigen::MatrixXd(M - mean * K);
+  };
+  const Eigen::MatrixXd M = centred(rows[0], rows[1]);
+  const Eigen::ArrayXd th = ((M * z).array() + cfg_.bias).tanh();
+  Eigen::VectorXd z1(t);
+  for (int j = 0; j < 2; ++j) {
+    const int oj = layout_.offset(j);
+    const auto zj = z.segment(oj, 2);
+    z1.segment(oj, 2) = zj + dt_ * (-cfg_.damping * zj + lambda(j) * th.segment(oj, 2).matrix());
+  }
+  if (d_rows && dz) {
+    const int nd = static_cast<int>((*d_rows)[0].size());
+    dz->setZero(t, nd);
+    for (int k = 0; k < nd; ++k) {
+      const Eigen::MatrixXd dM = centred((*d_rows)[0][k], (*d_rows)[1][k]);
+      Eigen::VectorXd col = (1.0 - th.square()) * (dM * z).array();
+      for (int j = 0; j < 2; ++j) col.segment(layout_.offset(j), 2) *= dt_ * lambda(j);
+      dz->col(k) = col;
+    }
+  }
+  return z1;
+}
+
 double Ginod::price_of_indecision(int i, const Eigen::Ref<const Eigen::VectorXd>& values_i,
-                                  const Eigen::VectorXd& z) const {
+                                  const Eigen::VectorXd& z, bool* capped) const {
+  if (capped) *capped = false;
   const int mi = layout_.num_options(i);
   const Eigen::VectorXd zi = z.segment(layout_.offset(i), mi);
   if (zi.norm() > cfg_.poi_opinion_norm_cutoff) return 1.0;
@@ -236,7 +292,9 @@ double Ginod::price_of_indecision(int i, const Eigen::Ref<const Eigen::VectorXd>
     if (std::isnan(ratio)) continue;
     worst = std::max(worst, ratio);
   }
-  if (!std::isfinite(worst)) return std::isinf(worst) && worst > 0 ? cfg_.poi_cap : 1.0;
+  const bool over = std::isinf(worst) ? worst > 0 : worst > cfg_.poi_cap;
+  if (capped) *capped = over;
+  if (!std::isfinite(worst)) return over ? cfg_.poi_cap : 1.0;
   return std::min(worst, cfg_.poi_cap);
 }
 
@@ -245,12 +303,9 @@ OpinionUpdate Ginod::step(int i, const CombinationProbabilities& probs_at_zbar,
                           double lambda) const {
   OpinionUpdate u;
   const Eigen::VectorXd vi = values.row(i).transpose();
-  u.poi = price_of_indecision(i, vi, z);
-  const Eigen::MatrixXd H = vhat_hessian(probs_at_zbar, vi);
+  u.poi = price_of_indecision(i, vi, z, &u.poi_capped);
   // the paper form acts on dz = z: an Euler step about the neutral opinion
-  const Eigen::VectorXd rhs_i =
-      rhs(i, H.middleRows(layout_.offset(i), layout_.num_options(i)), z, lambda);
-  u.z_next = z.segment(layout_.offset(i), layout_.num_options(i)) + dt_ * rhs_i;
+  u.z_next = z_step(i, hessian_rows(probs_at_zbar, vi, i), z, lambda);
   u.lambda_next = lambda + dt_ * attention_rhs(lambda, u.poi);
   return u;
 }

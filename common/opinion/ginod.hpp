@@ -1,30 +1,43 @@
 // Opinions, opinion-weighted values and GiNOD (model.md section 5; paper
 // eqs. 6-12).
 //
-//   softmax (eq. 6)            softmax()
+//   softmax (eq. 6)            softmax() in opinion/softmax.hpp
+//   the value model of a       quadratic_value(): q e'Z e + zeta'e, the one formula
+//     subgame                    of the subgame values and both QMDP planners
 //   subgame values V^i_l       subgame_value(), subgame_values()
 //   Vhat^i (eq. 7)             CombinationProbabilities + vhat()
-//   Hessian of Vhat^i (eq. 9)  vhat_hessian(): sum_l V^i_l d^2 P_l / dz^2,
+//   Hessian of Vhat^i (eq. 9)  vhat_hessian(), hessian_rows(): sum_l V^i_l d^2 P_l / dz^2,
 //                              P_l(z) = prod_j softmax_{l_j}(z^j) in closed form
 //   Lemma 3 (2 x 2)            lemma3_gamma()
 //   GiNOD, paper eq. 10 and
 //   the operational form       Ginod::rhs()
+//   the opinion Euler step     Ginod::z_step() (what the agents and the L1
+//                              prediction both use), Ginod::lemma3_z_step() (the
+//                              authors' L1 shortcut, departure 6)
 //   PoI (eq. 11)               Ginod::price_of_indecision()
 //   attention (eq. 12)         Ginod::attention_rhs()
-//   one Euler step of it all   Ginod::step()
+//   one step of it all         Ginod::step()
 #pragma once
 
 #include <Eigen/Core>
 #include <vector>
 
 #include "game/subgames.hpp"
+#include "opinion/ginod_config.hpp"
+#include "opinion/softmax.hpp"
 
 namespace og {
 
-Eigen::VectorXd softmax(const Eigen::Ref<const Eigen::VectorXd>& z);
-
-// Index of the largest entry, ties to the lowest index.
-int argmax_lowest(const Eigen::Ref<const Eigen::VectorXd>& v);
+// The quadratic model of a subgame's cost-to-go about its nominal state:
+// W(e) = q e'Z e + zeta'e, with Ze = Z e returned for the gradient
+// dW/de = 2 q Z e + zeta (value_gradient; Z is symmetric). q = 1/2
+// (textbook) or 1 (the authors' departure 3).
+double quadratic_value(const Eigen::MatrixXd& Z, const Eigen::VectorXd& zeta, double q,
+                       const Eigen::VectorXd& e, Eigen::VectorXd& Ze);
+template <class A, class B>
+typename A::PlainObject value_gradient(double q, const A& Ze, const B& zeta) {
+  return 2.0 * q * Ze + zeta;
+}
 
 // V^i_l(x) = q e'Z e + zeta'e + cbar, e = x - xbar_l[L], with Z, zeta of
 // player i at k = 0, cbar its nominal cost; q = 1/2 (textbook) or 1 (authors).
@@ -55,6 +68,15 @@ class CombinationProbabilities {
   std::vector<Eigen::MatrixXd> hess_;
 };
 
+// Rows of agent i's block of the Hessian of Vhat (the M_i x total rows of
+// z^i) for values v per combination, at the opinion `probs` was evaluated at.
+// With dv (combinations x directions: derivatives of v along some
+// directions), d_rows receives the rows' derivatives along them.
+Eigen::MatrixXd hessian_rows(const CombinationProbabilities& probs,
+                             const Eigen::Ref<const Eigen::VectorXd>& v, int i,
+                             const Eigen::MatrixXd* dv = nullptr,
+                             std::vector<Eigen::MatrixXd>* d_rows = nullptr);
+
 // Vhat^i = sum_c P_c V_c, V_c = values.row(i)
 double vhat(const CombinationProbabilities& probs, const Eigen::Ref<const Eigen::VectorXd>& v);
 Eigen::VectorXd vhat_gradient(const CombinationProbabilities& probs,
@@ -78,6 +100,7 @@ struct OpinionUpdate {
   Eigen::VectorXd z_next;  // z^i_{k+1}
   double lambda_next = 0.0;
   double poi = 1.0;        // PoI^i_k
+  bool poi_capped = false; // the price of indecision was held at ginod.poi_cap
 };
 
 class Ginod {
@@ -105,10 +128,28 @@ class Ginod {
                       double lambda, const std::vector<Eigen::MatrixXd>* d_rows = nullptr,
                       Eigen::MatrixXd* d_rhs = nullptr) const;
 
+  // z^i + dt rhs(i, rows, z, lambda): one Euler step of agent i's opinion
+  // from the Hessian rows of z^i. With d_rows, dz receives the step's
+  // derivatives along their directions (M_i x directions), z held fixed.
+  Eigen::VectorXd z_step(int i, const Eigen::MatrixXd& rows, const Eigen::VectorXd& z,
+                         double lambda, const std::vector<Eigen::MatrixXd>* d_rows = nullptr,
+                         Eigen::MatrixXd* dz = nullptr) const;
+
+  // The authors' L1 shortcut (departure 6), two agents with two options: both
+  // opinions stepped with M = (Gamma - mean(Gamma)) (x) [[1,-1],[-1,1]],
+  // Gamma from the NEGATIVE Hessian (Lemma 3: the Hessian rows are
+  // -Gamma (x) [[1,-1],[-1,1]], so M is read off them), no division by the
+  // deviation. rows[j], d_rows[j][k] as for z_step; returns z_{k+1} of both,
+  // dz (4 x directions) its derivatives.
+  Eigen::VectorXd lemma3_z_step(const std::vector<Eigen::MatrixXd>& rows,
+                                const Eigen::VectorXd& z, const Eigen::VectorXd& lambda,
+                                const std::vector<std::vector<Eigen::MatrixXd>>* d_rows,
+                                Eigen::MatrixXd* dz) const;
+
   // Eq. 11 in the configured form (operational or paper), capped, NaN -> 1,
-  // and 1 while ||z^i|| exceeds the cutoff.
+  // and 1 while ||z^i|| exceeds the cutoff. *capped says whether the cap held it.
   double price_of_indecision(int i, const Eigen::Ref<const Eigen::VectorXd>& values_i,
-                             const Eigen::VectorXd& z) const;
+                             const Eigen::VectorXd& z, bool* capped = nullptr) const;
 
   double attention_rhs(double lambda, double poi) const {
     return -cfg_.attention_decay * lambda + cfg_.attention_gain * (poi - 1.0);

@@ -1,12 +1,11 @@
 #include "planning/agent_planner.hpp"
 
-#include "util/rng.hpp"
-
 namespace og {
 
-AgentPlanner::AgentPlanner(const Scenario& s)
-    : s_(s), games_(s), qmdp_(s), ginod_(games_.layout(), s.ginod, s.dt),
-      probs_z_(games_.layout()), probs_zbar_(games_.layout()) {}
+AgentPlanner::AgentPlanner(const PlanningProblem& p)
+    : s_(p.qmdp), games_(p.game), qmdp_(p.qmdp, games_.layout()),
+      ginod_(games_.layout(), p.qmdp.ginod, p.qmdp.dt), probs_z_(games_.layout()),
+      probs_zbar_(games_.layout()) {}
 
 bool AgentPlanner::prepare(const JointState& x, const OpinionState& o) {
   ok_ = x.allFinite() && games_.solve_all(x);
@@ -42,19 +41,6 @@ OpinionUpdate AgentPlanner::opinion(int j) const {
   held.lambda_next = input_.lambda(j);
   held.poi = 1.0;
   return held;
-}
-
-Eigen::VectorXd initial_opinions(const Scenario& s) {
-  const OptionLayout lay = OptionLayout::from(s);
-  Eigen::VectorXd z(lay.total());
-  PortableNormal normal(s.symmetry.seed);
-  for (int i = 0; i < s.num_vehicles(); ++i) {
-    for (int l = 0; l < lay.num_options(i); ++l) {
-      const double n = normal();
-      z(lay.offset(i) + l) = s.vehicles[i].z0[l] + s.symmetry.sigma * n;
-    }
-  }
-  return z;
 }
 
 }  // namespace og

@@ -8,19 +8,21 @@
 
 #include <memory>
 
+#include "opinion/opinion_state.hpp"
 #include "planning/qmdp.hpp"
 
 namespace og {
 
-struct OpinionState {
-  Eigen::VectorXd z;       // z_k, stacked over agents
-  Eigen::VectorXd zbar;    // z_{k-1}
-  Eigen::VectorXd lambda;  // lambda_k per agent
+// Everything one agent's step needs: the subgames and the planners' settings
+// (episode/problem.hpp builds it from a scenario).
+struct PlanningProblem {
+  GameSpec game;
+  QmdpSettings qmdp;
 };
 
 class AgentPlanner {
  public:
-  explicit AgentPlanner(const Scenario& s);
+  explicit AgentPlanner(const PlanningProblem& p);
 
   // Solves every subgame at x and prepares the opinion quantities of this
   // step. Returns false if a subgame failed (failures() says which); the
@@ -39,7 +41,7 @@ class AgentPlanner {
   std::string failures() const { return games_.failures(); }
 
  private:
-  Scenario s_;
+  QmdpSettings s_;
   SubgameSet games_;
   QmdpPlanner qmdp_;
   Ginod ginod_;
@@ -48,10 +50,5 @@ class AgentPlanner {
   Eigen::MatrixXd values_;
   bool ok_ = false;
 };
-
-// The initial opinions z_0 of the scenario with the seeded symmetry breaking
-// applied (model.md section 9.2): z_0 + sigma n, n ~ N(0, I) from
-// PortableNormal(seed), drawn in agent then option order.
-Eigen::VectorXd initial_opinions(const Scenario& s);
 
 }  // namespace og

@@ -18,8 +18,18 @@
 #include <string>
 
 #include "opinion/ginod.hpp"
+#include "planning/planner_config.hpp"
 
 namespace og {
+
+// What the planners need beyond the solved subgames.
+struct QmdpSettings {
+  PlannerConfig planner;
+  ModelOptions options;
+  GinodConfig ginod;                    // lookahead, and the L1 planner's opinion step
+  std::vector<VehicleParams> vehicles;  // every vehicle's dynamics, in order
+  double dt = 0.2;
+};
 
 // What an agent knows when it plans step k.
 struct PlanningInput {
@@ -32,25 +42,31 @@ struct PlanningInput {
   const CombinationProbabilities* probs_zbar = nullptr;  // at zbar, with Hessians
 };
 
+// The L1 planner's decision: the ego's controls u0 and u1, stacked.
+using L1Decision = Eigen::Matrix<double, 2 * kNu, 1>;
+
 struct PlanResult {
   VehControl u = VehControl::Zero();
   bool fallback = false;  // the safe control was used
   std::string error;      // why, if fallback
   double objective = 0.0;
   int evaluations = 0;
+  // NLopt runs (one per start) that ended in an exception other than its
+  // benign "roundoff limited"; the best point evaluated still counts.
+  int solver_errors = 0;
+  std::string solver_error;  // the first such message
 };
 
 class QmdpPlanner {
  public:
-  explicit QmdpPlanner(const Scenario& s);
+  QmdpPlanner(const QmdpSettings& s, const OptionLayout& layout);
 
   PlanResult plan(int ego, Policy policy, const PlanningInput& in) const;
   PlanResult plan_l0(int ego, const PlanningInput& in) const;
   PlanResult plan_l1(int ego, const PlanningInput& in) const;
 
-  // The documented safe control: brake at planner.fallback_accel (never
-  // below standstill within one step) and steer the heading back to zero.
-  VehControl safe_control(const VehState& x) const;
+  // The documented safe control of vehicle `ego` (model/safe_control.hpp).
+  VehControl safe_control(int ego, const VehState& x) const;
 
   // The subgame whose controls are the ego's nominal ubar: everyone's most
   // likely option (ties to the lowest index); with options.swap_nominal_index,
@@ -60,8 +76,8 @@ class QmdpPlanner {
   // The objectives, exposed for tests; grad may be null.
   double l0_objective(int ego, const PlanningInput& in, const VehControl& u,
                       VehControl* grad) const;
-  double l1_objective(int ego, const PlanningInput& in, const Eigen::Vector4d& u01,
-                      Eigen::Vector4d* grad) const;
+  double l1_objective(int ego, const PlanningInput& in, const L1Decision& u01,
+                      L1Decision* grad) const;
 
   // The opinions one step ahead as the L1 planner predicts them at the joint
   // state x1, and their Jacobian with respect to the ego's state in x1.
@@ -73,9 +89,13 @@ class QmdpPlanner {
   L0Model l0_model(int ego, const PlanningInput& in) const;
   double l0_eval(const L0Model& m, const VehControl& u, VehControl* grad) const;
   template <int N, class F>
-  PlanResult minimise(const F& f, const std::vector<Eigen::Matrix<double, N, 1>>& starts) const;
+  PlanResult minimise(int ego, const F& f,
+                      const std::vector<Eigen::Matrix<double, N, 1>>& starts) const;
+  // x+ for every vehicle but the ego under the controls of step k of g; the
+  // ego's block is left as in `x`.
+  JointState step_others(const JointState& x, const SubgameSolution& g, int k, int ego) const;
 
-  Scenario s_;
+  QmdpSettings s_;
   OptionLayout layout_;
   Ginod ginod_;
   double q_;  // 1/2 or 1

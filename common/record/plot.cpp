@@ -19,6 +19,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "opinion/softmax.hpp"
 #include "record/record.hpp"
 
 #ifndef OG_GNUPLOT
@@ -71,12 +72,6 @@ std::string num(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.10g", v);
   return buf;
-}
-
-Eigen::VectorXd softmax_of(const Eigen::VectorXd& z) {
-  if (z.size() == 0) return z;
-  const Eigen::VectorXd e = (z.array() - z.maxCoeff()).exp().matrix();
-  return e / e.sum();
 }
 
 bool find_executable(const std::string& name, std::string* found) {
@@ -148,7 +143,8 @@ std::string build_script(const fs::path& dir, const fs::path& png, const Scenari
   const fs::path circles = dir / "circles.dat";
   {
     std::ofstream f(circles);
-    for (const Circle& c : g.obstacles) {
+    const std::vector<Circle> station = g.all_circles();
+    for (const Circle& c : station) {
       for (int k = 0; k <= 72; ++k) {
         const double a = 2.0 * std::numbers::pi * k / 72.0;
         f << num(c.cx + c.radius * std::cos(a)) << ' ' << num(c.cy + c.radius * std::sin(a))
@@ -156,7 +152,7 @@ std::string build_script(const fs::path& dir, const fs::path& png, const Scenari
       }
       f << '\n';  // a blank line ends one polygon
     }
-    if (g.obstacles.empty()) f << "NaN NaN\n";
+    if (station.empty()) f << "NaN NaN\n";
   }
   const int stride = std::max(1, static_cast<int>(std::lround(kSnapshotEvery / s.dt)));
   std::vector<fs::path> traj_files, snap_files, agent_files;
@@ -195,7 +191,7 @@ std::string build_script(const fs::path& dir, const fs::path& png, const Scenari
     for (const StepRecord& row : r.steps) {
       if (static_cast<int>(row.z.size()) <= i || row.z[i].size() != m) continue;
       any = true;
-      const Eigen::VectorXd p = softmax_of(row.z[i]);
+      const Eigen::VectorXd p = softmax(row.z[i]);
       f << num(row.t);
       for (int j = 0; j < m; ++j) f << ' ' << num(row.z[i](j));
       for (int j = 0; j < m; ++j) f << ' ' << num(p(j));

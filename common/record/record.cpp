@@ -1,6 +1,9 @@
 // The episode record: trajectory.csv, the episode summary and summary.json.
 #include "record/record.hpp"
 
+#include "opinion/softmax.hpp"
+#include "util/stats.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,13 +22,6 @@ void append_number(std::string& line, double v) {
   line += buf;
 }
 
-// Numerically stable softmax of one agent's opinion.
-Eigen::VectorXd softmax_of(const Eigen::VectorXd& z) {
-  if (z.size() == 0) return z;
-  const Eigen::VectorXd e = (z.array() - z.maxCoeff()).exp().matrix();
-  return e / e.sum();
-}
-
 // Index of the booth lane whose centre is nearest to py (ties: lowest index).
 int nearest_booth(const Geometry& g, double py) {
   int best = 0;
@@ -33,21 +29,6 @@ int nearest_booth(const Geometry& g, double py) {
     if (std::abs(py - g.booth_y[b]) < std::abs(py - g.booth_y[best])) best = b;
   }
   return best;
-}
-
-// Value at rank ceil(q n) of the sorted samples (nearest-rank percentile).
-double nearest_rank(const std::vector<double>& sorted, double q) {
-  if (sorted.empty()) return 0.0;
-  const auto n = static_cast<double>(sorted.size());
-  auto rank = static_cast<std::size_t>(std::ceil(q * n));
-  rank = std::clamp<std::size_t>(rank, 1, sorted.size());
-  return sorted[rank - 1];
-}
-
-double median(const std::vector<double>& sorted) {
-  if (sorted.empty()) return 0.0;
-  const std::size_t n = sorted.size();
-  return n % 2 == 1 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
 }
 
 }  // namespace
@@ -164,6 +145,7 @@ EpisodeSummary summarize(const Scenario& s, const EpisodeRecord& r) {
   sum.partial = r.partial;
   sum.min_distance = kNoPairDistance;
 
+  const std::vector<Circle> circles = g.all_circles();
   const int booths = static_cast<int>(g.booth_y.size());
   std::vector<std::vector<int>> booth_votes(n, std::vector<int>(std::max(booths, 1), 0));
   sum.vehicles.resize(n);
@@ -182,7 +164,7 @@ EpisodeSummary summarize(const Scenario& s, const EpisodeRecord& r) {
         ++booth_votes[i][nearest_booth(g, x(PY))];
       }
       if (x(PY) < g.road_y_min || x(PY) > g.road_y_max) o.left_road = true;
-      for (const Circle& c : g.obstacles) {
+      for (const Circle& c : circles) {
         const double depth = c.radius - std::hypot(x(PX) - c.cx, x(PY) - c.cy);
         o.max_penetration = std::max(o.max_penetration, depth);
         if (depth > g.obstacle_tolerance) o.entered_obstacle = true;
@@ -203,8 +185,11 @@ EpisodeSummary summarize(const Scenario& s, const EpisodeRecord& r) {
     o.passed = o.final_state(PX) > g.pass_x;
 
     for (const StepRecord& row : r.steps) {
+      if (static_cast<int>(row.poi.size()) > i && row.poi[i] >= s.ginod.poi_cap) ++sum.poi_capped;
+    }
+    for (const StepRecord& row : r.steps) {
       if (static_cast<int>(row.z.size()) <= i || row.z[i].size() == 0) continue;
-      if (softmax_of(row.z[i]).maxCoeff() > s.ginod.formed_threshold) {
+      if (softmax(row.z[i]).maxCoeff() > s.ginod.formed_threshold) {
         o.opinion_formed_step = row.step;
         break;
       }
@@ -222,7 +207,7 @@ EpisodeSummary summarize(const Scenario& s, const EpisodeRecord& r) {
   std::vector<double> ms;
   for (const StepRecord& row : r.steps) ms.push_back(row.plan_ms);
   std::sort(ms.begin(), ms.end());
-  sum.step_ms_median = median(ms);
+  sum.step_ms_median = median_of_sorted(ms);
   sum.step_ms_p99 = nearest_rank(ms, 0.99);
   sum.step_ms_max = ms.empty() ? 0.0 : ms.back();
   return sum;
@@ -262,6 +247,7 @@ void write_summary_json(const std::string& path, const EpisodeSummary& sum) {
   j["step_time_ms"] = {{"median", sum.step_ms_median},
                        {"p99", sum.step_ms_p99},
                        {"max", sum.step_ms_max}};
+  j["poi_capped"] = sum.poi_capped;
   j["partial"] = sum.partial;
   std::set<std::string> seen;
   for (const auto& [name, value] : sum.extra_counters) {
@@ -294,6 +280,31 @@ void write_summary_json(const std::string& path, const EpisodeSummary& sum) {
     std::remove(tmp.c_str());
     throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "'");
   }
+}
+
+
+// ---------------------------------------------------------------------------
+// Progress
+
+std::string progress_line(const Scenario& s, const StepRecord& r) {
+  std::string line;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "step %3d/%d t=%5.1fs", r.step + 1, s.steps, r.t);
+  line += buf;
+  for (std::size_t i = 0; i < r.x.size(); ++i) {
+    const Eigen::VectorXd p = softmax(r.z[i]);
+    std::snprintf(buf, sizeof buf, " | car%zu x=%5.1f y=%5.2f v=%4.2f P=", i + 1, r.x[i](PX),
+                  r.x[i](PY), r.x[i](V));
+    line += buf;
+    for (int l = 0; l < p.size(); ++l) {
+      std::snprintf(buf, sizeof buf, "%s%.2f", l ? "/" : "", p(l));
+      line += buf;
+    }
+    std::snprintf(buf, sizeof buf, " lam=%.2f PoI=%.2f", r.lambda[i], r.poi[i]);
+    line += buf;
+  }
+  std::snprintf(buf, sizeof buf, " | %.1f ms", r.plan_ms);
+  return line + buf;
 }
 
 }  // namespace og

@@ -40,7 +40,7 @@ struct VehicleOutcome {
   Policy policy = Policy::L0;
   bool passed = false;            // final px > geometry.pass_x
   bool entered_obstacle = false;  // deeper than geometry.obstacle_tolerance into a circle
-  double max_penetration = 0.0;   // m, deepest point inside any circle (0: never inside)  // inside a station circle at some step
+  double max_penetration = 0.0;   // m, deepest point inside any circle (0: never inside)
   bool left_road = false;         // outside [road_y_min, road_y_max] at some step
   std::optional<int> opinion_formed_step;  // first step with max softmax(z) > threshold
 };
@@ -60,6 +60,8 @@ struct EpisodeSummary {
   bool obstacle_entered = false;
   bool passed_all = false;
   double step_ms_median = 0.0, step_ms_p99 = 0.0, step_ms_max = 0.0;
+  // (agent, step) pairs whose price of indecision was held at ginod.poi_cap
+  int poi_capped = 0;
   bool partial = false;
   // Further counters (e.g. from the world process), written as top-level
   // numeric fields of summary.json; names must not clash with the fixed keys.
@@ -105,5 +107,8 @@ bool plot_episode(const std::string& png_path, const Scenario& s, const EpisodeR
 
 // Whether the gnuplot executable plot_episode uses (OG_GNUPLOT) can be found.
 bool gnuplot_available();
+
+// A one-line progress report of a step, for the logs.
+std::string progress_line(const Scenario& s, const StepRecord& r);
 
 }  // namespace og

@@ -1,77 +1,47 @@
 // Scenario: everything that defines an episode, loaded from a YAML file
-// (deploy/scenarios/*.yaml). Nothing of the toll station lives in C++: the
-// geometry, the cost weights, the initial states and opinions, the policies
-// and every solver and model option come from here.
+// (deploy/scenarios/*.yaml). Nothing of the toll station lives in C++.
+//
+// A scenario only aggregates: each setting is defined next to the concept it
+// configures (model/vehicle.hpp, model/road.hpp, cost/cost_config.hpp,
+// game/solver_config.hpp, opinion/ginod_config.hpp,
+// planning/planner_config.hpp), each with its one field list
+// (util/fields.hpp), which the loader, the digest and the reference
+// (`og_sim --scenario-reference`) all walk.
 #pragma once
 
-#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "cost/cost_config.hpp"
+#include "game/solver_config.hpp"
+#include "model/road.hpp"
 #include "model/vehicle.hpp"
+#include "opinion/ginod_config.hpp"
+#include "planning/planner_config.hpp"
 
 namespace og {
 
-struct Circle {
-  double cx = 0.0;
-  double cy = 0.0;
-  double radius = 0.0;
-};
-
-// The road and the toll station (model.md section 2).
-struct Geometry {
-  double road_y_min = -1.5;  // soft lower road edge
-  double road_y_max = 8.5;   // soft upper road edge
-  std::vector<double> booth_y;    // lane centre of booth b (index 0 = "booth 1")
-  std::vector<Circle> obstacles;  // the station body between the booths
-  double station_x_min = 50.0;    // a car "crosses the station" while px is in
-  double station_x_max = 80.0;    //   [station_x_min, station_x_max]
-  double pass_x = 85.0;           // a car has got past the station once px > pass_x
-  // A car "entered" a station circle when it came closer to the centre than
-  // radius - obstacle_tolerance. The booth lanes lie on the circles' edges,
-  // so a car tracking its lane within a few centimetres is not an entry.
-  double obstacle_tolerance = 0.25;
-};
-
-// How the option-dependent part c_D of a player's cost is written.
-//  tracking: w (py - y_booth)^2 once px >= px_lb (the authors' form; a LARGER
-//            w makes that option MORE costly, i.e. less preferred)
-//  reward:   -w exp(-((py - y_booth)/width)^2) once px >= px_lb (a smooth
-//            version of the paper's -w 1[x in T]; a larger w is preferred)
-enum class LaneCostForm { Tracking, Reward };
-
-// Weights of the option-independent cost c_I (model.md section 3) and the
-// constants inside its terms. All players share them.
-struct CostConfig {
-  double w_heading = 1.0;
-  double w_speed = 1.0;
-  double v_ref = 3.0;
-  double w_road = 50.0;
-  double w_min_speed = 50.0;
-  double v_min = 2.0;
-  double w_proximity = 150.0;
-  double d_prox = 7.0;
-  double proximity_cap = 1e5;
-  double w_obstacle = 150.0;
-  double w_steer = 10.0;
-  double w_accel = 1.0;
-  double w_barrier = 50.0;
-  double barrier_q1 = 1.0;
-  double barrier_q2 = 5.0;
-  // option-dependent part
-  LaneCostForm lane_form = LaneCostForm::Tracking;
-  double px_lb = 30.0;
-  double reward_width = 1.5;  // only for LaneCostForm::Reward
-};
+inline constexpr int kMaxVehicles = 16;
+inline constexpr int kMaxOptions = 16;        // the IDL's opinion sequences hold 16
+inline constexpr int kMaxCombinations = 256;  // subgames: the product of the option counts
+inline constexpr int kMaxSteps = 100000;
 
 // One option of one player: go through booth `booth` (0-based) with weight w.
 struct OptionSpec {
   int booth = 0;
   double weight = 0.0;
-};
 
-enum class Policy { L0, L1 };
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v({"booth", "the booth, numbered from 1 in geometry.booth_y's order", between(0, kMaxBooths - 1),
+       kRequired | kOneBased},
+      s.booth);
+    v({"weight", "lane weight w (see costs.lane_form for which way it points)",
+       non_negative(1e6), kRequired},
+      s.weight);
+  }
+};
 
 struct VehicleSpec {
   std::string name;
@@ -79,74 +49,19 @@ struct VehicleSpec {
   std::vector<OptionSpec> options;  // M_i entries
   std::vector<double> z0;           // initial opinion, M_i entries
   Policy policy = Policy::L0;
-};
+  VehicleParams dynamics;           // the top-level `vehicle` unless overridden
 
-// iLQ feedback-Nash solver (model.md section 4).
-struct SolverConfig {
-  int horizon = 15;                  // stages of the subgame
-  int iterations = 36;               // maximum number of iLQ iterations
-  std::vector<double> step_scalings{0.01, 0.5075, 1.005, 1.5025, 2.0};
-  double stop_tolerance = 0.0;       // > 0: stop once the relative change of the
-                                     //   social cost falls below it; 0: run all iterations
-  bool warm_start = false;           // start from the previous step's solution
-};
-
-enum class GinodForm {
-  Operational,  // the authors' row-standardised form (section 5, produced the figures)
-  Paper         // eq. 10, Euler step about the neutral opinion (section 9.7 reading)
-};
-
-enum class PoiForm {
-  Operational,  // softmax(standardise(v)) ratio, capped (authors)
-  Paper         // eq. 11 with the raw subgame values, capped
-};
-
-// How the Level-1 planner predicts the opinions one step ahead.
-enum class L1OpinionStep {
-  Ginod,    // the same GiNOD step the agents actually use
-  Lemma3    // the authors' L1 shortcut: Lemma 3's Gamma minus its mean (2 x 2 only)
-};
-
-// Model options: the named places where the authors' implementation departs
-// from the textbook mathematics (model.md section 8). Defaults are textbook.
-struct ModelOptions {
-  bool keep_control_gradient = true;  // departure 2 off: LQ affine terms keep r_i
-  bool value_half = true;             // departure 3 off: V = 1/2 e'Ze + zeta'e + c
-  bool swap_nominal_index = false;    // departure 5 on: player 2's ubar from the swapped subgame
-  L1OpinionStep l1_opinion_step = L1OpinionStep::Ginod;  // departure 6
-};
-
-struct GinodConfig {
-  GinodForm form = GinodForm::Operational;
-  PoiForm poi_form = PoiForm::Operational;
-  int lookahead = 5;         // L: values compare x with xbar[L]
-  double damping = 0.1;      // d
-  double bias = 0.0;         // b
-  double std_epsilon = 1e-5; // inside the standardisation sqrt(var + eps)
-  double attention_decay = 0.5;  // m
-  double attention_gain = 0.8;   // rho
-  double lambda0 = 0.0;
-  double poi_cap = 10.0;
-  double poi_opinion_norm_cutoff = 10.0;  // PoI = 1 while ||z^i|| > this
-  double formed_threshold = 0.9;          // opinion formed: max softmax > this
-};
-
-// Explicit symmetry breaking (model.md section 9.2): z0 += sigma * n, n a
-// standard-normal vector drawn from a portable generator seeded with `seed`.
-struct SymmetryBreaking {
-  std::uint64_t seed = 0;
-  double sigma = 0.0;  // 0 disables it
-};
-
-struct PlannerConfig {
-  double w_a = 5.0;      // W = diag(w_a, w_delta)
-  double w_delta = 5.0;
-  int max_evaluations = 200;     // NLopt budget per solve
-  double tolerance = 1e-10;      // NLopt relative x tolerance
-  // documented safe control, used when a solve fails or returns non-finite
-  // numbers: brake at fallback_accel and steer the heading back to zero
-  double fallback_accel = -1.0;
-  double fallback_heading_gain = 0.5;
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v({"name", "the car's name (default car<K>)", between(1, 64), kIdentifier}, s.name);
+    v({"x0", "initial state px, py, phi, v", magnitude(kMaxCoordinate), kRequired}, s.x0);
+    v.list({"options", "the booths this car may take", between(1, kMaxOptions), kRequired},
+           s.options, [](OptionSpec&, std::size_t) {});
+    v({"z0", "initial opinion, one entry per option", between(1, kMaxOptions), kRequired}, s.z0);
+    v({"policy", "L0 or L1 QMDP", {}, kRequired}, s.policy);
+    v({"dynamics", "this car's wheelbase and control box (default: the top-level vehicle)"},
+      s.dynamics);
+  }
 };
 
 struct Scenario {
@@ -155,7 +70,7 @@ struct Scenario {
   double dt = 0.2;
   int steps = 130;
   double collision_distance = 2.5;  // two cars closer than this collide
-  VehicleParams vehicle;
+  VehicleParams vehicle;            // the default dynamics of every vehicle
   Geometry geometry;
   CostConfig costs;
   std::vector<VehicleSpec> vehicles;
@@ -166,6 +81,38 @@ struct Scenario {
   PlannerConfig planner;
 
   int num_vehicles() const { return static_cast<int>(vehicles.size()); }
+  // Every vehicle's dynamics, in order.
+  std::vector<VehicleParams> dynamics() const {
+    std::vector<VehicleParams> out;
+    for (const VehicleSpec& v : vehicles) out.push_back(v.dynamics);
+    return out;
+  }
+
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v({"name", "the scenario's name", between(1, 64), kRequired | kIdentifier}, s.name);
+    v({"description", "free text", between(0, 4096)}, s.description);
+    v({"dt", "time step of the world, the games and the planners (s)", positive(1.0), kRequired},
+      s.dt);
+    v({"steps", "episode length in steps", between(1, kMaxSteps), kRequired}, s.steps);
+    v({"collision_distance", "two cars closer than this (m) collide", non_negative(100.0)},
+      s.collision_distance);
+    v({"vehicle", "the default dynamics of every vehicle (each may override it: dynamics)"},
+      s.vehicle);
+    v({"geometry", "road and toll station", {}, kRequired}, s.geometry);
+    v({"costs", "stage cost weights", {}, kRequired}, s.costs);
+    v.list({"vehicles", "the cars, in order", between(1, kMaxVehicles), kRequired}, s.vehicles,
+           [&s](VehicleSpec& e, std::size_t i) {
+             e.name = "car" + std::to_string(i + 1);
+             e.dynamics = s.vehicle;
+           });
+    v({"solver", "iLQ game solver"}, s.solver);
+    v({"ginod", "opinion dynamics"}, s.ginod);
+    v({"options", "model options: the authors' departures from the textbook mathematics"},
+      s.options);
+    v({"symmetry", "explicit, seeded symmetry breaking of z0"}, s.symmetry);
+    v({"planner", "QMDP planners and the safe control"}, s.planner);
+  }
 };
 
 class ScenarioError : public std::runtime_error {
@@ -174,18 +121,26 @@ class ScenarioError : public std::runtime_error {
 };
 
 // Parse and validate. Throws ScenarioError naming the offending field
-// (e.g. "vehicles[1].options: 2 options but z0 has 3 entries").
+// (e.g. "vehicles[1].z0: expected 2 entries (one per option), got 3").
 Scenario load_scenario_file(const std::string& path);
 Scenario load_scenario_string(const std::string& yaml_text, const std::string& origin = "<string>");
+
+// The checks across sections, for a scenario built in code (the loader runs
+// them too). Throws ScenarioError naming the field.
+void validate_scenario(const Scenario& s);
 
 // A stable digest of the parsed scenario (hex), so processes can check they
 // run the same episode.
 std::string scenario_digest(const Scenario& s);
 
 // The canonical serialisation the digest is taken of: one "field=value" line
-// per field of the parsed scenario, doubles printed with %.17g. Handy to diff
+// per field of the field lists, doubles printed with %.17g. Handy to diff
 // when two digests disagree.
 std::string scenario_canonical_text(const Scenario& s);
+
+// Every key of a scenario file with its default, bound and meaning, as
+// commented YAML (from the same field lists).
+std::string scenario_reference();
 
 std::string to_string(Policy p);
 Policy policy_from_string(const std::string& s);  // "L0"/"L1", throws otherwise

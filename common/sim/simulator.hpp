@@ -2,20 +2,21 @@
 // Algorithm 1): every agent and the world in one process, no DDS. Per step k:
 // solve all subgames from x_k; every agent computes its control from
 // (x_k, z_k, lambda_k); opinions and attentions step to k+1 (subgames at x_k,
-// zbar = z_{k-1}); the physics steps to x_{k+1}.
+// zbar = z_{k-1}); the episode core (episode/stepper.hpp) steps the physics
+// to x_{k+1} and records the step.
 #pragma once
 
 #include <functional>
 
-#include "planning/agent_planner.hpp"
-#include "record/record.hpp"
+#include "episode/stepper.hpp"
 
 namespace og {
 
 struct EpisodeResult {
   EpisodeRecord record;
   EpisodeSummary summary;
-  int fallbacks = 0;  // controls that fell back to the safe control
+  int fallbacks = 0;      // controls that fell back to the safe control
+  int solver_errors = 0;  // NLopt runs that failed (their best point still counted)
 };
 
 class Simulator {
@@ -25,14 +26,11 @@ class Simulator {
   // Runs s.steps steps. on_step sees every finished row (streaming, progress).
   EpisodeResult run(const std::function<void(const StepRecord&)>& on_step = {});
 
-  const Scenario& scenario() const { return s_; }
+  const Scenario& scenario() const { return episode_.scenario(); }
 
  private:
-  Scenario s_;
+  EpisodeStepper episode_;
   AgentPlanner planner_;
 };
-
-// A one-line progress report of a step, for the terminal.
-std::string progress_line(const Scenario& s, const StepRecord& r);
 
 }  // namespace og

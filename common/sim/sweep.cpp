@@ -3,7 +3,9 @@
 #include <atomic>
 #include <cstdio>
 #include <fstream>
+#include <exception>
 #include <map>
+#include <mutex>
 #include <stdexcept>
 #include <thread>
 
@@ -14,21 +16,45 @@ std::vector<SweepRow> run_sweep(const Scenario& base, std::uint64_t first, int c
   std::vector<SweepRow> rows(count);
   if (jobs <= 0) jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::atomic<int> next{0};
+  // An episode that throws stops the sweep: the other workers finish the
+  // episode they run, and the first failure is rethrown here (an exception
+  // escaping a thread would end the process).
+  std::atomic<bool> failed{false};
+  std::mutex m;
+  std::exception_ptr first_error;
+  std::uint64_t failed_seed = 0;
   auto worker = [&] {
-    for (int k = next++; k < count; k = next++) {
-      Scenario s = base;
-      s.steps = steps;
-      s.symmetry.seed = first + static_cast<std::uint64_t>(k);
-      Simulator sim(s);
-      EpisodeResult r = sim.run();
-      rows[k].seed = s.symmetry.seed;
-      rows[k].summary = std::move(r.summary);
-      rows[k].fallbacks = r.fallbacks;
+    for (int k = next++; k < count && !failed; k = next++) {
+      const std::uint64_t seed = first + static_cast<std::uint64_t>(k);
+      try {
+        Scenario s = base;
+        s.steps = steps;
+        s.symmetry.seed = seed;
+        Simulator sim(s);
+        EpisodeResult r = sim.run();
+        rows[k].seed = seed;
+        rows[k].summary = std::move(r.summary);
+        rows[k].fallbacks = r.fallbacks;
+      } catch (...) {
+        std::lock_guard<std::mutex> g(m);
+        if (!first_error) {
+          first_error = std::current_exception();
+          failed_seed = seed;
+        }
+        failed = true;
+      }
     }
   };
   std::vector<std::thread> pool;
   for (int j = 0; j < std::min(jobs, count); ++j) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
+  if (first_error) {
+    try {
+      std::rethrow_exception(first_error);
+    } catch (const std::exception& e) {
+      throw std::runtime_error("sweep: seed " + std::to_string(failed_seed) + ": " + e.what());
+    }
+  }
   return rows;
 }
 

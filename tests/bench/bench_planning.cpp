@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include "planning/agent_planner.hpp"
+#include "episode/problem.hpp"
 #include "scenario/scenario.hpp"
 
 namespace {
@@ -14,16 +15,11 @@ og::Scenario load(const char* name) {
   return og::load_scenario_file(std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + name);
 }
 
-og::JointState initial_state(const og::Scenario& s) {
-  og::JointState x(og::kNx * s.num_vehicles());
-  for (int i = 0; i < s.num_vehicles(); ++i) x.segment<og::kNx>(og::kNx * i) = s.vehicles[i].x0;
-  return x;
-}
 
 // A state in the interesting part of the episode: lane costs active, close
 // to the station, the cars 4 m apart laterally.
 og::JointState mid_state(const og::Scenario& s) {
-  og::JointState x = initial_state(s);
+  og::JointState x = og::initial_state(s);
   for (int i = 0; i < s.num_vehicles(); ++i) x(og::kNx * i + og::PX) += 30.0;
   return x;
 }
@@ -39,7 +35,7 @@ og::OpinionState opinions(const og::Scenario& s) {
 
 void BM_SubgameSolve(benchmark::State& st) {
   const og::Scenario s = load("e1_homogeneous.yaml");
-  og::SubgameSet games(s);
+  og::SubgameSet games(og::game_spec(s));
   const og::JointState x = mid_state(s);
   for (auto _ : st) {
     games.solve_all(x);  // 4 subgames
@@ -55,7 +51,7 @@ BENCHMARK(BM_SubgameSolve)->Unit(benchmark::kMillisecond);
 
 void BM_AgentStepL0(benchmark::State& st) {
   const og::Scenario s = load("e1_homogeneous.yaml");
-  og::AgentPlanner p(s);
+  og::AgentPlanner p(og::planning_problem(s));
   const og::JointState x = mid_state(s);
   const og::OpinionState o = opinions(s);
   for (auto _ : st) {
@@ -68,7 +64,7 @@ BENCHMARK(BM_AgentStepL0)->Unit(benchmark::kMillisecond);
 
 void BM_PlannerL1(benchmark::State& st) {
   const og::Scenario s = load("e3_l1_vs_l0.yaml");
-  og::AgentPlanner p(s);
+  og::AgentPlanner p(og::planning_problem(s));
   p.prepare(mid_state(s), opinions(s));
   for (auto _ : st) benchmark::DoNotOptimize(p.control(0, og::Policy::L1).u);
 }
@@ -76,7 +72,7 @@ BENCHMARK(BM_PlannerL1)->Unit(benchmark::kMillisecond);
 
 void BM_PlannerL0(benchmark::State& st) {
   const og::Scenario s = load("e1_homogeneous.yaml");
-  og::AgentPlanner p(s);
+  og::AgentPlanner p(og::planning_problem(s));
   p.prepare(mid_state(s), opinions(s));
   for (auto _ : st) benchmark::DoNotOptimize(p.control(0, og::Policy::L0).u);
 }
@@ -84,7 +80,7 @@ BENCHMARK(BM_PlannerL0)->Unit(benchmark::kMicrosecond);
 
 void BM_ThreeCarStep(benchmark::State& st) {
   const og::Scenario s = load("three_cars.yaml");
-  og::AgentPlanner p(s);
+  og::AgentPlanner p(og::planning_problem(s));
   const og::JointState x = mid_state(s);
   const og::OpinionState o = opinions(s);
   for (auto _ : st) {

@@ -8,18 +8,26 @@ target_link_libraries(test_record PRIVATE og_record)
 og_unit_test(test_model model_test.cpp)
 target_link_libraries(test_model PRIVATE og_model)
 og_unit_test(test_cost cost_test.cpp)
-target_link_libraries(test_cost PRIVATE og_cost)
+target_link_libraries(test_cost PRIVATE og_episode)
 og_unit_test(test_lq_game lq_game_test.cpp)
 target_link_libraries(test_lq_game PRIVATE og_game)
 og_unit_test(test_ilq ilq_test.cpp)
-target_link_libraries(test_ilq PRIVATE og_game)
+target_link_libraries(test_ilq PRIVATE og_episode)
 og_unit_test(test_ginod ginod_test.cpp)
-target_link_libraries(test_ginod PRIVATE og_opinion)
+target_link_libraries(test_ginod PRIVATE og_episode)
 og_unit_test(test_qmdp qmdp_test.cpp)
-target_link_libraries(test_qmdp PRIVATE og_planning)
+target_link_libraries(test_qmdp PRIVATE og_episode)
 og_unit_test(test_sim sim_test.cpp)
 target_link_libraries(test_sim PRIVATE og_sim_core og_util)
 
 # dds/: the XML profiles agree with the built-in QoS
 og_unit_test(test_dds_qos dds_qos_test.cpp)
 target_link_libraries(test_dds_qos PRIVATE og_dds)
+
+# episode/: the problem from a scenario, the episode core, the opinion book
+og_unit_test(test_episode episode_test.cpp)
+target_link_libraries(test_episode PRIVATE og_sim_core)
+
+# world/referee: the world's refereeing without a transport
+og_unit_test(test_referee referee_test.cpp)
+target_link_libraries(test_referee PRIVATE og_referee)

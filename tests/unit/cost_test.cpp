@@ -13,6 +13,7 @@
 
 #include "cost/cost_terms.hpp"
 #include "cost/player_cost.hpp"
+#include "episode/problem.hpp"
 #include "scenario/scenario.hpp"
 
 namespace og {
@@ -21,6 +22,11 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using Src = ScalarTerm::Source;
+
+// player's cost for option l, as the subgames get it
+PlayerCost player_cost(const Scenario& s, int player, int option) {
+  return game_spec(s).option_costs.at(player).at(option);
+}
 
 std::string scenario_path(const std::string& file) {
   return std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file;
@@ -315,12 +321,13 @@ TEST(ProximityTerm, CappedPairIsConstant) {
 
 TEST(ObstacleTerm, InsideOneAndTwoCircles) {
   const Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
-  ASSERT_EQ(s.geometry.obstacles.size(), 9u);
-  const ObstacleTerm obs(s.geometry.obstacles);
+  const std::vector<Circle> circles = s.geometry.all_circles();
+  ASSERT_EQ(circles.size(), 9u);
+  const ObstacleTerm obs(circles);
   const VehControl u(0.2, 0.0);
   auto closed_form = [&](const VectorXd& x, int self) {
     double sum = 0.0;
-    for (const Circle& c : s.geometry.obstacles) {
+    for (const Circle& c : circles) {
       const double d = std::hypot(x(kNx * self) - c.cx, x(kNx * self + 1) - c.cy);
       const double m = std::min(d - c.radius, 0.0);
       sum += std::exp(m * m);
@@ -344,7 +351,7 @@ TEST(ObstacleTerm, InsideOneAndTwoCircles) {
 
 TEST(PlayerCost, E1TermsAndWeightsFollowModelMd) {
   const Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
-  const PlayerCost pc = make_player_cost(s, 0, 1);
+  const PlayerCost pc = player_cost(s, 0, 1);
   std::map<std::string, double> w;
   int count = 0;
   for (const auto& [weight, term] : pc.terms()) {
@@ -380,8 +387,8 @@ TEST(PlayerCost, E1ValueAtAPointEqualsTheModelMdSum) {
                         50.0 * 0.0 + 150.0 * 2.0 * std::exp((d - 7.0) * (d - 7.0)) + 150.0 * 9.0 +
                         10.0 * 0.06 * 0.06 + 1.0 * 0.4 * 0.4 + 50.0 * box(0.4, -2.0, 1.0) +
                         50.0 * box(-0.06, -0.1, 0.1);
-  EXPECT_NEAR(make_player_cost(s, 0, 0).value(x, u, 0), common + 15.0 * 1.5 * 1.5, 1e-9);
-  EXPECT_NEAR(make_player_cost(s, 0, 1).value(x, u, 0), common + 15.0 * 5.5 * 5.5, 1e-9);
+  EXPECT_NEAR(player_cost(s, 0, 0).value(x, u, 0), common + 15.0 * 1.5 * 1.5, 1e-9);
+  EXPECT_NEAR(player_cost(s, 0, 1).value(x, u, 0), common + 15.0 * 5.5 * 5.5, 1e-9);
 }
 
 TEST(PlayerCost, E1QuadratiseMatchesFiniteDifferences) {
@@ -405,7 +412,7 @@ TEST(PlayerCost, E1QuadratiseMatchesFiniteDifferences) {
   for (const Case& c : cases) {
     for (int self = 0; self < 2; ++self) {
       for (int option = 0; option < 2; ++option) {
-        const PlayerCost pc = make_player_cost(s, self, option);
+        const PlayerCost pc = player_cost(s, self, option);
         const int nx = static_cast<int>(c.x.size());
         // garbage in the outputs: quadratise must SET them
         VectorXd lx = VectorXd::Constant(nx, 7.0);

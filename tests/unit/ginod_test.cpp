@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "game/subgames.hpp"
+#include "episode/problem.hpp"
 #include "scenario/scenario.hpp"
 
 namespace og {
@@ -480,7 +481,7 @@ TEST(Corollary1, E1SubgamesAreEqualBeforePxLb) {
   // E1 from its initial state: the lane costs stay off over the whole horizon,
   // so every subgame is the same game and the opinions feel only the damping.
   const Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
-  SubgameSet games(s);
+  SubgameSet games(game_spec(s));
   JointState x(8);
   x << s.vehicles[0].x0, s.vehicles[1].x0;
   ASSERT_TRUE(games.solve_all(x)) << games.failures();
@@ -748,8 +749,14 @@ TEST(PriceOfIndecision, CappedAndNaNAndNormCutoff) {
     GinodConfig cfg;
     cfg.poi_form = PoiForm::Paper;
     const Ginod g(lay, cfg, 0.2);
-    // uniform opinion, values 1 and 1000: ratio 500.5, capped at 10
-    EXPECT_DOUBLE_EQ(g.price_of_indecision(0, Eigen::Vector4d(1.0, 1.0, 1000.0, 1000.0), z), 10.0);
+    // uniform opinion, values 1 and 1000: ratio 500.5, capped at 10 (and said so)
+    bool capped = false;
+    EXPECT_DOUBLE_EQ(
+        g.price_of_indecision(0, Eigen::Vector4d(1.0, 1.0, 1000.0, 1000.0), z, &capped), 10.0);
+    EXPECT_TRUE(capped);
+    EXPECT_DOUBLE_EQ(g.price_of_indecision(0, Eigen::Vector4d(1.0, 1.0, 2.0, 2.0), z, &capped),
+                     1.5);
+    EXPECT_FALSE(capped);
     // NaN values count as 1
     const double nan = std::nan("");
     EXPECT_DOUBLE_EQ(g.price_of_indecision(0, Eigen::Vector4d(nan, nan, nan, nan), z), 1.0);

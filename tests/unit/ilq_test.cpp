@@ -11,6 +11,7 @@
 #include "cost/player_cost.hpp"
 #include "game/ilq_solver.hpp"
 #include "model/joint.hpp"
+#include "episode/problem.hpp"
 #include "scenario/scenario.hpp"
 
 namespace og {
@@ -22,19 +23,12 @@ std::string scenario_path(const std::string& file) {
 
 Scenario e1() { return load_scenario_file(scenario_path("e1_homogeneous.yaml")); }
 
-JointState initial_state(const Scenario& s) {
-  JointState x(kNx * s.num_vehicles());
-  for (int i = 0; i < s.num_vehicles(); ++i) x.segment<kNx>(kNx * i) = s.vehicles[i].x0;
-  return x;
-}
-
-IlqSettings settings(const Scenario& s) {
-  return IlqSettings{s.solver, s.vehicle, s.dt, s.options.keep_control_gradient};
-}
+IlqSettings settings(const Scenario& s) { return game_spec(s).settings; }
 
 std::vector<PlayerCost> costs_for(const Scenario& s, const std::vector<int>& options) {
+  const GameSpec g = game_spec(s);
   std::vector<PlayerCost> c;
-  for (int i = 0; i < s.num_vehicles(); ++i) c.push_back(make_player_cost(s, i, options[i]));
+  for (int i = 0; i < s.num_vehicles(); ++i) c.push_back(g.option_costs[i][options[i]]);
   return c;
 }
 
@@ -67,14 +61,14 @@ void check_solution(const Scenario& s, const std::vector<int>& options, const Jo
   }
   // the states are the rollout of the controls
   for (int k = 0; k < K; ++k) {
-    const JointState next = joint_step(s.vehicle, sol.xs[k], sol.us[k], s.dt);
+    const JointState next = joint_step(s.dynamics(), sol.xs[k], sol.us[k], s.dt);
     EXPECT_LT((next - sol.xs[k + 1]).cwiseAbs().maxCoeff(), 1e-12) << "k=" << k;
   }
   // per-player cost = sum of its stage costs over k = 0..K-1, no terminal cost
   ASSERT_EQ(sol.cost.size(), n);
   double social = 0.0;
   for (int i = 0; i < n; ++i) {
-    const PlayerCost pc = make_player_cost(s, i, options[i]);
+    const PlayerCost pc = costs_for(s, options)[i];
     double c = 0.0;
     for (int k = 0; k < K; ++k) c += pc.value(sol.xs[k], sol.us[k].segment<kNu>(kNu * i), i);
     EXPECT_NEAR(sol.cost(i), c, 1e-10 * (1.0 + std::abs(c))) << "player " << i;

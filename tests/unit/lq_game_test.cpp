@@ -114,7 +114,7 @@ bool solve_scalar(const ScalarData& d, int K, bool keep, std::vector<typename Lq
   sol.resize(K);
   for (auto& so : sol) Lq::resize_solution(so, 1, 2);
   typename Lq::Workspace ws(1, 2);
-  return Lq::solve(stages, sol, keep, ws);
+  return Lq::solve(stages, sol, keep, ws).ok;
 }
 
 template <class Lq>
@@ -220,7 +220,7 @@ bool solve_lqr(const LqrData& d, bool keep, std::vector<LqGameDyn<2>::Solution>&
   sol.resize(K);
   for (auto& s : sol) Lq::resize_solution(s, nx, 1);
   Lq::Workspace ws(nx, 1);
-  return Lq::solve(stages, sol, keep, ws);
+  return Lq::solve(stages, sol, keep, ws).ok;
 }
 
 TEST(LqGameOnePlayer, MatchesTheDiscreteLqrRiccatiRecursion) {
@@ -338,6 +338,37 @@ TEST(LqGameFailure, SingularGameReturnsFalse) {
     for (int i = 0; i < np; ++i) st.R[i].setIdentity();
   }
   EXPECT_TRUE(Lq::solve(stages, sol, true, ws));
+}
+
+TEST(LqGameFailure, IllConditionedStageIsReportedWithItsIndex) {
+  // Nash systems that are singular only up to rounding (det 1e-20, not 0):
+  // inverting them would hand out numbers made of rounding. The solve fails
+  // at the stage and says which, with its condition estimate.
+  using Lq = LqGameDyn<2>;
+  const int nx = 2, np = 1, K = 3;
+  std::vector<Lq::Stage> stages(K);
+  for (int k = 0; k < K; ++k) {
+    auto& st = stages[k];
+    Lq::resize_stage(st, nx, np);
+    st.A = MatrixXd::Identity(nx, nx);
+    st.B[0].setZero();
+    st.Q[0] = MatrixXd::Identity(nx, nx);
+    st.l[0].setZero();
+    st.R[0].setIdentity();
+    st.r[0].setZero();
+  }
+  stages[1].R[0] << 1e-20, 0.0, 0.0, 1.0;  // the middle stage only
+  std::vector<Lq::Solution> sol(K);
+  for (auto& so : sol) Lq::resize_solution(so, nx, np);
+  Lq::Workspace ws(nx, np);
+  const LqStatus st = Lq::solve(stages, sol, true, ws);
+  EXPECT_FALSE(st.ok);
+  EXPECT_EQ(st.stage, 1);
+  EXPECT_LT(st.rcond, kMinNashRcond);
+  EXPECT_STREQ(st.what, "ill-conditioned Nash system");
+  // well conditioned again: solved
+  stages[1].R[0] << 1e-3, 0.0, 0.0, 1.0;
+  EXPECT_TRUE(Lq::solve(stages, sol, true, ws).ok);
 }
 
 TEST(LqGameFailure, NonFiniteDataReturnsFalse) {

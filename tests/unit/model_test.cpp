@@ -127,25 +127,24 @@ TEST(JointStep, EqualsPerVehicleSteps) {
       x.segment<kNx>(kNx * i) = s.x;
       u.segment<kNu>(kNu * i) = s.u;
     }
-    const JointState out = joint_step(p, x, u, kDt);
+    const std::vector<VehicleParams> ps(n, p);
+    const JointState out = joint_step(ps, x, u, kDt);
     ASSERT_EQ(out.size(), kNx * n);
     JointState out2(kNx * n);
-    joint_step(p, x, u, kDt, out2);  // the template overload
+    joint_step(ps, x, u, kDt, out2);  // the template overload
     for (int i = 0; i < n; ++i) {
       const VehState xi = x.segment<kNx>(kNx * i);
       const VehControl ui = u.segment<kNu>(kNu * i);
       const VehState expect = vehicle_step(p, xi, ui, kDt);
       EXPECT_EQ(VehState(out.segment<kNx>(kNx * i)), expect) << "vehicle " << i << " of " << n;
       EXPECT_EQ(VehState(out2.segment<kNx>(kNx * i)), expect) << "vehicle " << i << " of " << n;
-      EXPECT_EQ(VehState(vehicle_state(x, i)), xi);
-      EXPECT_EQ(VehControl(vehicle_control(u, i)), ui);
     }
   }
 }
 
 TEST(JointStep, VehiclesDoNotInteract) {
   // changing one car's state or control leaves every other car's next state alone
-  const VehicleParams p;
+  const std::vector<VehicleParams> p(3);
   JointState x(12);
   x << 0, 5, 0.1, 3, 5, 2, -0.2, 3.5, 10, 1, 0.05, 2;
   JointControl u(6);
@@ -159,6 +158,19 @@ TEST(JointStep, VehiclesDoNotInteract) {
   EXPECT_EQ(VehState(moved.segment<kNx>(0)), VehState(base.segment<kNx>(0)));
   EXPECT_EQ(VehState(moved.segment<kNx>(8)), VehState(base.segment<kNx>(8)));
   EXPECT_NE(VehState(moved.segment<kNx>(4)), VehState(base.segment<kNx>(4)));
+}
+
+TEST(JointStep, EachVehicleHasItsOwnParameters) {
+  // a truck (long wheelbase) beside a car: the same steering turns it less
+  std::vector<VehicleParams> p(2);
+  p[1].wheelbase = 6.0;
+  JointState x(8);
+  x << 0, 0, 0, 3, 0, 5, 0, 3;
+  JointControl u(4);
+  u << 0.0, 0.1, 0.0, 0.1;
+  const JointState next = joint_step(p, x, u, kDt);
+  EXPECT_NEAR(next(PHI), kDt * 3.0 * std::tan(0.1) / 3.0, 1e-15);
+  EXPECT_NEAR(next(kNx + PHI), kDt * 3.0 * std::tan(0.1) / 6.0, 1e-15);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "episode/problem.hpp"
 #include "planning/agent_planner.hpp"
 #include "scenario/scenario.hpp"
 
@@ -29,11 +30,6 @@ std::string scenario_path(const std::string& file) {
 
 Scenario load(const std::string& f) { return load_scenario_file(scenario_path(f)); }
 
-JointState initial_state(const Scenario& s) {
-  JointState x(kNx * s.num_vehicles());
-  for (int i = 0; i < s.num_vehicles(); ++i) x.segment<kNx>(kNx * i) = s.vehicles[i].x0;
-  return x;
-}
 
 VectorXd vec(std::initializer_list<double> v) {
   VectorXd out(static_cast<int>(v.size()));
@@ -52,7 +48,7 @@ struct Prepared {
   bool ok = false;
   Prepared(const Scenario& sc, const JointState& x, const VectorXd& z, const VectorXd& zbar,
            const VectorXd& lambda)
-      : s(sc), planner(sc), pz(planner.layout()), pzbar(planner.layout()) {
+      : s(sc), planner(planning_problem(sc)), pz(planner.layout()), pzbar(planner.layout()) {
     OpinionState o{z, zbar, lambda};
     ok = planner.prepare(x, o);
     pz.evaluate(z, false);
@@ -159,7 +155,7 @@ TEST(L0Objective, IsTheOpinionWeightedQuadraticValue) {
         const SubgameSolution& g = p->in.games->solution(c);
         JointControl uj = g.us[0];
         uj.segment<2>(2 * ego) = u;
-        const VectorXd e = joint_step(s.vehicle, p->in.x, uj, s.dt) - g.xs[L];
+        const VectorXd e = joint_step(s.dynamics(), p->in.x, uj, s.dt) - g.xs[L];
         J += p->pz.p()(c) * (q * e.dot(g.Z0[ego] * e) + g.zeta0[ego].dot(e));
       }
       EXPECT_NEAR(p->q().l0_objective(ego, p->in, u, nullptr), J, 1e-9 * (1.0 + std::abs(J)))
@@ -170,8 +166,8 @@ TEST(L0Objective, IsTheOpinionWeightedQuadraticValue) {
 
 TEST(PlanL0, NoWorseThanABruteForceGrid) {
   for (const auto& p : e1_cases()) {
-    const VehicleParams& v = p->s.vehicle;
     for (int ego = 0; ego < 2; ++ego) {
+      const VehicleParams& v = p->s.vehicles[ego].dynamics;
       double grid_min = std::numeric_limits<double>::infinity();
       const int n = 201;
       for (int i = 0; i < n; ++i) {
@@ -288,7 +284,7 @@ TEST(PredictOpinions, JacobianMatchesFiniteDifferences) {
       for (const Opinions& o : {small_opinions(), near_uniform_opinions()}) {
         const auto p = prepare(s, x, o);
         for (int ego = 0; ego < 2; ++ego) {
-          JointState x1 = joint_step(s.vehicle, x, VectorXd::Zero(4), s.dt);
+          JointState x1 = joint_step(s.dynamics(), x, VectorXd::Zero(4), s.dt);
           x1(kNx * ego + PHI) += 0.02;
           MatrixXd J;
           const VectorXd z1 = p->q().predict_opinions(ego, p->in, x1, &J);
@@ -378,19 +374,19 @@ TEST(Plan, NonFiniteInputFallsBackToTheSafeControl) {
     EXPECT_TRUE(r.fallback);
     EXPECT_FALSE(r.error.empty());
     EXPECT_TRUE(r.u.allFinite());
-    EXPECT_EQ(r.u, p->q().safe_control(in.x.segment<4>(0)));
+    EXPECT_EQ(r.u, p->q().safe_control(0, in.x.segment<4>(0)));
     // NaN in the ego's own state
     in = p->in;
     in.x(PHI) = std::nan("");
     const PlanResult r2 = p->q().plan(0, pol, in);
     EXPECT_TRUE(r2.fallback);
     EXPECT_TRUE(r2.u.allFinite());
-    EXPECT_EQ(r2.u, p->q().safe_control(VehState::Zero()));
+    EXPECT_EQ(r2.u, p->q().safe_control(0, VehState::Zero()));
     // NaN opinion, NaN attention, no subgames
     in = p->in;
     in.z(1) = std::nan("");
     EXPECT_TRUE(p->q().plan(1, pol, in).fallback);
-    EXPECT_EQ(p->q().plan(1, pol, in).u, p->q().safe_control(in.x.segment<4>(4)));
+    EXPECT_EQ(p->q().plan(1, pol, in).u, p->q().safe_control(1, in.x.segment<4>(4)));
     in = p->in;
     in.lambda(0) = std::numeric_limits<double>::infinity();
     EXPECT_TRUE(p->q().plan(1, pol, in).fallback);
@@ -401,7 +397,7 @@ TEST(Plan, NonFiniteInputFallsBackToTheSafeControl) {
     EXPECT_TRUE(r3.u.allFinite());
   }
   // an AgentPlanner that could not prepare hands out the safe control
-  AgentPlanner ap(s);
+  AgentPlanner ap(planning_problem(s));
   JointState bad = initial_state(s);
   bad(0) = std::nan("");
   OpinionState o{p->in.z, p->in.zbar, p->in.lambda};
@@ -415,20 +411,40 @@ TEST(Plan, NonFiniteInputFallsBackToTheSafeControl) {
   EXPECT_EQ(u.lambda_next, p->in.lambda(0));
 }
 
+TEST(Plan, AFailedNloptRunIsReportedNotSwallowed) {
+  // an inverted control box makes every NLopt run throw (invalid bounds):
+  // the planner says so and falls back, instead of a silent generic failure
+  const Scenario s = load("e1_homogeneous.yaml");
+  const auto p = prepare(s, initial_state(s));
+  QmdpSettings bad = qmdp_settings(s);
+  std::swap(bad.vehicles[0].a_min, bad.vehicles[0].a_max);
+  const QmdpPlanner q(bad, option_layout(s));
+  const PlanResult r = q.plan_l0(0, p->in);
+  EXPECT_EQ(r.solver_errors, 6);  // one per start
+  EXPECT_FALSE(r.solver_error.empty());
+  EXPECT_TRUE(r.fallback);
+  EXPECT_NE(r.error.find("NLopt"), std::string::npos) << r.error;
+  // a sound problem has none
+  EXPECT_EQ(p->q().plan_l0(0, p->in).solver_errors, 0);
+}
+
 TEST(Plan, SafeControlBrakesWithoutReversingAndSteersBack) {
   const Scenario s = load("e1_homogeneous.yaml");
-  const QmdpPlanner q(s);
+  const QmdpPlanner q(qmdp_settings(s), option_layout(s));
   // brake at fallback_accel, steer -gain * heading
-  VehControl u = q.safe_control(VehState(0, 0, 0.1, 3.0));
-  EXPECT_DOUBLE_EQ(u(ACC), s.planner.fallback_accel);
-  EXPECT_DOUBLE_EQ(u(STEER), -s.planner.fallback_heading_gain * 0.1);
+  VehControl u = q.safe_control(0, VehState(0, 0, 0.1, 3.0));
+  EXPECT_DOUBLE_EQ(u(ACC), s.planner.fallback.accel);
+  EXPECT_DOUBLE_EQ(u(STEER), -s.planner.fallback.heading_gain * 0.1);
   // large heading: the steering saturates at the box
-  u = q.safe_control(VehState(0, 0, -1.0, 3.0));
+  u = q.safe_control(0, VehState(0, 0, -1.0, 3.0));
   EXPECT_DOUBLE_EQ(u(STEER), s.vehicle.delta_max);
+  // the planner's safe control is the model's (one definition)
+  EXPECT_EQ(u, safe_control(s.vehicles[0].dynamics, s.planner.fallback, VehState(0, 0, -1.0, 3.0),
+                            s.dt));
   // slow car: never below standstill within one step
   for (double v : {0.0, 0.05, 0.1, 0.19}) {
     const VehState x(0, 0, 0, v);
-    const VehState n = vehicle_step(s.vehicle, x, q.safe_control(x), s.dt);
+    const VehState n = vehicle_step(s.vehicle, x, q.safe_control(0, x), s.dt);
     EXPECT_GE(n(V), -1e-15) << "v=" << v;
     EXPECT_LE(n(V), v);
   }
@@ -437,9 +453,9 @@ TEST(Plan, SafeControlBrakesWithoutReversingAndSteersBack) {
 TEST(NominalCombo, ArgmaxAndSwappedIndexForPlayerTwo) {
   Scenario s = load("e1_homogeneous.yaml");
   ASSERT_TRUE(s.options.swap_nominal_index);
-  const QmdpPlanner swapped(s);
+  const QmdpPlanner swapped(qmdp_settings(s), option_layout(s));
   s.options.swap_nominal_index = false;
-  const QmdpPlanner plain(s);
+  const QmdpPlanner plain(qmdp_settings(s), option_layout(s));
   // most likely options: car 1 -> 0, car 2 -> 1; combination index = 2 l1 + l2
   const VectorXd z = vec({0.3, -0.1, -0.2, 0.5});
   EXPECT_EQ(plain.nominal_combo(0, z), 1);
@@ -457,13 +473,17 @@ TEST(NominalCombo, ArgmaxAndSwappedIndexForPlayerTwo) {
   const VectorXd other = vec({-0.2, 0.4, 0.0, 0.0});
   EXPECT_EQ(plain.nominal_combo(0, other), 2);
   EXPECT_EQ(swapped.nominal_combo(1, other), 1);
-  // three players: no swap, even when asked for
+  // three players: everyone's argmax; the swap is refused, never silently dropped
   Scenario t = load("three_cars.yaml");
-  t.options.swap_nominal_index = true;
-  const QmdpPlanner three(t);
+  const QmdpPlanner three(qmdp_settings(t), option_layout(t));
   VectorXd z3(9);
   z3 << 0.0, 0.3, 0.1, 0.5, 0.0, 0.0, -1.0, -1.0, 0.2;  // options (1, 0, 2)
   for (int ego = 0; ego < 3; ++ego) EXPECT_EQ(three.nominal_combo(ego, z3), 9 * 1 + 3 * 0 + 2);
+  t.options.swap_nominal_index = true;
+  EXPECT_THROW(QmdpPlanner(qmdp_settings(t), option_layout(t)), std::invalid_argument);
+  t.options.swap_nominal_index = false;
+  t.options.l1_opinion_step = L1OpinionStep::Lemma3;
+  EXPECT_THROW(QmdpPlanner(qmdp_settings(t), option_layout(t)), std::invalid_argument);
 }
 
 TEST(NominalCombo, UbarOfPlayerTwoComesFromTheSwappedSubgame) {

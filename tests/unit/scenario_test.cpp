@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <sstream>
 #include <string>
 
 #include "scenario/scenario.hpp"
@@ -75,11 +76,11 @@ void expect_paper_common(const Scenario& s) {
   ASSERT_EQ(s.geometry.booth_y.size(), 2u);
   EXPECT_DOUBLE_EQ(s.geometry.booth_y[0], 7.0);
   EXPECT_DOUBLE_EQ(s.geometry.booth_y[1], 0.0);
-  ASSERT_EQ(s.geometry.obstacles.size(), 9u);
+  ASSERT_EQ(s.geometry.all_circles().size(), 9u);
   for (std::size_t k = 0; k < 9; ++k) {
-    EXPECT_DOUBLE_EQ(s.geometry.obstacles[k].cx, 50.0 + 3.5 * static_cast<double>(k));
-    EXPECT_DOUBLE_EQ(s.geometry.obstacles[k].cy, 3.5);
-    EXPECT_DOUBLE_EQ(s.geometry.obstacles[k].radius, 3.5);
+    EXPECT_DOUBLE_EQ(s.geometry.all_circles()[k].cx, 50.0 + 3.5 * static_cast<double>(k));
+    EXPECT_DOUBLE_EQ(s.geometry.all_circles()[k].cy, 3.5);
+    EXPECT_DOUBLE_EQ(s.geometry.all_circles()[k].radius, 3.5);
   }
   // vehicle (section 1)
   EXPECT_DOUBLE_EQ(s.vehicle.wheelbase, 3.0);
@@ -189,9 +190,9 @@ TEST(ScenarioFiles, ThreeCars) {
     EXPECT_LT(v.x0(PY), s.geometry.road_y_max);
   }
   // no booth lane runs through a station circle (the lanes must stay open)
-  ASSERT_FALSE(s.geometry.obstacles.empty());
+  ASSERT_FALSE(s.geometry.all_circles().empty());
   for (double y : s.geometry.booth_y) {
-    for (const Circle& c : s.geometry.obstacles) {
+    for (const Circle& c : s.geometry.all_circles()) {
       EXPECT_GT(std::abs(y - c.cy), c.radius) << "booth lane y = " << y;
     }
   }
@@ -258,7 +259,7 @@ planner: {w_a: 4, w_delta: 3, max_evaluations: 50, tolerance: 1e-8, fallback_acc
   EXPECT_EQ(s.options.l1_opinion_step, L1OpinionStep::Lemma3);
   EXPECT_TRUE(s.options.swap_nominal_index);
   EXPECT_EQ(s.symmetry.seed, 18446744073709551615ull);
-  EXPECT_EQ(s.planner.fallback_accel, -1.5);
+  EXPECT_EQ(s.planner.fallback.accel, -1.5);
   EXPECT_EQ(s.planner.max_evaluations, 50);
 }
 
@@ -278,10 +279,10 @@ TEST(ScenarioLoad, CostsAndGeometryFields) {
   EXPECT_EQ(s.geometry.road_y_min, -2.0);
   EXPECT_EQ(s.geometry.pass_x, 90.0);
   // the listed circle first, then the row's 9
-  ASSERT_EQ(s.geometry.obstacles.size(), 10u);
-  EXPECT_EQ(s.geometry.obstacles[0].cx, 10.0);
-  EXPECT_EQ(s.geometry.obstacles[0].radius, 0.5);
-  EXPECT_EQ(s.geometry.obstacles[9].cx, 78.0);
+  ASSERT_EQ(s.geometry.all_circles().size(), 10u);
+  EXPECT_EQ(s.geometry.all_circles()[0].cx, 10.0);
+  EXPECT_EQ(s.geometry.all_circles()[0].radius, 0.5);
+  EXPECT_EQ(s.geometry.all_circles()[9].cx, 78.0);
 }
 
 TEST(ScenarioLoad, ObstacleRows) {
@@ -290,9 +291,9 @@ TEST(ScenarioLoad, ObstacleRows) {
       "  obstacle_rows:\n    - {x_start: 0, x_spacing: 1, x_end: 3, y: 1, radius: 0.4}\n"
       "    - {x_start: 0, x_spacing: 2, x_end: 3, y: 2, radius: 0.4}");
   const Scenario s = load_scenario_string(yaml);
-  ASSERT_EQ(s.geometry.obstacles.size(), 5u);  // x = 0, 1, 2 and x = 0, 2
-  EXPECT_EQ(s.geometry.obstacles[3].cy, 2.0);
-  EXPECT_EQ(s.geometry.obstacles[4].cx, 2.0);
+  ASSERT_EQ(s.geometry.all_circles().size(), 5u);  // x = 0, 1, 2 and x = 0, 2
+  EXPECT_EQ(s.geometry.all_circles()[3].cy, 2.0);
+  EXPECT_EQ(s.geometry.all_circles()[4].cx, 2.0);
 }
 
 TEST(ScenarioLoad, PolicyStrings) {
@@ -363,7 +364,7 @@ TEST(ScenarioErrors, NonPositiveValues) {
               HasSubstr("field 'dt': must be positive, got -0.2"));
   EXPECT_THAT(load_error(edit("dt: 0.2", "dt: 0")), HasSubstr("field 'dt': must be positive"));
   EXPECT_THAT(load_error(edit("steps: 10", "steps: 0")),
-              HasSubstr("field 'steps': must be positive, got 0"));
+              HasSubstr("field 'steps': must be at least 1, got 0"));
   EXPECT_THAT(load_error(kMinimal + "solver: {horizon: 1}\n"),
               HasSubstr("field 'solver.horizon': must be at least 2"));
   EXPECT_THAT(load_error(kMinimal + "solver: {iterations: 0}\n"),
@@ -394,16 +395,16 @@ TEST(ScenarioErrors, OptionsAndOpinions) {
   EXPECT_THAT(load_error(edit("    options:\n      - {booth: 1, weight: 15}\n      - {booth: 2, "
                               "weight: 15}\n    z0: [0.01, -0.01]",
                               "    options: []\n    z0: []")),
-              HasSubstr("field 'vehicles[0].options': must list at least one option"));
+              HasSubstr("field 'vehicles[0].options': must not be empty"));
   EXPECT_THAT(load_error(kMinimal.substr(0, kMinimal.find("vehicles:")) + "vehicles: []\n"),
-              HasSubstr("field 'vehicles': must list at least one vehicle"));
+              HasSubstr("field 'vehicles': must not be empty"));
 }
 
 TEST(ScenarioErrors, BadBoothIndex) {
   EXPECT_THAT(load_error(edit("{booth: 2, weight: 15}", "{booth: 3, weight: 15}")),
               HasSubstr("field 'vehicles[0].options[1].booth': booth 3 out of range"));
   EXPECT_THAT(load_error(edit("{booth: 1, weight: 15}", "{booth: 0, weight: 15}")),
-              HasSubstr("field 'vehicles[0].options[0].booth': booth 0 out of range"));
+              HasSubstr("field 'vehicles[0].options[0].booth': must be at least 1, got 0"));
   EXPECT_THAT(load_error(edit("{booth: 2, weight: 15}", "{booth: 1, weight: 15}")),
               HasSubstr("field 'vehicles[0].options[1].booth': booth 1 listed twice"));
 }
@@ -434,6 +435,122 @@ TEST(ScenarioErrors, YamlSyntaxErrorNamesFileAndLine) {
 
 TEST(ScenarioErrors, FieldErrorsCarryTheLine) {
   EXPECT_THAT(load_error(edit("d_prox: 7.0", "d_prox: abc")), HasSubstr("(line 8)"));
+}
+
+TEST(ScenarioErrors, OptionsForOneShapeOfTheGameAreRefusedElsewhere) {
+  // departure 5 swaps two indices, Lemma 3 is 2 x 2, the paper form matches
+  // options by index: on any other game the loader says so (no silent
+  // fallback to another model)
+  const std::string three = std::string(OG_SOURCE_DIR) + "/deploy/scenarios/three_cars.yaml";
+  Scenario t = load_scenario_file(three);
+  t.options.swap_nominal_index = true;
+  EXPECT_THROW(validate_scenario(t), ScenarioError);
+  try {
+    validate_scenario(t);
+  } catch (const ScenarioError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("field 'options.swap_nominal_index': is defined for two "
+                                    "vehicles"));
+  }
+  EXPECT_THAT(load_error(kMinimal + "options: {l1_opinion_step: lemma3}\n"), HasSubstr(""));
+  const std::string third = "  - x0: [10, 1, 0, 3]\n    options: [{booth: 1, weight: 15}, {booth: "
+                            "2, weight: 15}]\n    z0: [0, 0]\n    policy: L0\n";
+  EXPECT_THAT(load_error(kMinimal + third + "options: {l1_opinion_step: lemma3}\n"),
+              HasSubstr("field 'options.l1_opinion_step': 'lemma3' is defined for two vehicles"));
+  EXPECT_THAT(load_error(kMinimal + third + "options: {swap_nominal_index: true}\n"),
+              HasSubstr("field 'options.swap_nominal_index'"));
+  const std::string one_option = edit("      - {booth: 1, weight: 15}\n      - {booth: 2, weight: 15}\n"
+                                      "    z0: [-0.01, 0.01]",
+                                      "      - {booth: 1, weight: 15}\n    z0: [-0.01]");
+  EXPECT_THAT(load_error(one_option + "ginod: {form: paper}\n"),
+              HasSubstr("field 'ginod.form': 'paper' matches options across vehicles by index"));
+  EXPECT_EQ(load_error(one_option), "");
+  EXPECT_EQ(load_error(kMinimal + "options: {swap_nominal_index: true, l1_opinion_step: lemma3}\n"
+                       "ginod: {form: paper}\n"),
+            "");
+}
+
+TEST(ScenarioErrors, CountsAndMagnitudesHaveBounds) {
+  EXPECT_THAT(load_error(kMinimal + "solver: {iterations: 2000000000}\n"),
+              HasSubstr("field 'solver.iterations': must be at most 1000"));
+  EXPECT_THAT(load_error(edit("dt: 0.2", "dt: 1e12")), HasSubstr("field 'dt': must be at most 1"));
+  EXPECT_THAT(load_error(kMinimal + "symmetry: {sigma: 1e308}\n"),
+              HasSubstr("field 'symmetry.sigma': must be at most 1"));
+  EXPECT_THAT(load_error(edit("radius: 3.5}", "radius: 3.5}\n  obstacle_rows: [{x_start: 0, "
+                                              "x_spacing: 0.001, x_end: 100000, y: 0, radius: 1}]")),
+              HasSubstr("field 'geometry.obstacle_rows[0].x_spacing': the row would generate more "
+                        "than 1000 circles"));
+  std::string many = "  booth_y: [";
+  for (int i = 0; i < 17; ++i) many += (i ? ", " : "") + std::to_string(i);
+  EXPECT_THAT(load_error(edit("  booth_y: [7.0, 0.0", many)),
+              HasSubstr("field 'geometry.booth_y': must have at most 16 entries, got 17"));
+}
+
+TEST(ScenarioErrors, NamesAreIdentifiers) {
+  // names reach file names and plot titles: letters, digits, _ . - only
+  EXPECT_THAT(load_error(edit("name: minimal", "name: \"x\\n!touch /tmp/pwned\"")),
+              HasSubstr("field 'name': may hold only letters, digits"));
+  EXPECT_THAT(load_error(edit("  - x0: [0, 5, 0, 3]", "  - name: \"car 1\"\n    x0: [0, 5, 0, 3]")),
+              HasSubstr("field 'vehicles[0].name': may hold only"));
+}
+
+TEST(ScenarioLoad, PerVehicleDynamicsStartFromTheSharedDefault) {
+  const Scenario s = load_scenario_string(
+      kMinimal + "vehicle: {wheelbase: 2.5, a_max: 1.5}\n",
+      "t.yaml");
+  EXPECT_EQ(s.vehicles[0].dynamics.wheelbase, 2.5);
+  EXPECT_EQ(s.vehicles[1].dynamics.a_max, 1.5);
+  const Scenario t = load_scenario_string(
+      edit("    policy: L1\n", "    policy: L1\n    dynamics: {wheelbase: 6.0, delta_max: 0.05}\n") +
+      "vehicle: {wheelbase: 2.5}\n");
+  EXPECT_EQ(t.vehicles[0].dynamics.wheelbase, 2.5);
+  EXPECT_EQ(t.vehicles[1].dynamics.wheelbase, 6.0);   // its own
+  EXPECT_EQ(t.vehicles[1].dynamics.delta_max, 0.05);
+  EXPECT_EQ(t.vehicles[1].dynamics.a_min, -2.0);      // the default's
+  EXPECT_EQ(t.dynamics()[1].wheelbase, 6.0);
+  EXPECT_THAT(load_error(edit("    policy: L1\n", "    policy: L1\n    dynamics: {a_min: 2}\n")),
+              HasSubstr("field 'vehicles[1].dynamics.a_min': control box"));
+  EXPECT_THAT(load_error(edit("    policy: L1\n", "    policy: L1\n    dynamics: {a_min: -0.5}\n")),
+              HasSubstr("field 'planner.fallback_accel': must lie in the control box of every "
+                        "vehicle"));
+  EXPECT_NE(scenario_digest(t), scenario_digest(load_scenario_string(kMinimal)));
+}
+
+TEST(ScenarioReference, ListsEveryFieldOfTheDigest) {
+  // the reference and the digest walk the same field lists: every key of the
+  // canonical text (lists indexed as [i]) is documented
+  const std::string ref = scenario_reference();
+  const Scenario s = load_scenario_file(std::string(OG_SOURCE_DIR) +
+                                        "/deploy/scenarios/three_cars.yaml");
+  std::istringstream canon(scenario_canonical_text(s));
+  std::string line;
+  int keys = 0;
+  while (std::getline(canon, line)) {
+    std::string key = line.substr(0, line.find('='));
+    if (key == "format") continue;
+    // vehicles[2].options[1].booth -> vehicles[i].options[i].booth
+    std::string generic;
+    for (std::size_t i = 0; i < key.size(); ++i) {
+      if (key[i] == '[') {
+        generic += "[i]";
+        i = key.find(']', i);
+      } else {
+        generic += key[i];
+      }
+    }
+    for (const char* suffix : {".size", ".present"}) {
+      const std::string suf(suffix);
+      if (generic.size() > suf.size() && generic.ends_with(suf)) {
+        generic.resize(generic.size() - suf.size());
+      }
+    }
+    // fixed-size entries and number lists are documented as the whole field
+    if (generic.ends_with("[i]")) generic.resize(generic.size() - 3);
+    EXPECT_NE(ref.find("\n" + generic + " "), std::string::npos) << generic;
+    ++keys;
+  }
+  EXPECT_GT(keys, 100);
+  EXPECT_NE(ref.find("solver.horizon"), std::string::npos);
+  EXPECT_NE(ref.find("REQUIRED"), std::string::npos);
 }
 
 // ---------------------------------------------------------------------------

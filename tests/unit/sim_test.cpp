@@ -10,6 +10,7 @@
 #include "planning/agent_planner.hpp"
 #include "scenario/scenario.hpp"
 #include "sim/simulator.hpp"
+#include "sim/sweep.hpp"
 #include "util/rng.hpp"
 
 namespace og {
@@ -168,6 +169,36 @@ TEST(InitialOpinions, SeededSymmetryBreaking) {
   EXPECT_EQ(ze(1), -0.01);
   EXPECT_EQ(ze(2), -0.01);
   EXPECT_EQ(ze(3), 0.01);
+}
+
+TEST(Sweep, AFailingEpisodeIsReportedNotFatal) {
+  // an exception in a worker thread would end the process; the sweep
+  // rethrows it in the caller, naming the seed
+  Scenario s = load_scenario_file(std::string(OG_SOURCE_DIR) +
+                                  "/deploy/scenarios/e1_homogeneous.yaml");
+  s.vehicles[1].options.clear();  // not a game: building its subgames throws
+  s.vehicles[1].z0.clear();
+  try {
+    run_sweep(s, 5, 2, 3, 2);
+    FAIL() << "the sweep did not report the failure";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("sweep: seed "), std::string::npos) << e.what();
+  }
+}
+
+TEST(Summary, CountsThePricesOfIndecisionHeldAtTheCap) {
+  Scenario s = load_scenario_file(std::string(OG_SOURCE_DIR) +
+                                  "/deploy/scenarios/e1_homogeneous.yaml");
+  s.steps = 40;
+  s.ginod.poi_cap = 1.2;  // low enough that the cap holds PoI at some steps
+  Simulator sim(s);
+  const EpisodeResult r = sim.run();
+  int at_cap = 0;
+  for (const StepRecord& row : r.record.steps) {
+    for (double p : row.poi) at_cap += p >= s.ginod.poi_cap;
+  }
+  EXPECT_GT(at_cap, 0);
+  EXPECT_EQ(r.summary.poi_capped, at_cap);
 }
 
 TEST(PortableNormal, MomentsAndDeterminism) {

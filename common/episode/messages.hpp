@@ -1,0 +1,50 @@
+// The protocol's samples as plain values (what idl/opinion_game.idl carries,
+// minus the transport): the world's referee and the agents work on these,
+// and common/dds/convert.hpp converts them from and to the DDS types. A new
+// transport needs only a new conversion.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace og {
+
+// An opaque, transport-given identity of an endpoint or instance (for DDS the
+// 16 bytes of an instance or publication handle): who sent a sample, as the
+// transport saw it, not as the sample claims.
+using EndpointKey = std::array<std::uint8_t, 16>;
+
+struct AnnouncementMsg {
+  std::string agent_id;
+  int vehicle = 0;  // 1-based, as on the wire
+  bool ginod = false;
+  bool publishes_opinion = false;
+  std::string scenario_digest;
+  unsigned idl_version = 0;
+};
+
+struct ControlMsg {
+  std::string agent_id;
+  int vehicle = 0;  // 1-based
+  unsigned long long episode = 0;
+  long long step = 0;
+  double accel = 0.0;
+  double steer = 0.0;
+  double plan_ms = 0.0;
+  bool fallback = false;  // the agent's planner fell back to its safe control
+};
+
+struct OpinionMsg {
+  std::string agent_id;
+  int vehicle = 0;  // 1-based: whose opinion
+  unsigned long long episode = 0;
+  long long step = 0;
+  bool modelled = false;  // computed by agent_id for another vehicle
+  std::vector<double> z;
+  double lambda = 0.0;
+  double poi = 1.0;
+};
+
+}  // namespace og

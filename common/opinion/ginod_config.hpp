@@ -1,0 +1,87 @@
+// Settings of the opinion dynamics (model.md section 5; paper eqs. 10-12)
+// and of the explicit symmetry breaking of the initial opinions (9.2).
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include "util/fields.hpp"
+
+namespace og {
+
+enum class GinodForm {
+  Operational,  // the authors' row-standardised form (section 5, produced the figures)
+  Paper         // eq. 10, Euler step about the neutral opinion (section 9.7 reading)
+};
+inline std::span<const EnumName<GinodForm>> enum_names(GinodForm) {
+  static constexpr EnumName<GinodForm> k[] = {{"operational", GinodForm::Operational},
+                                              {"paper", GinodForm::Paper}};
+  return k;
+}
+
+enum class PoiForm {
+  Operational,  // softmax(standardise(v)) ratio, capped (authors)
+  Paper         // eq. 11 with the raw subgame values, capped
+};
+inline std::span<const EnumName<PoiForm>> enum_names(PoiForm) {
+  static constexpr EnumName<PoiForm> k[] = {{"operational", PoiForm::Operational},
+                                            {"paper", PoiForm::Paper}};
+  return k;
+}
+
+struct GinodConfig {
+  GinodForm form = GinodForm::Operational;
+  PoiForm poi_form = PoiForm::Operational;
+  int lookahead = 5;              // L: values compare x with xbar[L]
+  double damping = 0.1;           // d
+  double bias = 0.0;              // b
+  double std_epsilon = 1e-5;      // inside the standardisation sqrt(var + eps)
+  double attention_decay = 0.5;   // m
+  double attention_gain = 0.8;    // rho
+  double lambda0 = 0.0;
+  double poi_cap = 10.0;
+  double poi_opinion_norm_cutoff = 10.0;  // PoI = 1 while ||z^i|| > this
+  double formed_threshold = 0.9;          // opinion formed: max softmax > this
+
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v({"form", "operational: the authors' row-standardised form (produced the figures); "
+               "paper: eq. 10, an Euler step about the neutral opinion"},
+      s.form);
+    v({"poi_form", "operational: softmax of standardised values, capped; paper: eq. 11 on raw "
+                   "values"},
+      s.poi_form);
+    v({"lookahead", "L: subgame values compare x with xbar[L] (0 .. solver.horizon - 2)",
+       between(0, 1000)},
+      s.lookahead);
+    v({"damping", "d", non_negative(1e3)}, s.damping);
+    v({"bias", "b, inside the saturation", magnitude(1e3)}, s.bias);
+    v({"std_epsilon", "standardisation r <- (r - mean) / sqrt(var + eps)", positive(1.0)},
+      s.std_epsilon);
+    v({"attention_decay", "m in lambda' = -m lambda + rho (PoI - 1)", non_negative(1e3)},
+      s.attention_decay);
+    v({"attention_gain", "rho", non_negative(1e3)}, s.attention_gain);
+    v({"lambda0", "initial attention", non_negative(1e3)}, s.lambda0);
+    v({"poi_cap", "the price of indecision is capped at this", between(1.0, 1e6)}, s.poi_cap);
+    v({"poi_opinion_norm_cutoff", "PoI = 1 while ||z^i|| exceeds this", positive(1e6)},
+      s.poi_opinion_norm_cutoff);
+    v({"formed_threshold", "summary: an opinion is formed once max softmax(z) exceeds this",
+       open_interval(0.0, 1.0)},
+      s.formed_threshold);
+  }
+};
+
+// Explicit symmetry breaking (model.md section 9.2): z0 += sigma * n, n a
+// standard-normal vector drawn from a portable generator seeded with `seed`.
+struct SymmetryBreaking {
+  std::uint64_t seed = 0;
+  double sigma = 0.0;  // 0 disables it
+
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v({"seed", "seed of the portable normal generator"}, s.seed);
+    v({"sigma", "size of the perturbation of z0 (0: none)", non_negative(1.0)}, s.sigma);
+  }
+};
+
+}  // namespace og

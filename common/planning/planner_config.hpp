@@ -1,0 +1,80 @@
+// Settings of the QMDP planners (model.md section 6) and the model options:
+// the named places where the authors' implementation departs from the
+// textbook mathematics (model.md section 8). Defaults are textbook.
+#pragma once
+
+#include <span>
+
+#include "model/safe_control.hpp"
+#include "util/fields.hpp"
+
+namespace og {
+
+enum class Policy { L0, L1 };
+inline std::span<const EnumName<Policy>> enum_names(Policy) {
+  static constexpr EnumName<Policy> k[] = {{"L0", Policy::L0}, {"L1", Policy::L1}};
+  return k;
+}
+
+// How the Level-1 planner predicts the opinions one step ahead.
+enum class L1OpinionStep {
+  Ginod,   // the same GiNOD step the agents actually use
+  Lemma3   // the authors' L1 shortcut: Lemma 3's Gamma minus its mean (2 x 2 only)
+};
+inline std::span<const EnumName<L1OpinionStep>> enum_names(L1OpinionStep) {
+  static constexpr EnumName<L1OpinionStep> k[] = {{"ginod", L1OpinionStep::Ginod},
+                                                  {"lemma3", L1OpinionStep::Lemma3}};
+  return k;
+}
+
+struct ModelOptions {
+  bool keep_control_gradient = true;  // departure 2 off: LQ affine terms keep r_i
+  bool value_half = true;             // departure 3 off: V = 1/2 e'Ze + zeta'e + c
+  bool swap_nominal_index = false;    // departure 5 on: player 2's ubar from the swapped subgame
+  L1OpinionStep l1_opinion_step = L1OpinionStep::Ginod;  // departure 6
+
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v({"keep_control_gradient",
+       "true: the LQ game's affine terms keep the control gradient r_i (textbook); false: "
+       "the authors' departure 2"},
+      s.keep_control_gradient);
+    v({"value_half", "true: V = 1/2 e'Ze + zeta'e + c (textbook); false: departure 3, no 1/2"},
+      s.value_half);
+    v({"swap_nominal_index",
+       "true: player 2's nominal control from the subgame with the two most likely indices "
+       "swapped (departure 5; two players with equal option counts only)"},
+      s.swap_nominal_index);
+    v({"l1_opinion_step",
+       "ginod: the L1 planner predicts opinions with the agents' own GiNOD step; lemma3: the "
+       "authors' shortcut (departure 6; two players with two options only)"},
+      s.l1_opinion_step);
+  }
+};
+
+struct PlannerConfig {
+  double w_a = 5.0;  // W = diag(w_a, w_delta)
+  double w_delta = 5.0;
+  int max_evaluations = 200;  // NLopt budget per solve
+  double tolerance = 1e-10;   // NLopt relative x tolerance
+  // the documented safe control, used when a solve fails or returns
+  // non-finite numbers (and by the world for a missing control)
+  SafeControlConfig fallback;
+
+  template <class Self, class V>
+  static void fields(Self& s, V& v) {
+    v({"w_a", "W = diag(w_a, w_delta): pull towards the nominal control", positive(1e6)}, s.w_a);
+    v({"w_delta", "see w_a", positive(1e6)}, s.w_delta);
+    v({"max_evaluations", "NLopt evaluation budget per solve", between(1, 100000)},
+      s.max_evaluations);
+    v({"tolerance", "NLopt relative x tolerance", positive(1.0)}, s.tolerance);
+    v({"fallback_accel",
+       "safe control: brake at this acceleration (m/s^2), within every vehicle's box",
+       magnitude(50.0)},
+      s.fallback.accel);
+    v({"fallback_heading_gain", "safe control: steer delta = -gain * phi", non_negative(100.0)},
+      s.fallback.heading_gain);
+  }
+};
+
+}  // namespace og

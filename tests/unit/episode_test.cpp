@@ -1,0 +1,236 @@
+// The episode core (episode/): the problem built from a scenario, the
+// stepper that both og_sim and og_world drive, and the opinion book of a
+// distributed agent.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "episode/opinion_book.hpp"
+#include "episode/problem.hpp"
+#include "episode/stepper.hpp"
+#include "sim/simulator.hpp"
+
+namespace og {
+namespace {
+
+Scenario load(const std::string& file) {
+  return load_scenario_file(std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file);
+}
+
+std::vector<VehicleInput> zero_inputs(const EpisodeStepper& ep) {
+  std::vector<VehicleInput> in(ep.scenario().num_vehicles());
+  for (int v = 0; v < static_cast<int>(in.size()); ++v) {
+    in[v].u = VehControl::Zero();
+    in[v].next = OpinionSample{ep.z(v), ep.lambda(v), 1.0};
+  }
+  return in;
+}
+
+TEST(EpisodeStepper, StartsFromTheScenario) {
+  const Scenario s = load("e1_homogeneous.yaml");
+  EpisodeStepper ep(s);
+  EXPECT_EQ(ep.step(), 0);
+  EXPECT_EQ(ep.x(), initial_state(s));
+  EXPECT_EQ(ep.opinions().z, initial_opinions(s));
+  EXPECT_EQ(ep.opinions().zbar, ep.opinions().z);
+  EXPECT_EQ(ep.opinions().lambda, Eigen::VectorXd::Constant(2, s.ginod.lambda0));
+  EXPECT_EQ(ep.record().final_state.size(), 2u);
+  EXPECT_TRUE(ep.record().steps.empty());
+}
+
+TEST(EpisodeStepper, StepsThePhysicsAndRecordsStepK) {
+  const Scenario s = load("e1_homogeneous.yaml");
+  EpisodeStepper ep(s);
+  std::vector<VehicleInput> in = zero_inputs(ep);
+  in[0].u = VehControl(0.5, 0.05);
+  in[0].next = OpinionSample{Eigen::Vector2d(0.3, -0.3), 0.7, 2.5};
+  const JointState x0 = ep.x();
+  const Eigen::VectorXd z0 = ep.opinions().z;
+  const StepRecord row = ep.advance(in, 4.0);
+  EXPECT_EQ(row.step, 0);
+  EXPECT_EQ(row.plan_ms, 4.0);
+  EXPECT_EQ(row.x[0], VehState(x0.head<4>()));
+  EXPECT_EQ(row.u[0], VehControl(0.5, 0.05));
+  EXPECT_EQ(row.z[0], Eigen::VectorXd(z0.head(2)));  // z_k, not z_{k+1}
+  EXPECT_EQ(row.poi[0], 2.5);                         // PoI_k comes with z_{k+1}
+  // x_1 is the joint Euler step with each vehicle's own dynamics
+  JointControl u(4);
+  u << 0.5, 0.05, 0.0, 0.0;
+  EXPECT_EQ(ep.x(), joint_step(s.dynamics(), x0, u, s.dt));
+  EXPECT_EQ(ep.step(), 1);
+  EXPECT_EQ(ep.z(0), Eigen::VectorXd(Eigen::Vector2d(0.3, -0.3)));
+  EXPECT_EQ(ep.lambda(0), 0.7);
+  EXPECT_EQ(ep.opinions().zbar, z0);
+  EXPECT_EQ(ep.fallbacks(), 0);
+  EXPECT_EQ(ep.record().final_state[0], VehState(ep.x().head<4>()));
+}
+
+TEST(EpisodeStepper, MissingOrNonFiniteControlsGetTheSafeControl) {
+  const Scenario s = load("e1_homogeneous.yaml");
+  EpisodeStepper ep(s);
+  std::vector<VehicleInput> in = zero_inputs(ep);
+  in[0].u.reset();                                     // nothing arrived
+  in[1].u = VehControl(std::nan(""), 0.0);             // a NaN never drives a vehicle
+  const VehControl safe0 = ep.safe_control(0), safe1 = ep.safe_control(1);
+  EXPECT_EQ(safe0, safe_control(s.vehicles[0].dynamics, s.planner.fallback, ep.x(0), s.dt));
+  const StepRecord row = ep.advance(in, 0.0);
+  EXPECT_EQ(row.u[0], safe0);
+  EXPECT_EQ(row.u[1], safe1);
+  EXPECT_EQ(ep.fallbacks(), 2);
+  // a planner's own fallback counts too
+  in = zero_inputs(ep);
+  in[1].fallback = true;
+  ep.advance(in, 0.0);
+  EXPECT_EQ(ep.fallbacks(), 3);
+  EpisodeSummary sum = ep.summary(false);
+  EXPECT_TRUE(sum.partial);
+  ASSERT_FALSE(sum.extra_counters.empty());
+  EXPECT_EQ(sum.extra_counters[0].first, "fallbacks");
+  EXPECT_EQ(sum.extra_counters[0].second, 3);
+}
+
+TEST(EpisodeStepper, ControlsOutsideTheBoxAreClippedPerVehicle) {
+  Scenario s = load("e1_homogeneous.yaml");
+  s.vehicles[1].dynamics.delta_max = 0.05;  // a vehicle with a narrower box
+  EpisodeStepper ep(s);
+  std::vector<VehicleInput> in = zero_inputs(ep);
+  in[0].u = VehControl(0.0, 0.08);
+  in[1].u = VehControl(0.0, 0.08);
+  const StepRecord row = ep.advance(in, 0.0);
+  EXPECT_EQ(row.u[0](STEER), 0.08);
+  EXPECT_EQ(row.u[1](STEER), 0.05);
+}
+
+TEST(EpisodeStepper, UnknownOpinionsAreRecordedAsNaN) {
+  const Scenario s = load("e1_homogeneous.yaml");
+  EpisodeStepper ep(s);
+  std::vector<VehicleInput> in = zero_inputs(ep);
+  in[1].next.reset();
+  const StepRecord row0 = ep.advance(in, 0.0);
+  EXPECT_TRUE(std::isnan(row0.poi[1]));
+  EXPECT_FALSE(ep.z(1).allFinite());
+  EXPECT_TRUE(std::isnan(ep.lambda(1)));
+  EXPECT_TRUE(ep.z(0).allFinite());
+  const StepRecord row1 = ep.advance(zero_inputs(ep), 0.0);
+  EXPECT_FALSE(row1.z[1].allFinite());
+}
+
+TEST(EpisodeStepper, RefusesAWrongInputCountAndStepsPastTheEnd) {
+  Scenario s = load("e1_homogeneous.yaml");
+  s.steps = 1;
+  EpisodeStepper ep(s);
+  EXPECT_THROW(ep.advance(std::vector<VehicleInput>(3), 0.0), std::invalid_argument);
+  ep.advance(zero_inputs(ep), 0.0);
+  EXPECT_TRUE(ep.done());
+  EXPECT_THROW(ep.advance(zero_inputs(ep), 0.0), std::logic_error);
+  ep.reset();
+  EXPECT_EQ(ep.step(), 0);
+  EXPECT_TRUE(ep.record().steps.empty());
+}
+
+TEST(EpisodeStepper, DrivenByTheAgentPlannerIsTheSimulator) {
+  // og_sim is this loop; a distributed run feeds the same inputs over DDS
+  Scenario s = load("e1_homogeneous.yaml");
+  s.steps = 12;
+  Simulator sim(s);
+  const EpisodeResult r = sim.run();
+  EpisodeStepper ep(s);
+  AgentPlanner planner(planning_problem(s));
+  while (!ep.done()) {
+    planner.prepare(ep.x(), ep.opinions());
+    std::vector<VehicleInput> in(2);
+    for (int i = 0; i < 2; ++i) {
+      const PlanResult p = planner.control(i, s.vehicles[i].policy);
+      const OpinionUpdate u = planner.opinion(i);
+      in[i] = VehicleInput{p.u, p.fallback, OpinionSample{u.z_next, u.lambda_next, u.poi}};
+    }
+    ep.advance(in, 0.0);
+  }
+  ASSERT_EQ(ep.record().steps.size(), r.record.steps.size());
+  for (std::size_t k = 0; k < r.record.steps.size(); ++k) {
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_EQ(ep.record().steps[k].x[i], r.record.steps[k].x[i]) << k;
+      EXPECT_EQ(ep.record().steps[k].u[i], r.record.steps[k].u[i]) << k;
+      EXPECT_EQ(ep.record().steps[k].z[i], r.record.steps[k].z[i]) << k;
+    }
+  }
+}
+
+TEST(Problem, EveryVehicleKeepsItsOwnDynamics) {
+  Scenario s = load("e1_homogeneous.yaml");
+  s.vehicles[1].dynamics.wheelbase = 6.0;
+  s.vehicles[1].dynamics.a_max = 0.5;
+  const GameSpec g = game_spec(s);
+  ASSERT_EQ(g.settings.vehicles.size(), 2u);
+  EXPECT_EQ(g.settings.vehicles[0].wheelbase, 3.0);
+  EXPECT_EQ(g.settings.vehicles[1].wheelbase, 6.0);
+  const QmdpSettings q = qmdp_settings(s);
+  EXPECT_EQ(q.vehicles[1].a_max, 0.5);
+  // the subgames plan within each player's own box
+  SubgameSet games(g);
+  ASSERT_TRUE(games.solve_all(initial_state(s)));
+  for (int c = 0; c < games.num_combos(); ++c) {
+    for (const JointControl& u : games.solution(c).us) EXPECT_LE(u(kNu + ACC), 0.5);
+  }
+}
+
+// ------------------------------------------------------------ opinion book
+
+TEST(OpinionBook, StepKUsesPublishedOpinionsElseTheModel) {
+  const Scenario s = load("e1_homogeneous.yaml");
+  OpinionBook book(s, 0);
+  book.start();
+  EXPECT_EQ(book.state().z, initial_opinions(s));
+  // the model says agent 2 goes to (0.1, 0.2) and itself to (0.5, 0.6)
+  OpinionUpdate mine{Eigen::Vector2d(0.5, 0.6), 0.4, 1.0};
+  OpinionUpdate theirs{Eigen::Vector2d(0.1, 0.2), 0.3, 1.0};
+  book.predicted(0, mine);
+  book.predicted(1, theirs);
+  const Eigen::VectorXd z0 = book.state().z;
+  book.advance(1, true);  // agent 2 published nothing: the model
+  EXPECT_EQ(book.state().z, (Eigen::VectorXd(4) << 0.5, 0.6, 0.1, 0.2).finished());
+  EXPECT_EQ(book.state().zbar, z0);
+  EXPECT_EQ(book.state().lambda, Eigen::Vector2d(0.4, 0.3));
+  // agent 2 publishes for step 2: its own opinion wins over the model
+  book.predicted(1, theirs);
+  book.receive(1, 2, Eigen::Vector2d(-1.0, 1.0), 0.9);
+  EXPECT_TRUE(book.has(1, 2));
+  book.advance(2, true);
+  EXPECT_EQ(book.state().z.tail<2>(), Eigen::Vector2d(-1.0, 1.0));
+  EXPECT_EQ(book.state().lambda(1), 0.9);
+  EXPECT_FALSE(book.has(1, 1));
+}
+
+TEST(OpinionBook, RealTimeTakesTheNewestSampleNotNewerThanK) {
+  const Scenario s = load("e1_homogeneous.yaml");
+  OpinionBook book(s, 0);
+  book.start();
+  book.receive(1, 3, Eigen::Vector2d(0.7, -0.7), 0.2);
+  book.receive(1, 6, Eigen::Vector2d(9.0, 9.0), 0.2);
+  book.advance(5, true);  // lockstep: exact step only, so the model
+  EXPECT_EQ(book.state().z.tail<2>(), initial_opinions(s).tail<2>());
+  book.receive(1, 4, Eigen::Vector2d(0.7, -0.7), 0.2);
+  book.advance(5, false);
+  EXPECT_EQ(book.state().z.tail<2>(), Eigen::Vector2d(0.7, -0.7));
+}
+
+TEST(OpinionBook, ResumeTakesTheWorldsRecordAndMyOwnLastOpinion) {
+  const Scenario s = load("e1_homogeneous.yaml");
+  OpinionBook book(s, 1);
+  std::vector<std::optional<OpinionSample>> recorded(2);
+  recorded[0] = OpinionSample{Eigen::Vector2d(2.0, -2.0), 1.5, 1.0};
+  recorded[1] = OpinionSample{Eigen::Vector2d(0.0, 0.0), 0.0, 1.0};
+  const std::optional<OpinionSample> own = OpinionSample{Eigen::Vector2d(-3.0, 3.0), 2.5, 1.0};
+  EXPECT_TRUE(book.resume(40, recorded, own));
+  EXPECT_EQ(book.state().z, (Eigen::VectorXd(4) << 2.0, -2.0, -3.0, 3.0).finished());
+  EXPECT_EQ(book.state().zbar, book.state().z);
+  EXPECT_EQ(book.state().lambda, Eigen::Vector2d(1.5, 2.5));
+  // a non-finite record keeps what the book had
+  recorded[0]->z(0) = std::nan("");
+  EXPECT_FALSE(book.resume(41, recorded, std::nullopt));
+  EXPECT_EQ(book.state().z(0), 2.0);
+  EXPECT_EQ(book.state().z.tail<2>(), Eigen::Vector2d(0.0, 0.0));
+}
+
+}  // namespace
+}  // namespace og

@@ -1,0 +1,323 @@
+#include "world/referee.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <spdlog/spdlog.h>
+#include <utility>
+
+namespace og::world {
+
+Referee::Referee(const Scenario& s, bool lockstep, unsigned contract_version)
+    : s_(s), lockstep_(lockstep), contract_version_(contract_version),
+      digest_(scenario_digest(s)), layout_(option_layout(s)) {
+  const int n = s_.num_vehicles();
+  owner_.assign(n, "");
+  controls_.resize(n);
+  plan_ms_.resize(n);
+  own_.resize(n);
+  pending_.resize(n);
+  opinions_.resize(n);
+}
+
+void Referee::begin_episode(unsigned long long episode) {
+  episode_ = episode;
+  step_ = 0;
+  for (auto& c : controls_) c.clear();
+  for (auto& p : plan_ms_) p.clear();
+  for (auto& o : opinions_) o.clear();
+  for (auto& o : own_) o = OwnOpinion{};
+  counters_ = Counters{};
+}
+
+void Referee::set_joining(bool joining) {
+  joining_ = joining;
+  if (!joining) early_.clear();
+}
+
+void Referee::reject(const std::string& why) {
+  ++counters_.rejected_samples;
+  spdlog::warn("rejected: {}", why);
+}
+
+void Referee::on_agent_gone(int v, const EndpointKey& key, bool by_writer) {
+  auto& pend = pending_[v];
+  pend.erase(std::remove_if(pend.begin(), pend.end(),
+                            [&](const Agent& a) {
+                              return by_writer ? a.writer == key : a.instance == key;
+                            }),
+             pend.end());
+  for (auto& [id, a] : agents_) {
+    if (a.vehicle != v || !a.alive) continue;
+    if (!(by_writer ? a.writer == key : a.instance == key)) continue;
+    a.alive = false;
+    if (owner_[v] != id) continue;
+    owner_[v].clear();
+    spdlog::warn("vehicle {}: agent '{}' is gone (liveliness lost) at step {}", v + 1, id, step_);
+    if (!pend.empty()) {
+      const Agent next = pend.front();
+      pend.erase(pend.begin());
+      agents_[next.id] = next;
+      owner_[v] = next.id;
+      spdlog::info("vehicle {}: agent '{}' joined at step {} (it was waiting for the vehicle)",
+                   v + 1, next.id, step_);
+    } else {
+      spdlog::warn("vehicle {}: safe fallback control until an agent joins", v + 1);
+    }
+  }
+}
+
+bool Referee::any_ginod_present() const {
+  for (const auto& [id, a] : agents_) {
+    if (a.ginod && a.alive && owner_[a.vehicle] == id) return true;
+  }
+  return false;
+}
+
+void Referee::on_announcement(const AnnouncementMsg& a, int from, const EndpointKey& instance,
+                              const EndpointKey& writer) {
+  const std::string& id = a.agent_id;
+  const int n = s_.num_vehicles();
+  if (a.idl_version != contract_version_) {
+    return reject("agent '" + id + "' speaks IDL version " + std::to_string(a.idl_version) +
+                  ", the world " + std::to_string(contract_version_));
+  }
+  if (a.vehicle < 1 || a.vehicle > n) {
+    return reject("agent '" + id + "' claims vehicle " + std::to_string(a.vehicle) +
+                  ", the scenario has vehicles 1.." + std::to_string(n));
+  }
+  if (a.scenario_digest != digest_) {
+    return reject("agent '" + id + "' runs scenario digest " + a.scenario_digest +
+                  ", the world's is " + digest_ + " (" + s_.name + "): not the same scenario");
+  }
+  const int v = a.vehicle - 1;
+  if (v != from) {
+    return reject("agent '" + id + "' claims vehicle " + std::to_string(v + 1) +
+                  " from vehicle " + std::to_string(from + 1) + "'s partition");
+  }
+  Agent ag{id, v, a.ginod, a.publishes_opinion, true, instance, writer};
+  if (!owner_[v].empty() && owner_[v] != id) {
+    // kept: if the current agent turns out to be gone, this one takes over
+    if (std::none_of(pending_[v].begin(), pending_[v].end(),
+                     [&](const Agent& p) { return p.id == id; })) {
+      pending_[v].push_back(ag);
+    }
+    return reject("agent '" + id + "' claims vehicle " + std::to_string(v + 1) +
+                  ", which agent '" + owner_[v] + "' already drives");
+  }
+  if (agents_.count(id) && agents_[id].vehicle != v) {
+    return reject("agent '" + id + "' changed its vehicle; ignored");
+  }
+  if (!agents_.count(id) || !agents_[id].alive) {
+    spdlog::info("vehicle {}: agent '{}' joined ({}, {}){}", v + 1, id,
+                 a.ginod ? "ginod" : "external",
+                 a.publishes_opinion ? "publishes its opinion" : "opinion modelled by others",
+                 step_ > 0 ? fmt::format(" at step {}", step_) : "");
+  }
+  agents_[id] = ag;
+  owner_[v] = id;
+  // opinions that came before this announcement (while joining)
+  for (auto& [o, f] : std::exchange(early_, {})) on_opinion(o, f);
+}
+
+void Referee::on_control(const ControlMsg& c, int from) {
+  const std::string& id = c.agent_id;
+  const auto it = agents_.find(id);
+  if (it == agents_.end()) return reject("control from unknown agent id '" + id + "'");
+  const Agent& ag = it->second;
+  if (ag.vehicle != from) {
+    return reject("control signed '" + id + "' (vehicle " + std::to_string(ag.vehicle + 1) +
+                  ") arrived from vehicle " + std::to_string(from + 1) + "'s partition");
+  }
+  if (owner_[ag.vehicle] != id) {
+    return reject("control from agent '" + id + "', which does not drive vehicle " +
+                  std::to_string(ag.vehicle + 1) + " (any more)");
+  }
+  if (c.vehicle != ag.vehicle + 1) {
+    return reject("agent '" + id + "' sent a control for vehicle " + std::to_string(c.vehicle) +
+                  " but drives vehicle " + std::to_string(ag.vehicle + 1));
+  }
+  const VehControl u(c.accel, c.steer);
+  if (!u.allFinite()) {
+    return reject("control from agent '" + id + "' is not finite (a=" +
+                  std::to_string(c.accel) + ", delta=" + std::to_string(c.steer) + ")");
+  }
+  // Outside the control box: by rounding (up to 1e-6) it is clamped and
+  // counted; by more it is rejected, so the step keeps the agent's own
+  // control or falls back, and a bad sample never drives a vehicle.
+  const VehicleParams& box = s_.vehicles[ag.vehicle].dynamics;
+  const VehControl clipped = box.clip(u);
+  if ((clipped - u).cwiseAbs().maxCoeff() > 1e-6) {
+    return reject("control from agent '" + id + "' outside the control box (a=" +
+                  std::to_string(u(0)) + " in [" + std::to_string(box.a_min) + ", " +
+                  std::to_string(box.a_max) + "], delta=" + std::to_string(u(1)) + " in [" +
+                  std::to_string(box.delta_min) + ", " + std::to_string(box.delta_max) + "])");
+  }
+  if (c.episode != episode_) {
+    return reject("control from agent '" + id + "' for another episode (" +
+                  std::to_string(c.episode) + ")");
+  }
+  if (c.step < step_) {
+    if (!lockstep_) {
+      ++counters_.late_controls;
+      return;
+    }
+    return reject("control from agent '" + id + "' for step " + std::to_string(c.step) +
+                  ", which already passed (now " + std::to_string(step_) + ")");
+  }
+  if (c.step > step_) {
+    return reject("control from agent '" + id + "' for future step " + std::to_string(c.step));
+  }
+  const int k = static_cast<int>(c.step);
+  if (clipped != u) ++counters_.clamped_controls;
+  controls_[ag.vehicle][k] = Control{clipped, c.fallback};
+  plan_ms_[ag.vehicle][k] = std::isfinite(c.plan_ms) ? c.plan_ms : 0.0;
+}
+
+void Referee::on_opinion(const OpinionMsg& o, int from) {
+  const std::string& id = o.agent_id;
+  const auto it = agents_.find(id);
+  if (it == agents_.end() && joining_ && o.step == 0) {
+    early_.emplace_back(o, from);  // its announcement is on the way
+    return;
+  }
+  if (it == agents_.end()) return reject("opinion from unknown agent id '" + id + "'");
+  if (it->second.vehicle != from) {
+    return reject("opinion signed '" + id + "' arrived from vehicle " + std::to_string(from + 1) +
+                  "'s partition");
+  }
+  if (o.episode != episode_) return reject("opinion from agent '" + id + "' for another episode");
+  const int v = o.vehicle - 1;
+  if (v < 0 || v >= s_.num_vehicles()) {
+    return reject("opinion from agent '" + id + "' about unknown vehicle " +
+                  std::to_string(o.vehicle));
+  }
+  if (!o.modelled && v != it->second.vehicle) {
+    return reject("agent '" + id + "' published an own opinion for vehicle " +
+                  std::to_string(v + 1) + " it does not drive");
+  }
+  const int m = layout_.num_options(v);
+  if (static_cast<int>(o.z.size()) != m) {
+    return reject("opinion from agent '" + id + "' has " + std::to_string(o.z.size()) +
+                  " entries, vehicle " + std::to_string(v + 1) + " has " + std::to_string(m) +
+                  " options");
+  }
+  StoredOpinion smp;
+  smp.sample.z = Eigen::Map<const Eigen::VectorXd>(o.z.data(), m);
+  smp.sample.lambda = o.lambda;
+  smp.sample.poi = o.poi;
+  smp.modelled = o.modelled;
+  if (!smp.sample.z.allFinite() || !std::isfinite(smp.sample.lambda) ||
+      !std::isfinite(smp.sample.poi)) {
+    return reject("opinion from agent '" + id + "' holds a non-finite number");
+  }
+  const int step = static_cast<int>(std::clamp<long long>(o.step, -1, std::numeric_limits<int>::max()));
+  if (!smp.modelled && step > own_[v].step) own_[v] = OwnOpinion{smp.sample, step};
+  auto& slot = opinions_[v];
+  const auto have = slot.find(step);
+  // the vehicle's own agent wins over a model of it
+  if (have != slot.end() && !have->second.modelled && smp.modelled) return;
+  slot[step] = smp;
+}
+
+bool Referee::all_joined() const {
+  return std::none_of(owner_.begin(), owner_.end(), [](const std::string& o) { return o.empty(); });
+}
+
+std::vector<int> Referee::missing_vehicles() const {
+  std::vector<int> v;
+  for (int i = 0; i < static_cast<int>(owner_.size()); ++i) {
+    if (owner_[i].empty()) v.push_back(i + 1);
+  }
+  return v;
+}
+
+bool Referee::ready(int& opinion_publishers) const {
+  opinion_publishers = 0;
+  for (int v = 0; v < s_.num_vehicles(); ++v) {
+    if (owner_[v].empty()) return false;
+    if (!agents_.at(owner_[v]).publishes_opinion) continue;
+    ++opinion_publishers;
+    if (!opinions_[v].count(0)) return false;
+  }
+  return true;
+}
+
+// A vehicle without an agent (gone) is not waited for: it gets the safe
+// control, and its opinion is what the GiNOD agents model of it.
+bool Referee::step_complete(int k) const {
+  const bool any_ginod = any_ginod_present();
+  for (int v = 0; v < s_.num_vehicles(); ++v) {
+    const bool present = !owner_[v].empty();
+    if (present && !controls_[v].count(k)) return false;
+    const bool own = present && agents_.at(owner_[v]).publishes_opinion;
+    if ((own || any_ginod) && !opinions_[v].count(k + 1)) return false;
+  }
+  return true;
+}
+
+const Referee::StoredOpinion* Referee::opinion_for(int vehicle, int step) const {
+  const auto& slot = opinions_[vehicle];
+  auto it = slot.find(step);
+  if (it != slot.end()) return &it->second;
+  if (lockstep_ || slot.empty()) return nullptr;
+  // real time: the newest sample not newer than the step
+  it = slot.upper_bound(step);
+  if (it == slot.begin()) return nullptr;
+  return &std::prev(it)->second;
+}
+
+VehicleInput Referee::input_for(int v, int k) {
+  VehicleInput in;
+  const auto& slot = controls_[v];
+  const auto it = slot.find(k);
+  const bool present = !owner_[v].empty();
+  // The step's control; in real time a control one step late is reused once
+  // (a deadline miss); anything older, or an agent that is gone, gets the
+  // documented safe control (a fallback, applied by the episode core).
+  if (it != slot.end()) {
+    in.u = it->second.u;
+    in.fallback = it->second.fallback;
+  } else if (!lockstep_ && present && !slot.empty() && slot.rbegin()->first == k - 1) {
+    ++counters_.deadline_misses;
+    in.u = slot.rbegin()->second.u;
+    spdlog::warn("step {}: no control from vehicle {} in time: deadline miss, reusing step {}'s",
+                 k, v + 1, k - 1);
+  } else {
+    if (!lockstep_ && present) ++counters_.deadline_misses;
+    spdlog::warn("step {}: no control from vehicle {}{}: safe fallback control", k, v + 1,
+                 present ? "" : " (no agent)");
+  }
+  if (const StoredOpinion* o = opinion_for(v, k + 1)) in.next = o->sample;
+  return in;
+}
+
+double Referee::slowest_plan_ms(int k) const {
+  double slowest = 0.0;
+  for (const auto& p : plan_ms_) {
+    if (const auto it = p.find(k); it != p.end()) slowest = std::max(slowest, it->second);
+  }
+  return slowest;
+}
+
+void Referee::end_step(int k) {
+  for (int v = 0; v < s_.num_vehicles(); ++v) {
+    plan_ms_[v].erase(plan_ms_[v].begin(), plan_ms_[v].upper_bound(k));
+    // keep only what later steps can still ask for
+    controls_[v].erase(controls_[v].begin(), controls_[v].lower_bound(k));
+    opinions_[v].erase(opinions_[v].begin(), opinions_[v].lower_bound(k));
+  }
+}
+
+SlotView Referee::slot(int v) const {
+  SlotView sv;
+  sv.agent_id = owner_[v];
+  sv.publishes_opinion = !owner_[v].empty() && agents_.at(owner_[v]).publishes_opinion;
+  if (own_[v].step >= 0) {
+    sv.own = own_[v].sample;
+    sv.own_step = own_[v].step;
+  }
+  return sv;
+}
+
+}  // namespace og::world

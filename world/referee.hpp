@@ -1,0 +1,119 @@
+// The world's referee, without any transport: who drives which vehicle,
+// which controls and opinions are accepted for which step, and what each
+// step gets when something is missing. The DDS adaptor (world_node.cpp)
+// feeds it plain samples (episode/messages.hpp) with the endpoint keys the
+// transport saw; the episode core (episode/stepper.hpp) plays what it hands out.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "episode/messages.hpp"
+#include "episode/stepper.hpp"
+
+namespace og::world {
+
+struct Counters {
+  int deadline_misses = 0;   // real time: a vehicle's control for the step was not there
+  int rejected_samples = 0;  // samples refused (bad value, unknown agent, wrong step, ...)
+  int clamped_controls = 0;  // controls outside the box by rounding (<= 1e-6), clamped and used
+  int late_controls = 0;     // real time: controls that arrived after their step
+};
+
+// What the world tells the agents of one vehicle.
+struct SlotView {
+  std::string agent_id;  // "" while none
+  bool publishes_opinion = false;
+  std::optional<OpinionSample> own;  // the last opinion its own agent published
+  int own_step = -1;
+};
+
+class Referee {
+ public:
+  // contract_version: the IDL major version every sample must carry.
+  Referee(const Scenario& s, bool lockstep, unsigned contract_version);
+
+  // A new episode: every sample of the last one is void; the agents stay.
+  void begin_episode(unsigned long long episode);
+  void set_step(int k) { step_ = k; }
+  // While joining, opinions may come before their agent's announcement.
+  void set_joining(bool joining);
+
+  // from: the vehicle (0-based) whose partition the sample came from;
+  // instance, writer: the transport's keys of its instance and writer.
+  void on_announcement(const AnnouncementMsg& a, int from, const EndpointKey& instance,
+                       const EndpointKey& writer);
+  // An agent is gone: its writer lost liveliness (by_writer) or its
+  // announcement instance lost its writers.
+  void on_agent_gone(int v, const EndpointKey& key, bool by_writer);
+  void on_control(const ControlMsg& c, int from);
+  void on_opinion(const OpinionMsg& o, int from);
+
+  bool all_joined() const;
+  std::vector<int> missing_vehicles() const;  // 1-based
+  // Every vehicle with an agent answered the waiting state with its opinion
+  // for step 0; returns how many agents publish opinions.
+  bool ready(int& opinion_publishers) const;
+  // Lockstep: every vehicle's control for k and, for every vehicle with an
+  // opinion source, its opinion for k + 1.
+  bool step_complete(int k) const;
+
+  // What step k plays for vehicle v (counts and logs deadline misses).
+  VehicleInput input_for(int v, int k);
+  // The slowest agent's planning time of step k (0 if none said).
+  double slowest_plan_ms(int k) const;
+  // Drops what later steps can no longer ask for.
+  void end_step(int k);
+
+  SlotView slot(int v) const;
+  const Counters& counters() const { return counters_; }
+
+ private:
+  struct Agent {
+    std::string id;
+    int vehicle = 0;  // 0-based
+    bool ginod = false;
+    bool publishes_opinion = false;
+    bool alive = true;  // false once its liveliness was lost
+    EndpointKey instance{};  // its announcement instance
+    EndpointKey writer{};    // its announcement writer (liveliness)
+  };
+  struct StoredOpinion {
+    OpinionSample sample;
+    bool modelled = false;
+  };
+  struct Control {
+    VehControl u;
+    bool fallback = false;
+  };
+
+  void reject(const std::string& why);
+  bool any_ginod_present() const;
+  const StoredOpinion* opinion_for(int vehicle, int step) const;
+
+  Scenario s_;
+  bool lockstep_;
+  unsigned contract_version_;
+  std::string digest_;
+  OptionLayout layout_;
+  unsigned long long episode_ = 0;
+  int step_ = 0;
+  bool joining_ = false;
+  std::map<std::string, Agent> agents_;
+  std::vector<std::vector<Agent>> pending_;  // per vehicle: claims waiting for it to be free
+  std::vector<std::pair<OpinionMsg, int>> early_;  // opinions ahead of announcements
+  std::vector<std::string> owner_;                  // agent id per vehicle ("" if none)
+  std::vector<std::map<int, Control>> controls_;    // per vehicle: step -> control
+  std::vector<std::map<int, double>> plan_ms_;      // per vehicle: step -> agent's compute time
+  std::vector<std::map<int, StoredOpinion>> opinions_;  // per vehicle: step -> opinion
+  struct OwnOpinion {  // the last opinion a vehicle's own agent published
+    OpinionSample sample;
+    int step = -1;
+  };
+  std::vector<OwnOpinion> own_;
+  Counters counters_;
+};
+
+}  // namespace og::world
