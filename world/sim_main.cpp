@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed_start = 1;
   std::optional<std::uint64_t> seed;
   std::optional<double> sigma;
-  bool quiet = false, reference = false;
+  bool quiet = false, reference = false, neutral = false;
   app.add_option("--scenario", scenario_path, "scenario YAML file");
   app.add_flag("--scenario-reference", reference,
                "print every key of a scenario file with its default and bound, and exit");
@@ -37,6 +37,9 @@ int main(int argc, char** argv) {
   app.add_option("--progress-every", progress_every, "log progress every N steps")
       ->check(CLI::PositiveNumber);
   app.add_flag("--quiet", quiet, "no progress lines");
+  app.add_flag("--neutral", neutral,
+               "start every agent from exactly neutral opinions (z0 = 0), with seeded symmetry "
+               "breaking of 1e-6 unless the scenario or --sigma sets one");
   CLI11_PARSE(app, argc, argv);
   if (reference) {
     std::cout << og::scenario_reference();
@@ -53,6 +56,10 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::fprintf(stderr, "og_sim: %s\n", e.what());
     return 2;
+  }
+  if (neutral) {
+    for (og::VehicleSpec& v : s.vehicles) v.z0.assign(v.z0.size(), 0.0);
+    if (s.symmetry.sigma == 0.0) s.symmetry = og::SymmetryBreaking{1, 1e-6};
   }
   if (seed) s.symmetry.seed = *seed;
   if (sigma) s.symmetry.sigma = *sigma;

@@ -41,6 +41,7 @@ struct CostConfig {
   LaneCostForm lane_form = LaneCostForm::Tracking;
   double px_lb = 30.0;
   double reward_width = 1.5;  // only for LaneCostForm::Reward
+  double lane_centering = 0.3;  // only for LaneCostForm::Reward: + c (py - y_booth)^2
 
   // A weight must not be negative: that would turn a penalty into a reward
   // (the reward lane form is a separate, explicit option).
@@ -79,6 +80,11 @@ struct CostConfig {
        kRequired},
       s.px_lb);
     v({"reward_width", "lane width of the reward form (m)", positive(100.0)}, s.reward_width);
+    v({"lane_centering",
+       "reward form only: weight c of a centring term c (py - booth_y)^2 beside the reward, "
+       "equal for every booth (a wide reward says which booth, this keeps the car in its lane)",
+       non_negative(1e6)},
+      s.lane_centering);
   }
 
   static constexpr double kMaxLaneGate = 1e5;

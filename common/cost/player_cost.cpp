@@ -55,6 +55,11 @@ PlayerCost make_player_cost(const TollCostInputs& in, double lane_y, double weig
                                                 c.px_lb));
   } else {
     pc.add(weight, std::make_shared<LaneRewardTerm>("lane", lane_y, c.reward_width, c.px_lb));
+    if (c.lane_centering > 0.0) {
+      pc.add(c.lane_centering, std::make_shared<SquareTerm>("lane_centering",
+                                                            ScalarTerm::Source::State, PY,
+                                                            lane_y, c.px_lb));
+    }
   }
   return pc;
 }

@@ -25,7 +25,15 @@ GameSpec game_spec(const Scenario& s) {
 }
 
 QmdpSettings qmdp_settings(const Scenario& s) {
-  return QmdpSettings{s.planner, s.options, s.ginod, s.dynamics(), s.dt};
+  return QmdpSettings{s.planner,
+                      s.options,
+                      s.ginod,
+                      s.dynamics(),
+                      s.dt,
+                      s.geometry.all_circles(),
+                      s.geometry.road_y_min,
+                      s.geometry.road_y_max,
+                      s.geometry.station_x_min};
 }
 
 PlanningProblem planning_problem(const Scenario& s) {

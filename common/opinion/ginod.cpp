@@ -165,13 +165,13 @@ Ginod::Ginod(const OptionLayout& layout, const GinodConfig& cfg, double dt)
 
 Eigen::VectorXd Ginod::rhs_paper(int i, const Eigen::MatrixXd& rows,
                                  const Eigen::VectorXd& dz, double lambda) const {
-  return rhs_form(GinodForm::Paper, i, rows, dz, lambda, nullptr, nullptr);
+  return rhs_form(GinodForm::Paper, i, rows, nullptr, dz, lambda, nullptr, nullptr, nullptr);
 }
 
 Eigen::VectorXd Ginod::rhs(int i, const Eigen::MatrixXd& rows, const Eigen::VectorXd& z,
                            double lambda, const std::vector<Eigen::MatrixXd>* d_rows,
                            Eigen::MatrixXd* d_rhs) const {
-  return rhs_form(cfg_.form, i, rows, z, lambda, d_rows, d_rhs);
+  return rhs_form(cfg_.form, i, rows, nullptr, z, lambda, d_rows, nullptr, d_rhs);
 }
 
 namespace {
@@ -191,28 +191,36 @@ double paper_group_arg(const OptionLayout& lay, const Eigen::MatrixXd& rows, int
 }  // namespace
 
 Eigen::VectorXd Ginod::rhs_form(GinodForm form, int i, const Eigen::MatrixXd& rows,
-                                const Eigen::VectorXd& z, double lambda,
-                                const std::vector<Eigen::MatrixXd>* d_rows,
+                                const Eigen::VectorXd* b, const Eigen::VectorXd& z,
+                                double lambda, const std::vector<Eigen::MatrixXd>* d_rows,
+                                const std::vector<Eigen::VectorXd>* d_b,
                                 Eigen::MatrixXd* d_rhs) const {
   const int mi = layout_.num_options(i);
   const Eigen::VectorXd zi = z.segment(layout_.offset(i), mi);
   const bool deriv = d_rows && d_rhs;
   const int nd = deriv ? static_cast<int>(d_rows->size()) : 0;
+  const bool biased = b && b->size() == mi;
+  const bool d_biased = biased && d_b && static_cast<int>(d_b->size()) == nd;
   if (deriv) d_rhs->setZero(mi, nd);
   Eigen::VectorXd out = -cfg_.damping * zi;
   if (form == GinodForm::Operational) {
     std::vector<Eigen::MatrixXd> dS;
     const Eigen::MatrixXd S = standardise_rows(rows, cfg_.std_epsilon, deriv ? d_rows : nullptr,
                                                deriv ? &dS : nullptr);
-    const Eigen::ArrayXd th = ((S * z).array() + cfg_.bias).tanh();
+    const Eigen::ArrayXd th = biased ? ((S * z).array() + cfg_.bias + b->array()).tanh().eval()
+                                     : ((S * z).array() + cfg_.bias).tanh().eval();
     out += lambda * th.matrix();
     for (int k = 0; k < nd; ++k) {
-      d_rhs->col(k) = lambda * ((1.0 - th.square()) * (dS[k] * z).array()).matrix();
+      Eigen::ArrayXd darg = (dS[k] * z).array();
+      if (d_biased) darg += (*d_b)[k].array();
+      d_rhs->col(k) = lambda * ((1.0 - th.square()) * darg).matrix();
     }
     return out;
   }
   for (int l = 0; l < mi; ++l) {
     double sat = cfg_.bias;
+    if (biased) sat += (*b)(l);
+    for (int k = 0; d_biased && k < nd; ++k) (*d_rhs)(l, k) += lambda * (*d_b)[k](l);
     for (int p = 0; p < mi; ++p) {
       const double th = std::tanh(paper_group_arg(layout_, rows, l, p, z));
       sat += th;
@@ -226,12 +234,104 @@ Eigen::VectorXd Ginod::rhs_form(GinodForm form, int i, const Eigen::MatrixXd& ro
   return out;
 }
 
+Eigen::MatrixXd Ginod::own_jacobian(int i, const Eigen::MatrixXd& rows, const Eigen::VectorXd* b,
+                                    const Eigen::VectorXd& z, double lambda) const {
+  const int mi = layout_.num_options(i), oi = layout_.offset(i);
+  Eigen::MatrixXd J = -cfg_.damping * Eigen::MatrixXd::Identity(mi, mi);
+  const bool biased = b && b->size() == mi;
+  if (cfg_.form == GinodForm::Operational) {
+    const Eigen::MatrixXd S = standardise_rows(rows, cfg_.std_epsilon);
+    Eigen::ArrayXd arg = (S * z).array() + cfg_.bias;
+    if (biased) arg += b->array();
+    const Eigen::ArrayXd g = 1.0 - arg.tanh().square();
+    J += lambda * (g.matrix().asDiagonal() * S.middleCols(oi, mi));
+    return J;
+  }
+  // arg(l, p) holds z(oi + p) with coefficient -rows(l, oi + p)
+  for (int l = 0; l < mi; ++l) {
+    for (int q = 0; q < mi; ++q) {
+      const double th = std::tanh(paper_group_arg(layout_, rows, l, q, z));
+      J(l, q) += lambda * (1.0 - th * th) * -rows(l, oi + q);
+    }
+  }
+  return J;
+}
+
+Eigen::VectorXd Ginod::value_bias(int i, const Eigen::Ref<const Eigen::VectorXd>& v,
+                                  const Eigen::VectorXd& z, const Eigen::MatrixXd* dv,
+                                  std::vector<Eigen::VectorXd>* d_bias) const {
+  const int mi = layout_.num_options(i), n = layout_.num_players();
+  if (cfg_.value_bias == 0.0) return Eigen::VectorXd();
+  std::vector<Eigen::VectorXd> s(n);
+  for (int j = 0; j < n; ++j) s[j] = softmax(z.segment(layout_.offset(j), layout_.num_options(j)));
+  // vbar_l: agent i's expected value of its option l under the others' opinions
+  const int nd = dv ? static_cast<int>(dv->cols()) : 0;
+  Eigen::MatrixXd vbar = Eigen::MatrixXd::Zero(1, mi);
+  std::vector<Eigen::MatrixXd> dvbar(nd, Eigen::MatrixXd::Zero(1, mi));
+  for (int c = 0; c < layout_.num_combos(); ++c) {
+    const std::vector<int>& l = layout_.combo(c);
+    double w = 1.0;
+    for (int j = 0; j < n; ++j) {
+      if (j != i) w *= s[j](l[j]);
+    }
+    vbar(0, l[i]) += w * v(c);
+    for (int k = 0; k < nd; ++k) dvbar[k](0, l[i]) += w * (*dv)(c, k);
+  }
+  std::vector<Eigen::MatrixXd> dstd;
+  const Eigen::MatrixXd st =
+      standardise_rows(vbar, cfg_.std_epsilon, d_bias ? &dvbar : nullptr, d_bias ? &dstd : nullptr);
+  if (d_bias) {
+    d_bias->assign(nd, Eigen::VectorXd());
+    for (int k = 0; k < nd; ++k) (*d_bias)[k] = -cfg_.value_bias * dstd[k].row(0).transpose();
+  }
+  return -cfg_.value_bias * st.row(0).transpose();
+}
+
+OpinionDrive Ginod::drive(int i, const CombinationProbabilities& probs_at_zbar,
+                          const Eigen::Ref<const Eigen::VectorXd>& v, const Eigen::VectorXd& z,
+                          const Eigen::MatrixXd* dv) const {
+  OpinionDrive d;
+  d.rows = hessian_rows(probs_at_zbar, v, i, dv, dv ? &d.d_rows : nullptr);
+  d.bias = value_bias(i, v, z, dv, dv ? &d.d_bias : nullptr);
+  return d;
+}
+
 Eigen::VectorXd Ginod::z_step(int i, const Eigen::MatrixXd& rows, const Eigen::VectorXd& z,
                               double lambda, const std::vector<Eigen::MatrixXd>* d_rows,
                               Eigen::MatrixXd* dz) const {
-  const Eigen::VectorXd r = rhs(i, rows, z, lambda, d_rows, dz);
-  if (dz) *dz *= dt_;
-  return z.segment(layout_.offset(i), layout_.num_options(i)) + dt_ * r;
+  OpinionDrive d;
+  d.rows = rows;
+  if (d_rows) d.d_rows = *d_rows;
+  return z_step(i, d, z, lambda, d_rows ? dz : nullptr);
+}
+
+Eigen::VectorXd Ginod::z_step(int i, const OpinionDrive& d, const Eigen::VectorXd& z,
+                              double lambda, Eigen::MatrixXd* dz) const {
+  const int mi = layout_.num_options(i), oi = layout_.offset(i);
+  const Eigen::VectorXd* b = d.bias.size() == mi ? &d.bias : nullptr;
+  const std::vector<Eigen::MatrixXd>* drows = dz ? &d.d_rows : nullptr;
+  const std::vector<Eigen::VectorXd>* db = dz && b ? &d.d_bias : nullptr;
+  if (cfg_.substeps <= 1) {
+    // one Euler step of dt (the authors' integration)
+    const Eigen::VectorXd r = rhs_form(cfg_.form, i, d.rows, b, z, lambda, drows, db, dz);
+    if (dz) *dz *= dt_;
+    return z.segment(oi, mi) + dt_ * r;
+  }
+  // substeps Euler steps of dt / substeps for the own opinion, the drive and
+  // the others' opinions held at their step-k values; dz carried along
+  // (forward mode: D <- D + h (J D + d rhs))
+  const double h = dt_ / cfg_.substeps;
+  Eigen::VectorXd zw = z;
+  Eigen::MatrixXd D, drhs;
+  if (dz) D = Eigen::MatrixXd::Zero(mi, static_cast<Eigen::Index>(d.d_rows.size()));
+  for (int m = 0; m < cfg_.substeps; ++m) {
+    const Eigen::VectorXd r = rhs_form(cfg_.form, i, d.rows, b, zw, lambda, drows, db,
+                                       dz ? &drhs : nullptr);
+    if (dz) D += h * (own_jacobian(i, d.rows, b, zw, lambda) * D + drhs);
+    zw.segment(oi, mi) += h * r;
+  }
+  if (dz) *dz = D;
+  return zw.segment(oi, mi);
 }
 
 Eigen::VectorXd Ginod::lemma3_z_step(const std::vector<Eigen::MatrixXd>& rows,
@@ -305,7 +405,7 @@ OpinionUpdate Ginod::step(int i, const CombinationProbabilities& probs_at_zbar,
   const Eigen::VectorXd vi = values.row(i).transpose();
   u.poi = price_of_indecision(i, vi, z, &u.poi_capped);
   // the paper form acts on dz = z: an Euler step about the neutral opinion
-  u.z_next = z_step(i, hessian_rows(probs_at_zbar, vi, i), z, lambda);
+  u.z_next = z_step(i, drive(i, probs_at_zbar, vi, z), z, lambda);
   u.lambda_next = lambda + dt_ * attention_rhs(lambda, u.poi);
   return u;
 }

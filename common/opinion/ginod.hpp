@@ -96,6 +96,16 @@ Eigen::MatrixXd standardise_rows(const Eigen::MatrixXd& R, double eps,
                                  const std::vector<Eigen::MatrixXd>* dR = nullptr,
                                  std::vector<Eigen::MatrixXd>* dS = nullptr);
 
+// What drives agent i's opinion over one step: the Hessian rows of z^i
+// (M_i x total) and the value bias (M_i; empty: none), with their
+// derivatives along some directions (for the L1 planner's gradient).
+struct OpinionDrive {
+  Eigen::MatrixXd rows;
+  Eigen::VectorXd bias;
+  std::vector<Eigen::MatrixXd> d_rows;
+  std::vector<Eigen::VectorXd> d_bias;
+};
+
 struct OpinionUpdate {
   Eigen::VectorXd z_next;  // z^i_{k+1}
   double lambda_next = 0.0;
@@ -128,12 +138,37 @@ class Ginod {
                       double lambda, const std::vector<Eigen::MatrixXd>* d_rows = nullptr,
                       Eigen::MatrixXd* d_rhs = nullptr) const;
 
-  // z^i + dt rhs(i, rows, z, lambda): one Euler step of agent i's opinion
-  // from the Hessian rows of z^i. With d_rows, dz receives the step's
-  // derivatives along their directions (M_i x directions), z held fixed.
+  // The value bias of robust option ginod.value_bias = kappa (0: none):
+  // b^i = -kappa standardise(vbar^i), vbar^i_l = agent i's expected value of
+  // its option l under the others' softmax opinions at z (v: agent i's value
+  // per combination). Zero while those values are equal (Corollary 1 holds),
+  // so an undecided agent drifts to its cheaper option, not the Hessian's
+  // arbitrary direction. With dv (combinations x directions), d_bias gets its
+  // derivatives.
+  Eigen::VectorXd value_bias(int i, const Eigen::Ref<const Eigen::VectorXd>& v,
+                             const Eigen::VectorXd& z, const Eigen::MatrixXd* dv = nullptr,
+                             std::vector<Eigen::VectorXd>* d_bias = nullptr) const;
+
+  // The Hessian rows of agent i (at the opinion probs was evaluated at) and
+  // its value bias (at z), from its values v per combination.
+  OpinionDrive drive(int i, const CombinationProbabilities& probs_at_zbar,
+                     const Eigen::Ref<const Eigen::VectorXd>& v, const Eigen::VectorXd& z,
+                     const Eigen::MatrixXd* dv = nullptr) const;
+
+  // z^i_{k+1}: agent i's opinion after one step dt of the configured form,
+  // integrated by ginod.substeps Euler steps (1: the authors' single Euler
+  // step) with the drive and the others' opinions held. With dz, the step's
+  // derivatives along the drive's directions (M_i x directions), z_k held.
+  Eigen::VectorXd z_step(int i, const OpinionDrive& d, const Eigen::VectorXd& z, double lambda,
+                         Eigen::MatrixXd* dz = nullptr) const;
+  // The same without a value bias, from the Hessian rows alone.
   Eigen::VectorXd z_step(int i, const Eigen::MatrixXd& rows, const Eigen::VectorXd& z,
                          double lambda, const std::vector<Eigen::MatrixXd>* d_rows = nullptr,
                          Eigen::MatrixXd* dz = nullptr) const;
+
+  // d rhs^i / d z^i at z (M_i x M_i), for the substeps' derivatives.
+  Eigen::MatrixXd own_jacobian(int i, const Eigen::MatrixXd& rows, const Eigen::VectorXd* b,
+                               const Eigen::VectorXd& z, double lambda) const;
 
   // The authors' L1 shortcut (departure 6), two agents with two options: both
   // opinions stepped with M = (Gamma - mean(Gamma)) (x) [[1,-1],[-1,1]],
@@ -164,9 +199,9 @@ class Ginod {
 
  private:
   Eigen::VectorXd rhs_form(GinodForm form, int i, const Eigen::MatrixXd& rows,
-                           const Eigen::VectorXd& z, double lambda,
+                           const Eigen::VectorXd* b, const Eigen::VectorXd& z, double lambda,
                            const std::vector<Eigen::MatrixXd>* d_rows,
-                           Eigen::MatrixXd* d_rhs) const;
+                           const std::vector<Eigen::VectorXd>* d_b, Eigen::MatrixXd* d_rhs) const;
 
   OptionLayout layout_;
   GinodConfig cfg_;

@@ -42,6 +42,9 @@ struct GinodConfig {
   double poi_cap = 10.0;
   double poi_opinion_norm_cutoff = 10.0;  // PoI = 1 while ||z^i|| > this
   double formed_threshold = 0.9;          // opinion formed: max softmax > this
+  // robust model (off = the authors' behaviour: value_bias 0, substeps 1)
+  double value_bias = 1.0;  // kappa of the value bias (Ginod::value_bias)
+  int substeps = 10;        // Euler steps of dt / substeps per opinion step
 
   template <class Self, class V>
   static void fields(Self& s, V& v) {
@@ -68,6 +71,16 @@ struct GinodConfig {
     v({"formed_threshold", "summary: an opinion is formed once max softmax(z) exceeds this",
        open_interval(0.0, 1.0)},
       s.formed_threshold);
+    v({"value_bias",
+       "robust: kappa of the bias -kappa standardise(expected value of each own option), which "
+       "pulls an undecided agent towards its cheaper option; 0 = off (the authors')",
+       non_negative(100.0)},
+      s.value_bias);
+    v({"substeps",
+       "robust: the opinion ODE is integrated by this many Euler steps of dt / substeps per "
+       "step, so attention cannot make it oscillate; 1 = the authors' single Euler step",
+       between(1, 100)},
+      s.substeps);
   }
 };
 

@@ -52,6 +52,18 @@ struct ModelOptions {
   }
 };
 
+// The robust model's safety layer (planning/safety_filter.hpp).
+struct SafetyConfig {
+  bool enabled = true;             // false: the QMDP control as planned (the authors')
+  int horizon = 25;                // steps of the check (one step of the control, then a backup)
+  double road_margin = 0.3;        // m inside the soft road edges
+  double circle_clearance = -0.2;  // m beyond a circle's radius (negative: that much overlap
+                                   //   allowed; the booth lanes lie on the circles' edges)
+  double car_distance = 4.0;       // m to every other car
+  double backup_heading_gain = 2.0;  // the backup steers delta = -gain * phi
+  int grid = 11;                   // candidates per control axis when the plan fails the check
+};
+
 struct PlannerConfig {
   double w_a = 5.0;  // W = diag(w_a, w_delta)
   double w_delta = 5.0;
@@ -60,6 +72,12 @@ struct PlannerConfig {
   // the documented safe control, used when a solve fails or returns
   // non-finite numbers (and by the world for a missing control)
   SafeControlConfig fallback;
+  SafetyConfig safety;
+  // robust liveness: within commit_distance of the station (geometry.station_x_min),
+  // the planners weigh only the subgame of everyone's most likely option instead of
+  // the opinion-weighted mixture, whose minimum lies between the booths
+  bool commit = true;
+  double commit_distance = 15.0;
 
   template <class Self, class V>
   static void fields(Self& s, V& v) {
@@ -74,6 +92,37 @@ struct PlannerConfig {
       s.fallback.accel);
     v({"fallback_heading_gain", "safe control: steer delta = -gain * phi", non_negative(100.0)},
       s.fallback.heading_gain);
+    v({"safety_filter",
+       "robust: check each control over a short horizon (then braking) against the station "
+       "circles, the road edges and the other cars, and replace it by the nearest control "
+       "that passes; false = the authors' (the plan as it is)"},
+      s.safety.enabled);
+    v({"safety_horizon", "safety check: steps (one of the control, then the braking backup)",
+       between(1, 100)},
+      s.safety.horizon);
+    v({"safety_road_margin", "safety check: metres to stay inside the road edges",
+       magnitude(10.0)},
+      s.safety.road_margin);
+    v({"safety_circle_clearance",
+       "safety check: metres to keep beyond a station circle's radius (negative: overlap allowed)",
+       magnitude(10.0)},
+      s.safety.circle_clearance);
+    v({"safety_car_distance", "safety check: metres to keep to every other car",
+       non_negative(100.0)},
+      s.safety.car_distance);
+    v({"safety_backup_heading_gain", "safety check: the backup steers delta = -gain * phi",
+       non_negative(100.0)},
+      s.safety.backup_heading_gain);
+    v({"safety_grid", "safety check: candidate controls per axis when the plan fails",
+       between(2, 51)},
+      s.safety.grid);
+    v({"commit",
+       "robust: near the station plan with the subgame of everyone's most likely option only, "
+       "not the opinion-weighted mixture; false = the authors' mixture throughout"},
+      s.commit);
+    v({"commit_distance", "commit: how far before geometry.station_x_min (m)",
+       non_negative(1e4)},
+      s.commit_distance);
   }
 };
 

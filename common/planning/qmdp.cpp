@@ -36,7 +36,9 @@ struct QmdpPlanner::L0Model {
 };
 
 QmdpPlanner::QmdpPlanner(const QmdpSettings& s, const OptionLayout& layout)
-    : s_(s), layout_(layout), ginod_(layout_, s.ginod, s.dt),
+    : s_(s), layout_(layout),
+      safety_(s.planner.safety, s.circles, s.road_y_min, s.road_y_max, s.vehicles, s.dt),
+      ginod_(layout_, s.ginod, s.dt),
       q_(s.options.value_half ? 0.5 : 1.0) {
   if (static_cast<int>(s_.vehicles.size()) != layout_.num_players()) {
     throw std::invalid_argument("QmdpPlanner: " + std::to_string(layout_.num_players()) +
@@ -55,6 +57,11 @@ QmdpPlanner::QmdpPlanner(const QmdpSettings& s, const OptionLayout& layout)
     throw std::invalid_argument(
         "QmdpPlanner: l1_opinion_step lemma3 needs two players with two options each");
   }
+}
+
+bool QmdpPlanner::committed(int ego, const JointState& x) const {
+  return s_.planner.commit &&
+         x(kNx * ego + PX) >= s_.station_x_min - s_.planner.commit_distance;
 }
 
 VehControl QmdpPlanner::safe_control(int ego, const VehState& x) const {
@@ -79,7 +86,11 @@ QmdpPlanner::L0Model QmdpPlanner::l0_model(int ego, const PlanningInput& in) con
   m.xe = in.x.segment<kNx>(e);
   m.ego = ego;
   m.ubar = ego_control(games.solution(nominal_combo(ego, in.z)), 0, ego);
-  const Eigen::VectorXd& P = in.probs_z->p();
+  Eigen::VectorXd P = in.probs_z->p();
+  if (committed(ego, in.x)) {
+    P.setZero();
+    P(nominal_combo(ego, in.z)) = 1.0;
+  }
   for (int c = 0; c < games.num_combos(); ++c) {
     const SubgameSolution& g = games.solution(c);
     // e_l = y - xbar_l[L] in the ego's block, d elsewhere: W(e_l) expanded in y
@@ -122,10 +133,9 @@ Eigen::VectorXd QmdpPlanner::predict_opinions(int ego, const PlanningInput& in,
   const SubgameSet& games = *in.games;
   const int n = layout_.num_players(), t = layout_.total(), e = kNx * ego;
   const int L = s_.ginod.lookahead;
-  // Every agent's Hessian rows at (zbar, x1), with their derivatives along
-  // the ego's four state entries (through the values' gradients).
-  std::vector<Eigen::MatrixXd> rows(n);
-  std::vector<std::vector<Eigen::MatrixXd>> drows(n);
+  // What drives every agent's opinion at (zbar, x1), with its derivatives
+  // along the ego's four state entries (through the values' gradients).
+  std::vector<OpinionDrive> drives(n);
   Eigen::VectorXd v(games.num_combos()), grad;
   Eigen::MatrixXd dv(games.num_combos(), kNx);
   for (int j = 0; j < n; ++j) {
@@ -133,9 +143,15 @@ Eigen::VectorXd QmdpPlanner::predict_opinions(int ego, const PlanningInput& in,
       v(c) = subgame_value(games.solution(c), j, x1, L, s_.options.value_half, &grad);
       dv.row(c) = grad.segment<kNx>(e).transpose();
     }
-    rows[j] = hessian_rows(*in.probs_zbar, v, j, &dv, &drows[j]);
+    drives[j] = ginod_.drive(j, *in.probs_zbar, v, in.z, &dv);
   }
   if (s_.options.l1_opinion_step == L1OpinionStep::Lemma3) {
+    std::vector<Eigen::MatrixXd> rows(n);
+    std::vector<std::vector<Eigen::MatrixXd>> drows(n);
+    for (int j = 0; j < n; ++j) {
+      rows[j] = drives[j].rows;
+      drows[j] = drives[j].d_rows;
+    }
     return ginod_.lemma3_z_step(rows, in.z, in.lambda, dz1_dy ? &drows : nullptr, dz1_dy);
   }
   Eigen::VectorXd z1(t);
@@ -143,8 +159,7 @@ Eigen::VectorXd QmdpPlanner::predict_opinions(int ego, const PlanningInput& in,
   for (int j = 0; j < n; ++j) {
     const int mj = layout_.num_options(j), oj = layout_.offset(j);
     Eigen::MatrixXd dz;
-    z1.segment(oj, mj) = ginod_.z_step(j, rows[j], in.z, in.lambda(j),
-                                       dz1_dy ? &drows[j] : nullptr, dz1_dy ? &dz : nullptr);
+    z1.segment(oj, mj) = ginod_.z_step(j, drives[j], in.z, in.lambda(j), dz1_dy ? &dz : nullptr);
     if (dz1_dy) dz1_dy->middleRows(oj, mj) = dz;
   }
   return z1;
@@ -168,6 +183,9 @@ double QmdpPlanner::l1_objective(int ego, const PlanningInput& in, const L1Decis
   const Eigen::VectorXd z1 = predict_opinions(ego, in, x1, grad ? &dz1 : nullptr);
   CombinationProbabilities p1(layout_);
   p1.evaluate(z1, false);
+  // committed: the nominal subgame alone, whatever the opinions do
+  const bool commit = committed(ego, in.x);
+  const int nominal = commit ? nominal_combo(ego, in.z) : -1;
 
   double J = du0.dot(W.cwiseProduct(du0)) + du1.dot(W.cwiseProduct(du1));
   VehState dJdy = VehState::Zero();
@@ -182,12 +200,16 @@ double QmdpPlanner::l1_objective(int ego, const PlanningInput& in, const L1Decis
     const Eigen::VectorXd err = x2 - g.xs[L + 1];
     Eigen::VectorXd Ze;
     const double Wc = quadratic_value(g.Z1[ego], g.zeta1[ego], q_, err, Ze);
-    const double Pc = p1.p()(c);
+    const double Pc = commit ? (c == nominal ? 1.0 : 0.0) : p1.p()(c);
     J += Pc * Wc;
     if (!grad) continue;
     const VehState w = value_gradient(q_, Ze.segment<kNx>(e), g.zeta1[ego].segment<kNx>(e));
     dJdu1 += Pc * B2.transpose() * w;
-    dJdy += Pc * A2.transpose() * w + Wc * (dz1.transpose() * p1.gradient().col(c));
+    if (commit) {
+      dJdy += Pc * A2.transpose() * w;
+    } else {
+      dJdy += Pc * A2.transpose() * w + Wc * (dz1.transpose() * p1.gradient().col(c));
+    }
   }
   if (grad) {
     VehA A0;
@@ -300,6 +322,12 @@ PlanResult QmdpPlanner::plan(int ego, Policy policy, const PlanningInput& in) co
     r = policy == Policy::L1 ? plan_l1(ego, in) : plan_l0(ego, in);
     if (!r.fallback && r.u.allFinite()) {
       r.u = s_.vehicles[ego].clip(r.u);
+      if (s_.planner.safety.enabled) {
+        const SafetyFilter::Result f =
+            safety_.filter(ego, in.x, r.u, VehControl(s_.planner.w_a, s_.planner.w_delta));
+        r.u = f.u;
+        r.filtered = f.changed;
+      }
       return r;
     }
     if (r.error.empty()) r.error = "the planner returned a non-finite control";

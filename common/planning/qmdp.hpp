@@ -17,8 +17,10 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "model/road.hpp"
 #include "opinion/ginod.hpp"
 #include "planning/planner_config.hpp"
+#include "planning/safety_filter.hpp"
 
 namespace og {
 
@@ -29,6 +31,10 @@ struct QmdpSettings {
   GinodConfig ginod;                    // lookahead, and the L1 planner's opinion step
   std::vector<VehicleParams> vehicles;  // every vehicle's dynamics, in order
   double dt = 0.2;
+  // for the safety filter and the commitment near the station
+  std::vector<Circle> circles;
+  double road_y_min = -1.5, road_y_max = 8.5;
+  double station_x_min = 50.0;
 };
 
 // What an agent knows when it plans step k.
@@ -55,6 +61,7 @@ struct PlanResult {
   // benign "roundoff limited"; the best point evaluated still counts.
   int solver_errors = 0;
   std::string solver_error;  // the first such message
+  bool filtered = false;     // the safety filter replaced the planned control
 };
 
 class QmdpPlanner {
@@ -67,6 +74,11 @@ class QmdpPlanner {
 
   // The documented safe control of vehicle `ego` (model/safe_control.hpp).
   VehControl safe_control(int ego, const VehState& x) const;
+
+  // The weights of the subgames in the ego's objective at opinions z: P_c(z),
+  // or with planner.commit inside commit_distance of the station a one-hot of
+  // the nominal subgame.
+  bool committed(int ego, const JointState& x) const;
 
   // The subgame whose controls are the ego's nominal ubar: everyone's most
   // likely option (ties to the lowest index); with options.swap_nominal_index,
@@ -97,6 +109,7 @@ class QmdpPlanner {
 
   QmdpSettings s_;
   OptionLayout layout_;
+  SafetyFilter safety_;
   Ginod ginod_;
   double q_;  // 1/2 or 1
 };

@@ -635,6 +635,12 @@ void check_across(const Scenario& s, const Reporter& rep) {
               "'lemma3' is defined for two vehicles with two options each (Lemma 3's 2 x 2 "
               "Gamma); use 'ginod'");
   }
+  if (s.options.l1_opinion_step == L1OpinionStep::Lemma3 &&
+      (s.ginod.substeps != 1 || s.ginod.value_bias != 0.0)) {
+    rep.field("options.l1_opinion_step",
+              "'lemma3' is the authors' one-step shortcut without a value bias: it needs "
+              "ginod.substeps 1 and ginod.value_bias 0; use 'ginod'");
+  }
   if (s.ginod.form == GinodForm::Paper) {
     for (int i = 1; i < n; ++i) {
       if (options_of(i) != options_of(0)) {

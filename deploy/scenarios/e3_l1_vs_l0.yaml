@@ -127,6 +127,9 @@ ginod:
   poi_cap: 10.0
   poi_opinion_norm_cutoff: 10.0
   formed_threshold: 0.9   # summary: opinion formed once max softmax(z) > 0.9
+  # the robust model's opinion mechanisms, off: the authors' behaviour
+  value_bias: 0.0         # no pull towards the cheaper option
+  substeps: 1             # one Euler step of dt per opinion step
 
 # Model options (model.md section 8): these values reproduce the paper.
 #   keep_control_gradient: false  departure 2 (LQ affine terms drop the control gradient)
@@ -159,3 +162,6 @@ planner:
   tolerance: 1.0e-10
   fallback_accel: -1.0
   fallback_heading_gain: 0.5
+  # the robust model's planning mechanisms, off: the authors' behaviour
+  safety_filter: false    # the planned control as it is
+  commit: false           # the opinion-weighted mixture up to the station

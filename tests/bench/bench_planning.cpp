@@ -49,8 +49,11 @@ void BM_SubgameSolve(benchmark::State& st) {
 }
 BENCHMARK(BM_SubgameSolve)->Unit(benchmark::kMillisecond);
 
+// One agent's full step (4 subgames, its opinion step, L0), for the paper's
+// E1 (arg 0) and the robust E1 (arg 1: value bias, 10 opinion substeps, the
+// safety filter, the commitment).
 void BM_AgentStepL0(benchmark::State& st) {
-  const og::Scenario s = load("e1_homogeneous.yaml");
+  const og::Scenario s = load(st.range(0) ? "e1_homogeneous_robust.yaml" : "e1_homogeneous.yaml");
   og::AgentPlanner p(og::planning_problem(s));
   const og::JointState x = mid_state(s);
   const og::OpinionState o = opinions(s);
@@ -60,15 +63,15 @@ void BM_AgentStepL0(benchmark::State& st) {
     benchmark::DoNotOptimize(p.opinion(0).z_next);
   }
 }
-BENCHMARK(BM_AgentStepL0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AgentStepL0)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_PlannerL1(benchmark::State& st) {
-  const og::Scenario s = load("e3_l1_vs_l0.yaml");
+  const og::Scenario s = load(st.range(0) ? "e3_l1_vs_l0_robust.yaml" : "e3_l1_vs_l0.yaml");
   og::AgentPlanner p(og::planning_problem(s));
   p.prepare(mid_state(s), opinions(s));
   for (auto _ : st) benchmark::DoNotOptimize(p.control(0, og::Policy::L1).u);
 }
-BENCHMARK(BM_PlannerL1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlannerL1)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_PlannerL0(benchmark::State& st) {
   const og::Scenario s = load("e1_homogeneous.yaml");

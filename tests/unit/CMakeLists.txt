@@ -31,3 +31,7 @@ target_link_libraries(test_episode PRIVATE og_sim_core)
 # world/referee: the world's refereeing without a transport
 og_unit_test(test_referee referee_test.cpp)
 target_link_libraries(test_referee PRIVATE og_referee)
+
+# the robust model end to end (deploy/scenarios/*_robust.yaml)
+og_unit_test(test_robust robust_test.cpp)
+target_link_libraries(test_robust PRIVATE og_sim_core)

@@ -437,5 +437,35 @@ TEST(PlayerCost, E1QuadratiseMatchesFiniteDifferences) {
   }
 }
 
+
+TEST(PlayerCost, RewardFormAddsTheSameCentringTermForEveryBooth) {
+  Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
+  auto centring = [](const PlayerCost& pc) {
+    double w = 0.0;
+    for (const auto& [weight, term] : pc.terms()) {
+      if (term->name() == "lane_centering") w += weight;
+    }
+    return w;
+  };
+  // the authors' tracking form: no centring term, whatever the setting
+  s.costs.lane_centering = 0.7;
+  EXPECT_EQ(centring(player_cost(s, 0, 0)), 0.0);
+  // the reward form: c (py - booth_y)^2 beside the reward, once px >= px_lb
+  s.costs.lane_form = LaneCostForm::Reward;
+  EXPECT_EQ(centring(player_cost(s, 0, 0)), 0.7);
+  EXPECT_EQ(centring(player_cost(s, 1, 1)), 0.7);
+  const VectorXd x = two_cars(40.0, 5.0, 0.0, 3.0, 44.0, 2.0, 0.0, 3.0);
+  const VehControl u(0.0, 0.0);
+  Scenario off = s;
+  off.costs.lane_centering = 0.0;
+  // booth 1 at y = 7: 2 m away
+  EXPECT_NEAR(player_cost(s, 0, 0).value(x, u, 0) - player_cost(off, 0, 0).value(x, u, 0),
+              0.7 * 4.0, 1e-9);
+  // before px_lb the centring is off like the lane reward
+  const VectorXd early = two_cars(10.0, 5.0, 0.0, 3.0, 14.0, 2.0, 0.0, 3.0);
+  EXPECT_NEAR(player_cost(s, 0, 0).value(early, u, 0), player_cost(off, 0, 0).value(early, u, 0),
+              1e-12);
+}
+
 }  // namespace
 }  // namespace og

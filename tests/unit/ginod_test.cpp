@@ -793,6 +793,8 @@ TEST(PriceOfIndecision, CappedAndNaNAndNormCutoff) {
 TEST(Attention, RhsAndEulerStep) {
   const OptionLayout lay({2, 2});
   GinodConfig cfg;
+  cfg.value_bias = 0.0;  // the authors' single Euler step without a bias
+  cfg.substeps = 1;
   const Ginod g(lay, cfg, 0.2);
   EXPECT_DOUBLE_EQ(g.attention_rhs(2.0, 3.5), -0.5 * 2.0 + 0.8 * 2.5);
   EXPECT_DOUBLE_EQ(g.attention_rhs(0.0, 1.0), 0.0);
@@ -851,6 +853,98 @@ TEST(SubgameValue, QuadraticModelAndGradient) {
       }
     }
   }
+}
+
+
+// ------------------------------------------------------------ robust model
+
+// z_{k+1} = z_step(z_k) with the drive held: the increments of z^0_1 - z^0_2
+// over `steps` steps, and how often they change sign in the last half.
+int late_sign_flips(const Ginod& g, const OpinionDrive& d, VectorXd z, double lambda, int steps) {
+  int flips = 0;
+  double last = 0.0;
+  for (int k = 0; k < steps; ++k) {
+    const VectorXd z0 = z.head(2);
+    z.head(2) = g.z_step(0, d, z, lambda);
+    const double inc = (z(0) - z(1)) - (z0(0) - z0(1));
+    if (k >= steps / 2 && last * inc < 0.0) ++flips;
+    last = inc;
+  }
+  return flips;
+}
+
+TEST(RobustOpinions, SubstepsAreStableAtTheMeasuredAttention) {
+  // Hessian rows whose own block has the contracting direction (1, -1) with
+  // gain 2: attention 7 puts lambda * gain * dt = 2.8 past Euler's limit of 2,
+  // the period-2 chatter of model.md 9.6; ten substeps stay well inside it
+  const OptionLayout lay({2, 2});
+  OpinionDrive d;
+  d.rows = MatrixXd(2, 4);
+  d.rows << -1.0, 1.0, 0.3, -0.3, 1.0, -1.0, -0.3, 0.3;
+  VectorXd z(4);
+  z << 0.4, -0.4, 0.1, -0.1;
+  GinodConfig euler;
+  euler.substeps = 1;
+  GinodConfig sub;
+  sub.substeps = 10;
+  const Ginod ge(lay, euler, 0.2), gs(lay, sub, 0.2);
+  EXPECT_GT(late_sign_flips(ge, d, z, 7.0, 40), 15);
+  EXPECT_EQ(late_sign_flips(gs, d, z, 7.0, 40), 0);
+  // substeps = 1 is exactly the single Euler step
+  EXPECT_EQ(ge.z_step(0, d, z, 7.0), VectorXd(z.head(2) + 0.2 * ge.rhs(0, d.rows, z, 7.0)));
+}
+
+TEST(RobustOpinions, SubstepDerivativesMatchFiniteDifferences) {
+  const OptionLayout lay({2, 2});
+  std::mt19937 gen(99);
+  for (GinodForm form : {GinodForm::Operational, GinodForm::Paper}) {
+    GinodConfig cfg;
+    cfg.form = form;
+    cfg.substeps = 7;
+    const Ginod g(lay, cfg, 0.2);
+    OpinionDrive d;
+    d.rows = random_matrix(gen, 2, 4, -3.0, 3.0);
+    d.bias = random_vector(gen, 2, -0.5, 0.5);
+    const MatrixXd dr = random_matrix(gen, 2, 4, -1.0, 1.0);
+    const VectorXd db = random_vector(gen, 2, -1.0, 1.0);
+    d.d_rows = {dr};
+    d.d_bias = {db};
+    const VectorXd z = random_vector(gen, 4, -0.5, 0.5);
+    MatrixXd dz;
+    g.z_step(0, d, z, 3.0, &dz);
+    const double h = 1e-6;
+    OpinionDrive p = d, m = d;
+    p.rows += h * dr;
+    p.bias += h * db;
+    m.rows -= h * dr;
+    m.bias -= h * db;
+    const VectorXd fd = (g.z_step(0, p, z, 3.0) - g.z_step(0, m, z, 3.0)) / (2 * h);
+    EXPECT_LT((dz.col(0) - fd).cwiseAbs().maxCoeff(), 1e-6) << static_cast<int>(form);
+  }
+}
+
+TEST(RobustOpinions, ANeutralStartResolvesTowardsTheCheaperOption) {
+  // agent 1's option 1 is cheaper whatever agent 2 does; from exactly neutral
+  // opinions H z = 0, so without the bias nobody moves; with it agent 1 leans
+  // to its cheaper option
+  const OptionLayout lay({2, 2});
+  CombinationProbabilities pbar(lay);
+  const VectorXd z = VectorXd::Zero(4);
+  pbar.evaluate(z);
+  MatrixXd values(2, 4);
+  values << 10.0, 10.0, 20.0, 20.0,  // agent 1: V(l1 = 1, .) < V(l1 = 2, .)
+      15.0, 15.0, 15.0, 15.0;        // agent 2: indifferent
+  GinodConfig off;
+  off.value_bias = 0.0;
+  GinodConfig on;
+  on.value_bias = 1.0;
+  const OpinionUpdate u_off = Ginod(lay, off, 0.2).step(0, pbar, values, z, 1.0);
+  const OpinionUpdate u_on = Ginod(lay, on, 0.2).step(0, pbar, values, z, 1.0);
+  EXPECT_EQ(u_off.z_next(0), u_off.z_next(1));
+  EXPECT_GT(u_on.z_next(0), u_on.z_next(1));
+  // equal values give no bias (Corollary 1 still holds)
+  EXPECT_EQ(Ginod(lay, on, 0.2).value_bias(1, values.row(1).transpose(), z),
+            VectorXd(VectorXd::Zero(2)));
 }
 
 }  // namespace

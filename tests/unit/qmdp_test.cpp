@@ -202,13 +202,16 @@ struct L1Variant {
   L1OpinionStep step;
   GinodForm form;
   std::string name;
+  bool robust = false;  // the value bias and the opinion substeps on
 };
 
 std::vector<L1Variant> l1_variants() {
   return {{L1OpinionStep::Ginod, GinodForm::Operational, "ginod/operational"},
           {L1OpinionStep::Ginod, GinodForm::Paper, "ginod/paper"},
           {L1OpinionStep::Lemma3, GinodForm::Operational, "lemma3/operational"},
-          {L1OpinionStep::Lemma3, GinodForm::Paper, "lemma3/paper"}};
+          {L1OpinionStep::Lemma3, GinodForm::Paper, "lemma3/paper"},
+          {L1OpinionStep::Ginod, GinodForm::Operational, "ginod/operational robust", true},
+          {L1OpinionStep::Ginod, GinodForm::Paper, "ginod/paper robust", true}};
 }
 
 Scenario e3_variant(const L1Variant& v) {
@@ -216,6 +219,10 @@ Scenario e3_variant(const L1Variant& v) {
   EXPECT_EQ(s.vehicles[0].policy, Policy::L1);
   s.options.l1_opinion_step = v.step;
   s.ginod.form = v.form;
+  if (v.robust) {
+    s.ginod.value_bias = 1.0;
+    s.ginod.substeps = 10;
+  }
   return s;
 }
 
@@ -507,6 +514,98 @@ TEST(NominalCombo, UbarOfPlayerTwoComesFromTheSwappedSubgame) {
   const double got =
       p->q().l0_objective(1, p->in, u, nullptr) - p2->q().l0_objective(1, p2->in, u, nullptr);
   EXPECT_NEAR(got, want, 1e-9 * (1.0 + std::abs(p->q().l0_objective(1, p->in, u, nullptr))));
+}
+
+
+// ------------------------------------------------------------ robust model
+
+TEST(SafetyFilter, HoldsTheCarOutOfACircleItIsAimedAt) {
+  // a car 6 m before a circle of radius 3.5, driving straight at its centre
+  // at full throttle: unfiltered it drives in; filtered, step by step, it
+  // stays outside (to the allowed overlap) and keeps the road
+  const std::vector<Circle> circle{{10.0, 0.0, 3.5}};
+  const std::vector<VehicleParams> vp(1);
+  SafetyConfig cfg;
+  const SafetyFilter f(cfg, circle, -20.0, 20.0, vp, 0.2);
+  const VehControl want(1.0, 0.0), w(5.0, 5.0);
+  for (bool filtered : {false, true}) {
+    JointState x(4);
+    x << 0.5, 0.0, 0.0, 3.0;
+    double deepest = -1e9;
+    for (int k = 0; k < 40; ++k) {
+      const VehControl u = filtered ? f.filter(0, x, want, w).u : want;
+      x = joint_step(vp, x, u, 0.2);
+      deepest = std::max(deepest, 3.5 - std::hypot(x(PX) - 10.0, x(PY)));
+    }
+    if (filtered) {
+      EXPECT_LE(deepest, -cfg.circle_clearance + 1e-9);
+    } else {
+      EXPECT_GT(deepest, 1.0);
+    }
+  }
+  // a control that is safe passes unchanged
+  JointState far(4);
+  far << -30.0, 0.0, 0.0, 3.0;
+  const SafetyFilter::Result r = f.filter(0, far, want, w);
+  EXPECT_FALSE(r.changed);
+  EXPECT_EQ(r.u, want);
+}
+
+TEST(SafetyFilter, KeepsTheRoadAndTheOtherCar) {
+  const std::vector<VehicleParams> vp(2);
+  SafetyConfig cfg;
+  const SafetyFilter f(cfg, {}, -1.5, 8.5, vp, 0.2);
+  // heading for the upper edge at 0.3 rad: the filter turns the car back
+  JointState x(8);
+  x << 0.0, 6.5, 0.3, 3.0, -50.0, 0.0, 0.0, 3.0;
+  const VehControl up(0.0, 0.1), w(5.0, 5.0);
+  double highest = -1e9;
+  for (int k = 0; k < 60; ++k) {
+    JointControl u(4);
+    u << f.filter(0, x, up, w).u, 0.0, 0.0;
+    x = joint_step(vp, x, u, 0.2);
+    highest = std::max(highest, x(PY));
+  }
+  EXPECT_LE(highest, 8.5 - cfg.road_margin + 1e-9);
+  EXPECT_GT(x(PX), 20.0);  // and it kept going
+  // a car stopped 6 m ahead in the lane: no full throttle into it
+  JointState y(8);
+  y << 0.0, 0.0, 0.0, 3.0, 6.0, 0.0, 0.0, 0.0;
+  const SafetyFilter::Result r = f.filter(0, y, VehControl(1.0, 0.0), w);
+  EXPECT_TRUE(r.changed);
+  EXPECT_LT(r.u(ACC), 1.0);
+}
+
+TEST(Commit, NearTheStationTheNominalSubgameAlone) {
+  Scenario s = load("e1_homogeneous.yaml");
+  s.planner.commit = true;
+  s.planner.commit_distance = 25.0;  // from x = 25 on
+  const JointState x = past_px_lb();
+  ASSERT_GE(x(PX), s.geometry.station_x_min - s.planner.commit_distance);
+  const auto p = prepare(s, x);
+  EXPECT_TRUE(p->q().committed(0, x));
+  // the objective is the nominal subgame's term: the mixture weights one-hot
+  const int nom = p->q().nominal_combo(0, p->in.z);
+  const VehControl u(0.2, -0.03);
+  Scenario t = s;
+  t.planner.commit = false;
+  const auto mixed = prepare(t, x);
+  EXPECT_FALSE(mixed->q().committed(0, x));
+  // with the opinions made certain of the nominal combination, the mixture
+  // and the committed objective agree
+  PlanningInput certain = mixed->in;
+  const OptionLayout lay = option_layout(s);
+  CombinationProbabilities pc(lay);
+  VectorXd zc = certain.z;
+  const std::vector<int> l = lay.combo(nom);
+  for (int j = 0; j < 2; ++j) {
+    zc.segment(2 * j, 2).setConstant(-50.0);
+    zc(2 * j + l[j]) = 50.0;
+  }
+  pc.evaluate(zc, false);
+  certain.probs_z = &pc;
+  EXPECT_NEAR(p->q().l0_objective(0, p->in, u, nullptr),
+              mixed->q().l0_objective(0, certain, u, nullptr), 1e-9);
 }
 
 }  // namespace

@@ -237,7 +237,8 @@ solver: {horizon: 10, iterations: 4, step_scalings: [1.0, 0.5], stop_tolerance: 
          warm_start: true}
 ginod: {form: paper, poi_form: paper, lookahead: 8, damping: 0.2, bias: 0.1,
         std_epsilon: 1e-4, attention_decay: 0.4, attention_gain: 0.7, lambda0: 0.5,
-        poi_cap: 5, poi_opinion_norm_cutoff: 8, formed_threshold: 0.8}
+        poi_cap: 5, poi_opinion_norm_cutoff: 8, formed_threshold: 0.8, value_bias: 0,
+        substeps: 1}
 options: {keep_control_gradient: false, value_half: false, swap_nominal_index: true,
           l1_opinion_step: lemma3}
 symmetry: {seed: 18446744073709551615, sigma: 1.0e-6}
@@ -465,8 +466,10 @@ TEST(ScenarioErrors, OptionsForOneShapeOfTheGameAreRefusedElsewhere) {
               HasSubstr("field 'ginod.form': 'paper' matches options across vehicles by index"));
   EXPECT_EQ(load_error(one_option), "");
   EXPECT_EQ(load_error(kMinimal + "options: {swap_nominal_index: true, l1_opinion_step: lemma3}\n"
-                       "ginod: {form: paper}\n"),
+                       "ginod: {form: paper, value_bias: 0, substeps: 1}\n"),
             "");
+  EXPECT_THAT(load_error(kMinimal + "options: {l1_opinion_step: lemma3}\n"),
+              HasSubstr("'lemma3' is the authors' one-step shortcut"));
 }
 
 TEST(ScenarioErrors, CountsAndMagnitudesHaveBounds) {

@@ -1,0 +1,98 @@
+#include "planning/safety_filter.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace og {
+
+SafetyFilter::SafetyFilter(const SafetyConfig& cfg, std::vector<Circle> circles,
+                           double road_y_min, double road_y_max,
+                           std::vector<VehicleParams> vehicles, double dt)
+    : cfg_(cfg), circles_(std::move(circles)), y_min_(road_y_min), y_max_(road_y_max),
+      vehicles_(std::move(vehicles)), dt_(dt) {}
+
+double SafetyFilter::margin(int ego, const JointState& x, const VehControl& u) const {
+  return std::max(margin_with(ego, x, u, true), margin_with(ego, x, u, false));
+}
+
+double SafetyFilter::margin_with(int ego, const JointState& x, const VehControl& u,
+                                 bool brake) const {
+  const int n = vehicle_count(x);
+  const VehicleParams& p = vehicles_[ego];
+  VehState e = x.segment<kNx>(kNx * ego);
+  JointState others = x;
+  double worst = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < cfg_.horizon; ++k) {
+    VehControl uk = u;
+    if (k > 0) {
+      const double a = brake ? std::max(p.a_min, -std::max(e(V), 0.0) / dt_) : 0.0;
+      uk = p.clip(VehControl(a, -cfg_.backup_heading_gain * e(PHI)));
+    }
+    e = vehicle_step(p, e, uk, dt_);
+    for (int j = 0; j < n; ++j) {
+      if (j == ego) continue;
+      others.segment<kNx>(kNx * j) =
+          vehicle_step(vehicles_[j], others.segment<kNx>(kNx * j), VehControl::Zero(), dt_);
+    }
+    worst = std::min(worst, e(PY) - (y_min_ + cfg_.road_margin));
+    worst = std::min(worst, (y_max_ - cfg_.road_margin) - e(PY));
+    for (const Circle& c : circles_) {
+      worst = std::min(worst, std::hypot(e(PX) - c.cx, e(PY) - c.cy) -
+                                  (c.radius + cfg_.circle_clearance));
+    }
+    for (int j = 0; j < n; ++j) {
+      if (j == ego) continue;
+      const double d = std::hypot(e(PX) - others(kNx * j + PX), e(PY) - others(kNx * j + PY));
+      worst = std::min(worst, d - cfg_.car_distance);
+    }
+  }
+  return worst;
+}
+
+SafetyFilter::Result SafetyFilter::filter(int ego, const JointState& x,
+                                          const VehControl& u_desired,
+                                          const VehControl& w) const {
+  // Two tiers: a control after which the car can keep its speed and turn
+  // back along the road keeps it moving; one after which only braking is
+  // safe comes second (it may stop the car); none safe: the largest margin.
+  const double turn = margin_with(ego, x, u_desired, false);
+  if (turn >= 0.0) return Result{u_desired, false, turn};
+  const VehicleParams& p = vehicles_[ego];
+  const int na = std::max(cfg_.grid, 2), nd = std::max(cfg_.grid, 2);
+  double best_turn = std::numeric_limits<double>::infinity();
+  double best_brake = std::numeric_limits<double>::infinity();
+  Result by_turn{u_desired, true, turn}, by_brake = by_turn, by_margin = by_turn;
+  const double brake = margin_with(ego, x, u_desired, true);
+  if (brake >= 0.0) {
+    by_brake = Result{u_desired, false, brake};
+    best_brake = 0.0;
+  }
+  by_margin.margin = std::max(turn, brake);
+  // the grid over the box, and the desired control's own values on each axis
+  for (int ia = 0; ia <= na; ++ia) {
+    for (int id = 0; id <= nd; ++id) {
+      const VehControl u(
+          ia < na ? p.a_min + (p.a_max - p.a_min) * ia / (na - 1) : u_desired(ACC),
+          id < nd ? p.delta_min + (p.delta_max - p.delta_min) * id / (nd - 1) : u_desired(STEER));
+      const VehControl du = u - u_desired;
+      const double dist = du.dot(w.cwiseProduct(du));
+      const double mt = margin_with(ego, x, u, false);
+      if (mt >= 0.0 && dist < best_turn) {
+        best_turn = dist;
+        by_turn = Result{u, true, mt};
+      }
+      const double mb = margin_with(ego, x, u, true);
+      if (mb >= 0.0 && dist < best_brake) {
+        best_brake = dist;
+        by_brake = Result{u, true, mb};
+      }
+      if (std::max(mt, mb) > by_margin.margin) by_margin = Result{u, true, std::max(mt, mb)};
+    }
+  }
+  if (std::isfinite(best_turn)) return by_turn;
+  if (std::isfinite(best_brake)) return by_brake;
+  return by_margin;
+}
+
+}  // namespace og

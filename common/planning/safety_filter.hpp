@@ -1,0 +1,49 @@
+// The robust model's safety layer on the QMDP control (planner.safety_filter):
+// a control is accepted when, applied for one step and followed by a backup
+// manoeuvre over a short horizon (braking hard, or holding the speed and
+// turning back along the road, whichever keeps more room), the car stays out
+// of the station's circles, on the road and away from the other cars
+// (predicted at constant speed and heading). Otherwise the nearest control of a grid over the box
+// (in the planner's W metric) that passes is used, and where none passes the
+// one whose worst margin is largest. Braking is always among the candidates,
+// so a control always exists. Off, the QMDP control is applied as planned
+// (the authors' behaviour).
+#pragma once
+
+#include <vector>
+
+#include "model/joint.hpp"
+#include "model/road.hpp"
+#include "planning/planner_config.hpp"
+
+namespace og {
+
+class SafetyFilter {
+ public:
+  SafetyFilter(const SafetyConfig& cfg, std::vector<Circle> circles, double road_y_min,
+               double road_y_max, std::vector<VehicleParams> vehicles, double dt);
+
+  // The worst margin (m; >= 0: safe) of control u for vehicle ego at x: over
+  // the horizon, min of circle, road and car margins.
+  double margin(int ego, const JointState& x, const VehControl& u) const;
+
+  struct Result {
+    VehControl u;
+    bool changed = false;   // the desired control did not pass
+    double margin = 0.0;    // of the control returned
+  };
+  // The control closest to u_desired (weights w on (a, delta)) that passes.
+  Result filter(int ego, const JointState& x, const VehControl& u_desired,
+                const VehControl& w) const;
+
+ private:
+  double margin_with(int ego, const JointState& x, const VehControl& u, bool brake) const;
+
+  SafetyConfig cfg_;
+  std::vector<Circle> circles_;
+  double y_min_, y_max_;
+  std::vector<VehicleParams> vehicles_;
+  double dt_;
+};
+
+}  // namespace og
