@@ -96,6 +96,13 @@ void Referee::on_announcement(const AnnouncementMsg& a, int from, const Endpoint
                   " from vehicle " + std::to_string(from + 1) + "'s partition");
   }
   Agent ag{id, v, a.ginod, a.publishes_opinion, true, instance, writer};
+  if (const auto it = agents_.find(id);
+      it != agents_.end() && it->second.alive && !same_participant(it->second.writer, writer)) {
+    // the id is taken by a live participant: a second one claiming it is
+    // refused (it cannot take the liveliness of the first over)
+    return reject("agent id '" + id + "' announced by a second participant while its first is "
+                  "alive; the first keeps it");
+  }
   if (!owner_[v].empty() && owner_[v] != id) {
     // kept: if the current agent turns out to be gone, this one takes over
     if (std::none_of(pending_[v].begin(), pending_[v].end(),
@@ -117,14 +124,17 @@ void Referee::on_announcement(const AnnouncementMsg& a, int from, const Endpoint
   agents_[id] = ag;
   owner_[v] = id;
   // opinions that came before this announcement (while joining)
-  for (auto& [o, f] : std::exchange(early_, {})) on_opinion(o, f);
+  for (const Early& e : std::exchange(early_, {})) on_opinion(e.msg, e.from, e.writer);
 }
 
-void Referee::on_control(const ControlMsg& c, int from) {
+void Referee::on_control(const ControlMsg& c, int from, const EndpointKey& writer) {
   const std::string& id = c.agent_id;
   const auto it = agents_.find(id);
   if (it == agents_.end()) return reject("control from unknown agent id '" + id + "'");
   const Agent& ag = it->second;
+  if (!same_participant(writer, ag.writer)) {
+    return reject("control signed '" + id + "' from a participant that did not announce it");
+  }
   if (ag.vehicle != from) {
     return reject("control signed '" + id + "' (vehicle " + std::to_string(ag.vehicle + 1) +
                   ") arrived from vehicle " + std::to_string(from + 1) + "'s partition");
@@ -174,14 +184,17 @@ void Referee::on_control(const ControlMsg& c, int from) {
   plan_ms_[ag.vehicle][k] = std::isfinite(c.plan_ms) ? c.plan_ms : 0.0;
 }
 
-void Referee::on_opinion(const OpinionMsg& o, int from) {
+void Referee::on_opinion(const OpinionMsg& o, int from, const EndpointKey& writer) {
   const std::string& id = o.agent_id;
   const auto it = agents_.find(id);
   if (it == agents_.end() && joining_ && o.step == 0) {
-    early_.emplace_back(o, from);  // its announcement is on the way
+    early_.push_back(Early{o, from, writer});  // its announcement is on the way
     return;
   }
   if (it == agents_.end()) return reject("opinion from unknown agent id '" + id + "'");
+  if (!same_participant(writer, it->second.writer)) {
+    return reject("opinion signed '" + id + "' from a participant that did not announce it");
+  }
   if (it->second.vehicle != from) {
     return reject("opinion signed '" + id + "' arrived from vehicle " + std::to_string(from + 1) +
                   "'s partition");

@@ -48,8 +48,11 @@ class Referee {
   // An agent is gone: its writer lost liveliness (by_writer) or its
   // announcement instance lost its writers.
   void on_agent_gone(int v, const EndpointKey& key, bool by_writer);
-  void on_control(const ControlMsg& c, int from);
-  void on_opinion(const OpinionMsg& o, int from);
+  // writer: the transport's key of the sample's writer. A vehicle's control
+  // and opinion count only from the participant that announced its owner
+  // (identity from the writer, not from the agent_id in the payload).
+  void on_control(const ControlMsg& c, int from, const EndpointKey& writer);
+  void on_opinion(const OpinionMsg& o, int from, const EndpointKey& writer);
 
   bool all_joined() const;
   std::vector<int> missing_vehicles() const;  // 1-based
@@ -103,7 +106,12 @@ class Referee {
   bool joining_ = false;
   std::map<std::string, Agent> agents_;
   std::vector<std::vector<Agent>> pending_;  // per vehicle: claims waiting for it to be free
-  std::vector<std::pair<OpinionMsg, int>> early_;  // opinions ahead of announcements
+  struct Early {  // an opinion ahead of its announcement
+    OpinionMsg msg;
+    int from = 0;
+    EndpointKey writer{};
+  };
+  std::vector<Early> early_;
   std::vector<std::string> owner_;                  // agent id per vehicle ("" if none)
   std::vector<std::map<int, Control>> controls_;    // per vehicle: step -> control
   std::vector<std::map<int, double>> plan_ms_;      // per vehicle: step -> agent's compute time

@@ -77,11 +77,14 @@ void WorldNode::poll() {
     }
   }
   for (int v = 0; v < s_.num_vehicles(); ++v) {
-    for (const auto& c : dds::take_all<og_msgs::VehicleControl>(d.control_r[v])) {
-      referee_.on_control(dds::from_msg(c), v);
+    std::vector<dds::fdds::SampleInfo> ci, oi;
+    const auto controls = dds::take_all<og_msgs::VehicleControl>(d.control_r[v], &ci);
+    for (std::size_t i = 0; i < controls.size(); ++i) {
+      referee_.on_control(dds::from_msg(controls[i]), v, dds::key_of(ci[i].publication_handle));
     }
-    for (const auto& o : dds::take_all<og_msgs::Opinion>(d.opinion_r[v])) {
-      referee_.on_opinion(dds::from_msg(o), v);
+    const auto opinions = dds::take_all<og_msgs::Opinion>(d.opinion_r[v], &oi);
+    for (std::size_t i = 0; i < opinions.size(); ++i) {
+      referee_.on_opinion(dds::from_msg(opinions[i]), v, dds::key_of(oi[i].publication_handle));
     }
   }
 }

@@ -16,6 +16,16 @@ namespace og {
 // transport saw it, not as the sample claims.
 using EndpointKey = std::array<std::uint8_t, 16>;
 
+// Whether two endpoints belong to the same participant (process): for DDS
+// the first 12 bytes of a handle are the participant's GUID prefix, the last
+// 4 the entity within it.
+inline bool same_participant(const EndpointKey& a, const EndpointKey& b) {
+  for (int i = 0; i < 12; ++i) {
+    if (a[i] != b[i]) return false;
+  }
+  return true;
+}
+
 struct AnnouncementMsg {
   std::string agent_id;
   int vehicle = 0;  // 1-based, as on the wire

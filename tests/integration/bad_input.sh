@@ -21,14 +21,17 @@ refused=$(grep -o '"refused_by_writer": [0-9]*' "$WORK/inject.json" | grep -o '[
 "$CHECK" json "$WORK/run/summary.json" rejected_samples == "$sent"
 "$CHECK" json "$WORK/run/summary.json" fallbacks == 0
 "$CHECK" csv-equal "$WORK/sim/trajectory.csv" "$WORK/run/trajectory.csv" 1e-9
-# each kind is named in the world's log
+# each kind is named in the world's log. The injector signs its controls and
+# opinions with the owner's agent_id from its own participant: the world
+# refuses them for that (identity comes from the writer), before their
+# content (NaN, box, step, episode, size: tests/unit/referee_test.cpp)
 log="$WORK/run/logs/world.log"
-for what in "is not finite" "outside the control box" "already passed" "another episode" \
-            "unknown agent id" "already drives" "not the same scenario" \
-            "holds a non-finite number" "has 5 entries"; do
+for what in "control signed .* from a participant that did not announce it" \
+            "opinion signed .* from a participant that did not announce it" \
+            "unknown agent id" "already drives" "not the same scenario"; do
   grep -q "rejected: .*$what" "$log" || fail "no rejection message containing '$what'"
 done
-if [ "$refused" -eq 0 ]; then
-  grep -q "rejected: .*has 17 entries" "$log" || fail "the 17-entry opinion was not rejected"
-fi
+owner_signed=$(grep -c "from a participant that did not announce it" "$log")
+[ "$owner_signed" -eq $((sent - 3)) ] ||
+  fail "$owner_signed owner-signed samples refused by identity, expected $((sent - 3))"
 echo "bad input: $sent samples rejected and counted, trajectory unchanged"

@@ -11,9 +11,12 @@ Scenario load(const std::string& file) {
   return load_scenario_file(std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file);
 }
 
-EndpointKey key(std::uint8_t b) {
+// An endpoint `entity` of participant `participant` (a DDS GUID: the first
+// 12 bytes the participant, the last 4 the entity).
+EndpointKey key(std::uint8_t participant, std::uint8_t entity = 1) {
   EndpointKey k{};
-  k.fill(b);
+  k.fill(participant);
+  k[15] = entity;
   return k;
 }
 
@@ -41,8 +44,8 @@ TEST(Referee, AcceptsTheOwnersControlWithinItsOwnBox) {
   r.on_announcement(announcement(s, "a1", 1), 0, key(1), key(2));
   r.on_announcement(announcement(s, "a2", 2), 1, key(3), key(4));
   EXPECT_TRUE(r.all_joined());
-  r.on_control(control("a1", 1, 7, 0, 0.5, 0.08), 0);
-  r.on_control(control("a2", 2, 7, 0, 0.5, 0.08), 1);  // outside car 2's box
+  r.on_control(control("a1", 1, 7, 0, 0.5, 0.08), 0, key(2, 7));
+  r.on_control(control("a2", 2, 7, 0, 0.5, 0.08), 1, key(4, 7));  // outside car 2's box
   EXPECT_EQ(r.counters().rejected_samples, 1);
   const VehicleInput in1 = r.input_for(0, 0);
   ASSERT_TRUE(in1.u.has_value());
@@ -55,11 +58,11 @@ TEST(Referee, RejectsWhatIsNotTheOwnersOrNotThisStep) {
   Referee r(s, true, 1);
   r.begin_episode(7);
   r.on_announcement(announcement(s, "a1", 1), 0, key(1), key(2));
-  r.on_control(control("nobody", 1, 7, 0, 0, 0), 0);   // unknown id
-  r.on_control(control("a1", 1, 8, 0, 0, 0), 0);       // another episode
-  r.on_control(control("a1", 1, 7, 3, 0, 0), 0);       // a future step
-  r.on_control(control("a1", 1, 7, 0, std::nan(""), 0), 0);
-  r.on_control(control("a1", 1, 7, 0, 0, 0), 1);       // from car 2's partition
+  r.on_control(control("nobody", 1, 7, 0, 0, 0), 0, key(9));   // unknown id
+  r.on_control(control("a1", 1, 8, 0, 0, 0), 0, key(2, 7));       // another episode
+  r.on_control(control("a1", 1, 7, 3, 0, 0), 0, key(2, 7));       // a future step
+  r.on_control(control("a1", 1, 7, 0, std::nan(""), 0), 0, key(2, 7));
+  r.on_control(control("a1", 1, 7, 0, 0, 0), 1, key(2, 7));  // from car 2's partition
   EXPECT_EQ(r.counters().rejected_samples, 5);
   // a second agent claiming a driven vehicle waits, and takes over once the
   // owner is gone
@@ -81,8 +84,8 @@ TEST(Referee, StepCompleteNeedsEveryControlAndOpinion) {
   r.on_announcement(announcement(s, "a1", 1), 0, key(1), key(2));
   r.on_announcement(announcement(s, "a2", 2), 1, key(3), key(4));
   EXPECT_FALSE(r.step_complete(0));
-  r.on_control(control("a1", 1, 7, 0, 0, 0), 0);
-  r.on_control(control("a2", 2, 7, 0, 0, 0), 1);
+  r.on_control(control("a1", 1, 7, 0, 0, 0), 0, key(2, 7));
+  r.on_control(control("a2", 2, 7, 0, 0, 0), 1, key(4, 7));
   EXPECT_FALSE(r.step_complete(0));  // the opinions for step 1 are missing
   for (int v = 1; v <= 2; ++v) {
     OpinionMsg o;
@@ -93,12 +96,48 @@ TEST(Referee, StepCompleteNeedsEveryControlAndOpinion) {
     o.z = {0.1, -0.1};
     o.lambda = 0.2;
     o.poi = 1.5;
-    r.on_opinion(o, v - 1);
+    r.on_opinion(o, v - 1, key(v == 1 ? 2 : 4, 8));
   }
   EXPECT_TRUE(r.step_complete(0));
   const VehicleInput in = r.input_for(1, 0);
   ASSERT_TRUE(in.next.has_value());
   EXPECT_EQ(in.next->poi, 1.5);
+}
+
+TEST(Referee, IdentityIsTheAnnouncingParticipantNotThePayload) {
+  // another process that copies the owner's agent_id (it is in every world
+  // state) can neither drive the vehicle nor take its liveliness over
+  const Scenario s = load("e1_homogeneous.yaml");
+  Referee r(s, true, 1);
+  r.begin_episode(7);
+  r.on_announcement(announcement(s, "a1", 1), 0, key(1), key(2));
+  r.on_control(control("a1", 1, 7, 0, -2.0, 0.1), 0, key(66, 3));  // the hijacker
+  EXPECT_EQ(r.counters().rejected_samples, 1);
+  EXPECT_FALSE(r.input_for(0, 0).u.has_value());
+  r.on_control(control("a1", 1, 7, 0, 0.5, 0.0), 0, key(2, 3));  // the owner's control writer
+  ASSERT_TRUE(r.input_for(0, 0).u.has_value());
+  EXPECT_EQ(*r.input_for(0, 0).u, VehControl(0.5, 0.0));
+  // the kick: an announcement of the same id from another participant is
+  // refused, and that participant's death does not unseat the owner
+  r.on_announcement(announcement(s, "a1", 1), 0, key(1), key(66, 9));
+  EXPECT_EQ(r.counters().rejected_samples, 2);
+  r.on_agent_gone(0, key(66, 9), true);
+  EXPECT_EQ(r.slot(0).agent_id, "a1");
+  // a forged opinion for vehicle 1 is refused too
+  OpinionMsg o;
+  o.agent_id = "a1";
+  o.vehicle = 1;
+  o.episode = 7;
+  o.step = 1;
+  o.z = {50.0, -50.0};
+  r.on_opinion(o, 0, key(66, 4));
+  EXPECT_EQ(r.counters().rejected_samples, 3);
+  // once the owner is gone, a restarted agent with the same id may announce
+  r.on_agent_gone(0, key(2), true);
+  r.on_announcement(announcement(s, "a1", 1), 0, key(5), key(6));
+  EXPECT_EQ(r.slot(0).agent_id, "a1");
+  r.on_control(control("a1", 1, 7, 0, 0.2, 0.0), 0, key(6, 3));
+  EXPECT_EQ(*r.input_for(0, 0).u, VehControl(0.2, 0.0));
 }
 
 }  // namespace
