@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <spdlog/spdlog.h>
 #include <thread>
 #include <utility>
@@ -144,6 +145,21 @@ int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
                opt_.world_id, s_.name, digest_, n, s_.steps, s_.dt,
                opt_.lockstep ? "lockstep" : "real-time",
                opt_.lockstep ? "" : fmt::format(" x{}", opt_.time_scale));
+  // the record's directory first: an unwritable --out is said now, not after
+  // every agent has joined
+  std::error_code ec;
+  fs::create_directories(out_dir_, ec);
+  if (!ec) {
+    const fs::path probe = fs::path(out_dir_) / ".og_world_write_check";
+    if (!std::ofstream(probe)) ec = std::make_error_code(std::errc::permission_denied);
+    std::error_code ignored;
+    fs::remove(probe, ignored);
+  }
+  if (ec) {
+    spdlog::error("cannot write the record directory '{}': {}", out_dir_, ec.message());
+    publish(Status::Aborted, "cannot write the record");
+    return 1;
+  }
   spdlog::info("episode {}: waiting up to {} s for agents", episode_id_, opt_.join_timeout_s);
   publish(Status::Waiting);
   const auto join_deadline = Clock::now() + std::chrono::duration<double>(opt_.join_timeout_s);
@@ -172,13 +188,6 @@ int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
     return 3;
   }
 
-  std::error_code ec;
-  fs::create_directories(out_dir_, ec);
-  if (ec) {
-    spdlog::error("cannot create the record directory '{}': {}", out_dir_, ec.message());
-    publish(Status::Aborted, "cannot write the record");
-    return 1;
-  }
   writer_.emplace((fs::path(out_dir_) / "trajectory.csv").string(), s_);
   write_summary(false);  // a record exists, and says it is partial, from the start
   const double period = s_.dt / opt_.time_scale;

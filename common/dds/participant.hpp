@@ -110,7 +110,10 @@ class Wakeup {
   }
 
   // Waits until pred() holds or the deadline passes; returns pred(). pred is
-  // called without the lock held (it may take samples from readers).
+  // called without the lock held (it may take samples from readers), on
+  // every event and at least every kPoll, so a condition no reader signals
+  // (a stop signal) is seen within kPoll.
+  static constexpr std::chrono::milliseconds kPoll{100};
   template <class TimePoint, class Pred>
   bool wait_until(const TimePoint& deadline, Pred pred) {
     for (;;) {
@@ -120,13 +123,11 @@ class Wakeup {
         seen = events_;
       }
       if (pred()) return true;
+      const auto now = TimePoint::clock::now();
+      if (now >= deadline) return pred();
+      const auto until = deadline - now > kPoll ? now + kPoll : deadline;
       std::unique_lock<std::mutex> lk(m_);
-      while (events_ == seen) {
-        if (cv_.wait_until(lk, deadline) == std::cv_status::timeout && events_ == seen) {
-          lk.unlock();
-          return pred();
-        }
-      }
+      cv_.wait_until(lk, until, [&] { return events_ != seen; });
     }
   }
 

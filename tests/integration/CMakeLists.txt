@@ -42,6 +42,7 @@ og_process_test(bad_input bad_input.sh 41)
 og_process_test(fault_agent_restart fault_agent_restart.sh 42)
 og_process_test(fault_world_killed fault_world_killed.sh 43)
 og_process_test(bad_arguments bad_arguments.sh)
+og_process_test(world_start world_start.sh 44)
 set_tests_properties(fault_agent_restart fault_world_killed PROPERTIES RUN_SERIAL TRUE)
 # two minutes of real-time episodes on cores 0-1 with every process's memory
 # watched (deploy/soak.sh); timing-sensitive, so alone
