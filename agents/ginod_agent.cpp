@@ -120,6 +120,13 @@ void GinodAgent::poll_opinions() {
       spdlog::warn("ignoring non-finite opinion of vehicle {}", v + 1);
       continue;
     }
+    if (z.cwiseAbs().maxCoeff() > kMaxOpinionMagnitude ||
+        std::abs(m.lambda) > kMaxAttentionMagnitude) {
+      spdlog::warn("ignoring an opinion of vehicle {} out of range", v + 1);
+      continue;
+    }
+    // only the steps this agent can still use: the one it plans and the next
+    if (m.step < planning_step_ || m.step > planning_step_ + 1) continue;
     book_.receive(v, static_cast<int>(m.step), z, m.lambda);
   }
 }
@@ -157,6 +164,7 @@ void GinodAgent::plan(int k) {
   const JointState x = dds::get_state(st, n);
   const bool lockstep = st.lockstep();
   const bool continuing = k > 0 && last_step_ == k - 1;
+  planning_step_ = k;
   update_registry();
   poll_announcements();
   if (k == 0) {

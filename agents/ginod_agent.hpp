@@ -65,6 +65,7 @@ class GinodAgent {
   unsigned long long finished_ = 0;       // last episode seen finished (with stay)
   unsigned long long ready_episode_ = 0;  // last waiting episode answered
   int last_step_ = -1;
+  int planning_step_ = 0;  // the step being planned (opinions for it and the next are kept)
   std::vector<int> publishes_;  // per vehicle: 1 if its agent publishes its own opinion
   std::set<std::string> dead_;  // agents whose liveliness was lost
   std::vector<std::string> owner_;

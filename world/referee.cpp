@@ -224,7 +224,25 @@ void Referee::on_opinion(const OpinionMsg& o, int from, const EndpointKey& write
       !std::isfinite(smp.sample.poi)) {
     return reject("opinion from agent '" + id + "' holds a non-finite number");
   }
-  const int step = static_cast<int>(std::clamp<long long>(o.step, -1, std::numeric_limits<int>::max()));
+  if (smp.sample.z.cwiseAbs().maxCoeff() > kMaxOpinionMagnitude ||
+      std::abs(smp.sample.lambda) > kMaxAttentionMagnitude ||
+      std::abs(smp.sample.poi) > kMaxPoiMagnitude) {
+    return reject("opinion from agent '" + id + "' out of range (|z| <= " +
+                  std::to_string(kMaxOpinionMagnitude) + ", |lambda| <= " +
+                  std::to_string(kMaxAttentionMagnitude) + ", |PoI| <= " +
+                  std::to_string(kMaxPoiMagnitude) + ")");
+  }
+  // only the steps the protocol can ask for: k and k + 1
+  if (o.step < step_) {
+    if (!lockstep_) return;  // real time: late, and of no use any more
+    return reject("opinion from agent '" + id + "' for step " + std::to_string(o.step) +
+                  ", which already passed (now " + std::to_string(step_) + ")");
+  }
+  if (o.step > step_ + 1) {
+    return reject("opinion from agent '" + id + "' for future step " + std::to_string(o.step) +
+                  " (now " + std::to_string(step_) + ")");
+  }
+  const int step = static_cast<int>(o.step);
   if (!smp.modelled && step > own_[v].step) own_[v] = OwnOpinion{smp.sample, step};
   auto& slot = opinions_[v];
   const auto have = slot.find(step);

@@ -46,6 +46,13 @@ struct ControlMsg {
   bool fallback = false;  // the agent's planner fell back to its safe control
 };
 
+// Magnitudes far beyond any the opinion dynamics produce (|z| stays below
+// about 20, |lambda| below about 100): a sample past them is refused, so it
+// reaches neither a planner nor the record.
+inline constexpr double kMaxOpinionMagnitude = 1e3;
+inline constexpr double kMaxAttentionMagnitude = 1e3;
+inline constexpr double kMaxPoiMagnitude = 1e6;
+
 struct OpinionMsg {
   std::string agent_id;
   int vehicle = 0;  // 1-based: whose opinion

@@ -104,6 +104,37 @@ TEST(Referee, StepCompleteNeedsEveryControlAndOpinion) {
   EXPECT_EQ(in.next->poi, 1.5);
 }
 
+TEST(Referee, OpinionsOnlyForStepsKAndKPlusOneAndInRange) {
+  const Scenario s = load("e1_homogeneous.yaml");
+  Referee r(s, true, 1);
+  r.begin_episode(7);
+  r.on_announcement(announcement(s, "a1", 1), 0, key(1), key(2));
+  r.set_step(5);
+  auto opinion = [&](long long step, double z, double lambda) {
+    OpinionMsg o;
+    o.agent_id = "a1";
+    o.vehicle = 1;
+    o.episode = 7;
+    o.step = step;
+    o.z = {z, -z};
+    o.lambda = lambda;
+    r.on_opinion(o, 0, key(2, 5));
+  };
+  opinion(2147483647, 0.1, 0.1);  // far future: never resumed from
+  opinion(7, 0.1, 0.1);
+  opinion(4, 0.1, 0.1);           // passed
+  opinion(6, 1e300, 0.1);         // magnitudes no dynamics produce
+  opinion(6, 0.1, 1e300);
+  EXPECT_EQ(r.counters().rejected_samples, 5);
+  EXPECT_FALSE(r.slot(0).own.has_value());
+  opinion(6, 0.3, 0.2);           // k + 1: accepted
+  opinion(5, 0.2, 0.2);           // k: accepted
+  EXPECT_EQ(r.counters().rejected_samples, 5);
+  ASSERT_TRUE(r.slot(0).own.has_value());
+  EXPECT_EQ(r.slot(0).own_step, 6);
+  EXPECT_EQ(r.slot(0).own->z(0), 0.3);
+}
+
 TEST(Referee, IdentityIsTheAnnouncingParticipantNotThePayload) {
   // another process that copies the owner's agent_id (it is in every world
   // state) can neither drive the vehicle nor take its liveliness over
