@@ -37,7 +37,25 @@ void Referee::set_joining(bool joining) {
 
 void Referee::reject(const std::string& why) {
   ++counters_.rejected_samples;
-  spdlog::warn("rejected: {}", why);
+  // rate-limited: a flood of bad samples must not flood the log (it sits
+  // beside the record)
+  const auto now = std::chrono::steady_clock::now();
+  if (now - log_window_ >= std::chrono::seconds(1)) {
+    if (suppressed_in_window_ > 0) {
+      spdlog::warn("{} more rejected samples in the last second were counted, not logged",
+                   suppressed_in_window_);
+    }
+    log_window_ = now;
+    logged_in_window_ = 0;
+    suppressed_in_window_ = 0;
+  }
+  if (logged_in_window_ < kRejectionLogsPerSecond) {
+    ++logged_in_window_;
+    spdlog::warn("rejected: {}", why);
+  } else {
+    ++suppressed_in_window_;
+    ++counters_.rejection_logs_suppressed;
+  }
 }
 
 void Referee::on_agent_gone(int v, const EndpointKey& key, bool by_writer) {

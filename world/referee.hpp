@@ -5,6 +5,7 @@
 // transport saw; the episode core (episode/stepper.hpp) plays what it hands out.
 #pragma once
 
+#include <chrono>
 #include <map>
 #include <optional>
 #include <string>
@@ -20,7 +21,12 @@ struct Counters {
   int rejected_samples = 0;  // samples refused (bad value, unknown agent, wrong step, ...)
   int clamped_controls = 0;  // controls outside the box by rounding (<= 1e-6), clamped and used
   int late_controls = 0;     // real time: controls that arrived after their step
+  int rejection_logs_suppressed = 0;  // rejections counted but not logged (rate limit)
 };
+
+// At most this many rejected samples are logged per second; the rest are
+// counted, and the number left out is logged once the second is over.
+inline constexpr int kRejectionLogsPerSecond = 20;
 
 // What the world tells the agents of one vehicle.
 struct SlotView {
@@ -122,6 +128,8 @@ class Referee {
   };
   std::vector<OwnOpinion> own_;
   Counters counters_;
+  std::chrono::steady_clock::time_point log_window_{};
+  int logged_in_window_ = 0, suppressed_in_window_ = 0;
 };
 
 }  // namespace og::world

@@ -234,6 +234,7 @@ EpisodeSummary WorldNode::write_summary(bool completed) {
   sum.extra_counters.emplace_back("rejected_samples", c.rejected_samples);
   sum.extra_counters.emplace_back("clamped_controls", c.clamped_controls);
   sum.extra_counters.emplace_back("late_controls", c.late_controls);
+  sum.extra_counters.emplace_back("rejection_logs_suppressed", c.rejection_logs_suppressed);
   if (opt_.lockstep && !step_wall_ms_.empty()) {
     // per-step communication overhead: wall time minus the slowest agent's compute
     std::vector<double> over(step_wall_ms_.size());

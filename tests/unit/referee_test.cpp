@@ -135,6 +135,17 @@ TEST(Referee, OpinionsOnlyForStepsKAndKPlusOneAndInRange) {
   EXPECT_EQ(r.slot(0).own->z(0), 0.3);
 }
 
+TEST(Referee, AFloodOfBadSamplesIsCountedButNotAllLogged) {
+  const Scenario s = load("e1_homogeneous.yaml");
+  Referee r(s, true, 1);
+  r.begin_episode(7);
+  for (int i = 0; i < 1000; ++i) r.on_control(control("nobody", 1, 7, 0, 0, 0), 0, key(9));
+  EXPECT_EQ(r.counters().rejected_samples, 1000);
+  // within one second at most kRejectionLogsPerSecond lines
+  EXPECT_GE(r.counters().rejection_logs_suppressed, 1000 - 2 * kRejectionLogsPerSecond);
+  EXPECT_LT(r.counters().rejection_logs_suppressed, 1000);
+}
+
 TEST(Referee, IdentityIsTheAnnouncingParticipantNotThePayload) {
   // another process that copies the owner's agent_id (it is in every world
   // state) can neither drive the vehicle nor take its liveliness over
