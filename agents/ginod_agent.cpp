@@ -24,27 +24,33 @@ struct GinodAgent::Dds {
   dds::fdds::DataWriter* control_w = nullptr;
   dds::fdds::DataWriter* opinion_w = nullptr;
   dds::fdds::DataReader* state_r = nullptr;
-  dds::fdds::DataReader* opinion_r = nullptr;
-  dds::fdds::DataReader* announce_r = nullptr;
+  // per vehicle partition: a sample's partition is its reader's, so a
+  // sample read here came in that vehicle's partition (which DDS Security
+  // confines to that vehicle's identity)
+  std::vector<dds::fdds::DataReader*> opinion_r, announce_r;
   og_msgs::WorldState state;  // the state being answered
-  // per agent id: its announcement instance and writer
-  std::map<std::string, std::pair<EndpointKey, EndpointKey>> handles;
 };
 
 GinodAgent::GinodAgent(const Scenario& s, const AgentOptions& o, dds::Participant& p)
     : s_(s), opt_(o), digest_(scenario_digest(s)), planner_(planning_problem(s)),
-      layout_(option_layout(s)), book_(s, o.vehicle), dds_(std::make_unique<Dds>(p)) {
+      layout_(option_layout(s)), book_(s, o.vehicle),
+      announcers_(kAnnouncersPerVehicle * static_cast<std::size_t>(s.num_vehicles())),
+      dds_(std::make_unique<Dds>(p)) {
   const int n = s_.num_vehicles();
   publishes_.assign(n, -1);
   owner_.assign(n, "");
+  owner_participant_.assign(n, EndpointKey{});
   if (opt_.agent_id.empty()) opt_.agent_id = dds::process_id("car" + std::to_string(o.vehicle + 1));
   // endpoints first, announcement last: when the world sees us, we can talk
   Dds& d = *dds_;
   const std::string mine = dds::vehicle_partition(o.vehicle + 1);
+  d.p.size_for(n);
   d.state_r = d.p.make_reader(dds::TopicKind::State, dds::kWorldPartition, &d.state_n);
-  d.opinion_r = d.p.make_reader(dds::TopicKind::Opinion, dds::kAnyVehiclePartition, &d.opinion_n);
-  d.announce_r =
-      d.p.make_reader(dds::TopicKind::Announce, dds::kAnyVehiclePartition, &d.announce_n);
+  for (int v = 0; v < n; ++v) {
+    const std::string part = dds::vehicle_partition(v + 1);
+    d.opinion_r.push_back(d.p.make_reader(dds::TopicKind::Opinion, part, &d.opinion_n));
+    d.announce_r.push_back(d.p.make_reader(dds::TopicKind::Announce, part, &d.announce_n));
+  }
   d.control_w = d.p.make_writer(dds::TopicKind::Control, mine);
   d.opinion_w = d.p.make_writer(dds::TopicKind::Opinion, mine);
   d.announce_w = d.p.make_writer(dds::TopicKind::Announce, mine);
@@ -65,32 +71,58 @@ void GinodAgent::announce() {
   dds_->announce_w->write(&a);
 }
 
-// Announcements only tell this agent who died (their liveliness): which
-// agent drives which vehicle comes from the world's state, the authority.
+// Announcements tell this agent which participant speaks for an agent id
+// (the Announcers book) and who died (their liveliness); which agent drives
+// which vehicle comes from the world's state, the authority.
 void GinodAgent::poll_announcements() {
   Dds& d = *dds_;
-  std::vector<dds::fdds::SampleInfo> infos;
-  std::vector<dds::fdds::InstanceHandle_t> gone;
-  const auto anns = dds::take_all<og_msgs::AgentAnnouncement>(d.announce_r, infos, gone);
-  for (std::size_t i = 0; i < anns.size(); ++i) {
-    const std::string id = dds::str(anns[i].agent_id());
-    d.handles[id] = {dds::key_of(infos[i].instance_handle),
-                     dds::key_of(infos[i].publication_handle)};
-    dead_.erase(id);
-  }
-  auto mark = [&](const EndpointKey& h, bool by_writer) {
-    for (const auto& [id, hh] : d.handles) {
-      if ((by_writer ? hh.second : hh.first) == h && !dead_.count(id)) {
-        dead_.insert(id);
-        spdlog::warn("agent '{}' is gone: modelling its opinion", id);
+  const int n = s_.num_vehicles();
+  for (int v = 0; v < n; ++v) {
+    std::vector<dds::fdds::SampleInfo> infos;
+    std::vector<dds::fdds::InstanceHandle_t> gone;
+    const auto anns = dds::take_all<og_msgs::AgentAnnouncement>(d.announce_r[v], infos, gone);
+    for (std::size_t i = 0; i < anns.size(); ++i) {
+      const std::string id = dds::str(anns[i].agent_id());
+      const EndpointKey writer = dds::key_of(infos[i].publication_handle);
+      if (const auto why =
+              announcers_.announced(id, v, dds::key_of(infos[i].instance_handle), writer)) {
+        reject(*why);
+        continue;
       }
+      if (v < n && !owner_[v].empty() && owner_[v] == id &&
+          !speaks_for(v, owner_participant_[v], v, writer)) {
+        reject(fmt::format("agent id '{}' announced by a participant other than the one the "
+                           "world registered for vehicle {}", id, v + 1));
+      }
+      if (speaks_for(v, owner_participant_[v], v, writer)) dead_.erase(id);
     }
-  };
-  for (const auto& h : gone) mark(dds::key_of(h), false);
-  for (const auto& h : d.announce_n.take_lost()) mark(dds::key_of(h), true);
+    for (const auto& h : gone) mark_gone(announcers_.lost(dds::key_of(h), false));
+  }
+  for (const auto& h : d.announce_n.take_lost()) mark_gone(announcers_.lost(dds::key_of(h), true));
   for (int j = 0; j < s_.num_vehicles(); ++j) {
     if (publishes_[j] == 1 && dead_.count(owner_[j])) publishes_[j] = 0;
   }
+}
+
+// Announcers whose liveliness was lost: an owner the world registered is
+// gone (its opinion is modelled from now on); anyone else using its id is not it.
+void GinodAgent::mark_gone(const std::vector<Announcers::Announcer>& lost) {
+  for (const auto& a : lost) {
+    const int v = a.vehicle;
+    if (v < 0 || v >= s_.num_vehicles() || owner_[v] != a.id ||
+        !speaks_for(v, owner_participant_[v], v, a.writer)) {
+      continue;
+    }
+    if (dead_.insert(a.id).second) spdlog::warn("agent '{}' is gone: modelling its opinion", a.id);
+  }
+}
+
+void GinodAgent::reject(const std::string& why) {
+  ++rejected_;
+  int left_out = 0;
+  const bool log = log_limit_.allow(&left_out);
+  if (left_out > 0) spdlog::warn("{} more ignored samples in the last second, not logged", left_out);
+  if (log) spdlog::warn("ignored: {}", why);
 }
 
 void GinodAgent::update_registry() {
@@ -98,37 +130,56 @@ void GinodAgent::update_registry() {
   for (int j = 0; j < s_.num_vehicles() && j < static_cast<int>(st.slots().size()); ++j) {
     const og_msgs::VehicleSlot& sl = st.slots()[j];
     owner_[j] = dds::str(sl.agent_id());
+    owner_participant_[j] = EndpointKey{};
+    std::copy_n(sl.agent_participant().begin(), sl.agent_participant().size(),
+                owner_participant_[j].begin());
     publishes_[j] = sl.agent_present() && sl.publishes_opinion() && !dead_.count(owner_[j]);
   }
 }
 
 void GinodAgent::poll_opinions() {
-  for (const auto& sample : dds::take_all<og_msgs::Opinion>(dds_->opinion_r)) {
-    const OpinionMsg m = dds::from_msg(sample);
-    const int v = m.vehicle - 1;
-    if (m.modelled || v < 0 || v >= s_.num_vehicles() || v == opt_.vehicle) continue;
-    if (m.episode != episode_) continue;
-    if (!owner_[v].empty() && m.agent_id != owner_[v]) continue;
-    const int mv = layout_.num_options(v);
-    if (static_cast<int>(m.z.size()) != mv) {
-      spdlog::warn("ignoring opinion of vehicle {} with {} entries (expected {})", v + 1,
-                   m.z.size(), mv);
-      continue;
+  for (int v = 0; v < s_.num_vehicles(); ++v) {
+    std::vector<dds::fdds::SampleInfo> infos;
+    const auto samples = dds::take_all<og_msgs::Opinion>(dds_->opinion_r[v], &infos);
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      consider_opinion(dds::from_msg(samples[i]), v, dds::key_of(infos[i].publication_handle));
     }
-    const Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(m.z.data(), mv);
-    if (!z.allFinite() || !std::isfinite(m.lambda)) {
-      spdlog::warn("ignoring non-finite opinion of vehicle {}", v + 1);
-      continue;
-    }
-    if (z.cwiseAbs().maxCoeff() > kMaxOpinionMagnitude ||
-        std::abs(m.lambda) > kMaxAttentionMagnitude) {
-      spdlog::warn("ignoring an opinion of vehicle {} out of range", v + 1);
-      continue;
-    }
-    // only the steps this agent can still use: the one it plans and the next
-    if (m.step < planning_step_ || m.step > planning_step_ + 1) continue;
-    book_.receive(v, static_cast<int>(m.step), z, m.lambda);
   }
+}
+
+// Another vehicle's own opinion, from vehicle `from`'s partition, written by
+// `writer`. Taken only from the participant the world registered for the
+// vehicle's owner (the world's state names it).
+void GinodAgent::consider_opinion(const OpinionMsg& m, int from, const EndpointKey& writer) {
+  const int v = m.vehicle - 1;
+  if (v == opt_.vehicle) return;  // this agent's own opinion
+  if (m.modelled) return;          // this agent models the others itself
+  if (m.episode != episode_) return;
+  // only the steps this agent can still use: the one it plans and the next
+  if (m.step < planning_step_ || m.step > planning_step_ + 1) return;
+  if (v != from) {
+    return reject(fmt::format("an opinion for vehicle {} in vehicle {}'s partition", v + 1,
+                              from + 1));
+  }
+  if (!speaks_for(v, owner_participant_[v], from, writer)) {
+    return reject(fmt::format("an opinion for vehicle {} not from its agent '{}' (from another "
+                              "participant than the world registered, claiming '{}')",
+                              v + 1, owner_[v], m.agent_id));
+  }
+  const int mv = layout_.num_options(v);
+  if (static_cast<int>(m.z.size()) != mv) {
+    return reject(fmt::format("an opinion of vehicle {} with {} entries (expected {})", v + 1,
+                              m.z.size(), mv));
+  }
+  const Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(m.z.data(), mv);
+  if (!z.allFinite() || !std::isfinite(m.lambda)) {
+    return reject(fmt::format("a non-finite opinion of vehicle {}", v + 1));
+  }
+  if (z.cwiseAbs().maxCoeff() > kMaxOpinionMagnitude ||
+      std::abs(m.lambda) > kMaxAttentionMagnitude) {
+    return reject(fmt::format("an opinion of vehicle {} out of range", v + 1));
+  }
+  book_.receive(v, static_cast<int>(m.step), z, m.lambda);
 }
 
 void GinodAgent::publish_opinion(int vehicle, int step, const OpinionUpdate& u, bool modelled) {
@@ -174,15 +225,15 @@ void GinodAgent::plan(int k) {
     std::optional<OpinionSample> own;
     for (int j = 0; j < n && j < static_cast<int>(st.slots().size()); ++j) {
       const og_msgs::VehicleSlot& sl = st.slots()[j];
-      recorded[j] = sample_of(sl.z(), sl.lambda());
-      if (j == opt_.vehicle) own = sample_of(sl.own_z(), sl.own_lambda());
+      recorded[j] = sample_of(sl.z(), sl.attention());
+      if (j == opt_.vehicle) own = sample_of(sl.own_z(), sl.own_attention());
     }
     if (book_.resume(k, recorded, own)) {
       const std::vector<double>& src = st.slots()[opt_.vehicle].own_z();
       spdlog::info("joining at step {}: resuming from my last published opinion (step {}): "
                    "z = [{}], lambda = {:.3f}", k, st.slots()[opt_.vehicle].own_step(),
                    fmt::join(src.begin(), src.end(), ", "),
-                   st.slots()[opt_.vehicle].own_lambda());
+                   st.slots()[opt_.vehicle].own_attention());
     }
   } else {
     // z_k of the others: their own samples, else this agent's model of them
@@ -295,7 +346,8 @@ int GinodAgent::run(const std::atomic<bool>& stop) {
     }
     if (st.status() == og_msgs::STATUS_FINISHED) {
       if (st.episode_id() == finished_) continue;
-      spdlog::info("episode {} finished: {}", st.episode_id(), dds::str(st.status_reason()));
+      spdlog::info("episode {} finished: {} ({} samples ignored)", st.episode_id(),
+                   dds::str(st.status_reason()), rejected_);
       if (!opt_.stay) return 0;
       finished_ = st.episode_id();
       continue;

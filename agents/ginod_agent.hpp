@@ -16,8 +16,10 @@
 #include <string>
 #include <vector>
 
+#include "episode/announcers.hpp"
 #include "episode/opinion_book.hpp"
 #include "planning/agent_planner.hpp"
+#include "util/log_limit.hpp"
 
 namespace og::dds {
 class Participant;
@@ -47,6 +49,9 @@ class GinodAgent {
 
   void announce();
   void poll_opinions();
+  void consider_opinion(const OpinionMsg& m, int from, const EndpointKey& writer);
+  void mark_gone(const std::vector<Announcers::Announcer>& lost);
+  void reject(const std::string& why);
   void poll_announcements();
   void plan(int k);
   void update_registry();
@@ -58,6 +63,7 @@ class GinodAgent {
   AgentPlanner planner_;
   OptionLayout layout_;
   OpinionBook book_;
+  Announcers announcers_;  // who announced which id (for liveliness)
   std::unique_ptr<Dds> dds_;
 
   std::string world_id_;  // the world this agent follows (the first it sees)
@@ -68,6 +74,13 @@ class GinodAgent {
   int planning_step_ = 0;  // the step being planned (opinions for it and the next are kept)
   std::vector<int> publishes_;  // per vehicle: 1 if its agent publishes its own opinion
   std::set<std::string> dead_;  // agents whose liveliness was lost
+  // per vehicle: the participant the world registered for its owner
+  std::vector<EndpointKey> owner_participant_;
+  // at most this many announcers per vehicle are tracked (an owner, a
+  // standby, a restart, with room to spare)
+  static constexpr std::size_t kAnnouncersPerVehicle = 4;
+  long long rejected_ = 0;         // samples ignored (logged at most 20 a second)
+  LogLimit log_limit_;
   std::vector<std::string> owner_;
 };
 

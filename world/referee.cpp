@@ -39,21 +39,15 @@ void Referee::reject(const std::string& why) {
   ++counters_.rejected_samples;
   // rate-limited: a flood of bad samples must not flood the log (it sits
   // beside the record)
-  const auto now = std::chrono::steady_clock::now();
-  if (now - log_window_ >= std::chrono::seconds(1)) {
-    if (suppressed_in_window_ > 0) {
-      spdlog::warn("{} more rejected samples in the last second were counted, not logged",
-                   suppressed_in_window_);
-    }
-    log_window_ = now;
-    logged_in_window_ = 0;
-    suppressed_in_window_ = 0;
+  int left_out = 0;
+  const bool log = log_limit_.allow(&left_out);
+  if (left_out > 0) {
+    spdlog::warn("{} more rejected samples in the last second were counted, not logged",
+                 left_out);
   }
-  if (logged_in_window_ < kRejectionLogsPerSecond) {
-    ++logged_in_window_;
+  if (log) {
     spdlog::warn("rejected: {}", why);
   } else {
-    ++suppressed_in_window_;
     ++counters_.rejection_logs_suppressed;
   }
 }
@@ -361,6 +355,7 @@ void Referee::end_step(int k) {
 SlotView Referee::slot(int v) const {
   SlotView sv;
   sv.agent_id = owner_[v];
+  if (!owner_[v].empty()) sv.agent_writer = agents_.at(owner_[v]).writer;
   sv.publishes_opinion = !owner_[v].empty() && agents_.at(owner_[v]).publishes_opinion;
   if (own_[v].step >= 0) {
     sv.own = own_[v].sample;

@@ -13,6 +13,7 @@
 
 #include "episode/messages.hpp"
 #include "episode/stepper.hpp"
+#include "util/log_limit.hpp"
 
 namespace og::world {
 
@@ -26,11 +27,12 @@ struct Counters {
 
 // At most this many rejected samples are logged per second; the rest are
 // counted, and the number left out is logged once the second is over.
-inline constexpr int kRejectionLogsPerSecond = 20;
+inline constexpr int kRejectionLogsPerSecond = LogLimit::kDefaultPerSecond;
 
 // What the world tells the agents of one vehicle.
 struct SlotView {
   std::string agent_id;  // "" while none
+  EndpointKey agent_writer{};  // its announcement's writer (zeros while none)
   bool publishes_opinion = false;
   std::optional<OpinionSample> own;  // the last opinion its own agent published
   int own_step = -1;
@@ -128,8 +130,7 @@ class Referee {
   };
   std::vector<OwnOpinion> own_;
   Counters counters_;
-  std::chrono::steady_clock::time_point log_window_{};
-  int logged_in_window_ = 0, suppressed_in_window_ = 0;
+  LogLimit log_limit_{kRejectionLogsPerSecond};
 };
 
 }  // namespace og::world

@@ -45,6 +45,7 @@ WorldNode::WorldNode(const Scenario& s, const WorldOptions& o, dds::Participant&
   const int n = s_.num_vehicles();
   if (opt_.world_id.empty()) opt_.world_id = dds::process_id("world");
   Dds& d = *dds_;
+  d.p.size_for(s_.num_vehicles());
   d.state_w = d.p.make_writer(dds::TopicKind::State, dds::kWorldPartition, &d.state_n);
   for (int v = 0; v < n; ++v) {
     const std::string part = dds::vehicle_partition(v + 1);
@@ -107,16 +108,18 @@ void WorldNode::publish(Status status, const std::string& reason) {
     og_msgs::VehicleSlot& sl = m.slots()[v];
     const SlotView view = referee_.slot(v);
     sl.agent_id(view.agent_id);
+    std::copy_n(view.agent_writer.begin(), sl.agent_participant().size(),
+                sl.agent_participant().begin());
     sl.agent_present(!view.agent_id.empty());
     sl.publishes_opinion(view.publishes_opinion);
     const Eigen::VectorXd z = episode_.z(v);
     if (z.allFinite()) {
       sl.z(std::vector<double>(z.data(), z.data() + z.size()));
-      sl.lambda(episode_.lambda(v));
+      sl.attention(episode_.lambda(v));
     }
     if (view.own) {
       sl.own_z(std::vector<double>(view.own->z.data(), view.own->z.data() + view.own->z.size()));
-      sl.own_lambda(view.own->lambda);
+      sl.own_attention(view.own->lambda);
       sl.own_step(static_cast<uint32_t>(view.own_step));
     }
   }

@@ -92,7 +92,7 @@ OpinionMsg from_msg(const og_msgs::Opinion& o) {
   m.step = o.step();
   m.modelled = o.modelled();
   m.z = o.z();
-  m.lambda = o.lambda();
+  m.lambda = o.attention();
   m.poi = o.poi();
   return m;
 }
@@ -119,7 +119,7 @@ og_msgs::Opinion to_msg(const OpinionMsg& o) {
   m.step(static_cast<uint32_t>(o.step));
   m.modelled(o.modelled);
   m.z(o.z);
-  m.lambda(o.lambda);
+  m.attention(o.lambda);
   m.poi(o.poi);
   m.idl_version(og_msgs::CONTRACT_VERSION);
   return m;

@@ -38,21 +38,73 @@ const char* qos_profile_name(TopicKind t, bool writer) {
 
 namespace {
 
+// A sample is written by someone else: its bytes may be anything. The code
+// fastddsgen generates catches only a buffer overrun while deserialising; any
+// other Fast CDR exception (a bool byte that is not 0 or 1, a sequence longer
+// than its bound) would escape the reader's take and end the process. This
+// wrapper turns every failure into a refused sample, which Fast DDS drops.
+template <class Generated>
+class Guarded : public Generated {
+ public:
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    try {
+      return Generated::deserialize(payload, data);
+    } catch (const std::exception&) {
+      return false;
+    }
+  }
+};
+
 fdds::TypeSupport type_of(TopicKind t) {
   switch (t) {
-    case TopicKind::Announce: return fdds::TypeSupport(new og_msgs::AgentAnnouncementPubSubType());
-    case TopicKind::State: return fdds::TypeSupport(new og_msgs::WorldStatePubSubType());
-    case TopicKind::Control: return fdds::TypeSupport(new og_msgs::VehicleControlPubSubType());
-    case TopicKind::Opinion: return fdds::TypeSupport(new og_msgs::OpinionPubSubType());
+    case TopicKind::Announce:
+      return fdds::TypeSupport(new Guarded<og_msgs::AgentAnnouncementPubSubType>());
+    case TopicKind::State: return fdds::TypeSupport(new Guarded<og_msgs::WorldStatePubSubType>());
+    case TopicKind::Control:
+      return fdds::TypeSupport(new Guarded<og_msgs::VehicleControlPubSubType>());
+    case TopicKind::Opinion: return fdds::TypeSupport(new Guarded<og_msgs::OpinionPubSubType>());
   }
   return {};
 }
 
+}  // namespace
+
+fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles) {
+  fdds::ResourceLimitsQosPolicy r;
+  int depth = 1;
+  switch (t) {
+    case TopicKind::Announce:
+      r.max_instances = kAgentsPerVehicle;
+      break;
+    case TopicKind::State:
+      r.max_instances = kWorldsPerDomain;
+      break;
+    case TopicKind::Control:
+      r.max_instances = kAgentsPerVehicle;
+      depth = 8;
+      break;
+    case TopicKind::Opinion:
+      r.max_instances = kAgentsPerVehicle * std::max(1, vehicles);
+      depth = 8;
+      break;
+  }
+  r.max_samples_per_instance = depth;
+  r.max_samples = r.max_instances * depth;
+  r.allocated_samples = std::min(r.max_samples, 16);
+  return r;
+}
+
+namespace {
+
 // Built-in QoS (model of deploy/dds/profiles.xml, which may override it):
 // every topic reliable; state and announcements keep the last sample for
 // late joiners; opinions keep theirs so a restarted agent recovers its own.
-void default_qos(TopicKind t, fdds::ReliabilityQosPolicy& rel, fdds::DurabilityQosPolicy& dur,
-                 fdds::HistoryQosPolicy& hist, fdds::LivelinessQosPolicy& live) {
+template <class Qos>
+void default_qos(TopicKind t, Qos& q) {
+  fdds::ReliabilityQosPolicy& rel = q.reliability();
+  fdds::DurabilityQosPolicy& dur = q.durability();
+  fdds::HistoryQosPolicy& hist = q.history();
+  fdds::LivelinessQosPolicy& live = q.liveliness();
   rel.kind = fdds::RELIABLE_RELIABILITY_QOS;
   hist.kind = fdds::KEEP_LAST_HISTORY_QOS;
   switch (t) {
@@ -286,12 +338,36 @@ namespace {
 
 // The built-in QoS of a topic's endpoint, replaced by the XML profile of the
 // same name when a profiles file is loaded and has it.
+// The state writer's heartbeat period: a reader that joins late (or of
+// another vendor, which waits for a heartbeat before it asks for the
+// transient-local sample) gets the state within 0.1 s, not Fast DDS's 3 s.
+const eprosima::fastrtps::Duration_t kStateHeartbeat(0, 100000000);
+
+void writer_defaults(TopicKind t, fdds::DataWriterQos& q) {
+  if (t == TopicKind::State) q.reliable_writer_qos().times.heartbeatPeriod = kStateHeartbeat;
+}
+void writer_defaults(TopicKind, fdds::DataReaderQos&) {}
+
+// A bound from a profiles file may be tighter than the scenario's sizing,
+// never looser (nor unlimited).
+void tighten(fdds::ResourceLimitsQosPolicy& have, const fdds::ResourceLimitsQosPolicy& bound) {
+  auto lim = [](int32_t& v, int32_t b) { v = v <= 0 ? b : std::min(v, b); };
+  lim(have.max_instances, bound.max_instances);
+  lim(have.max_samples_per_instance, bound.max_samples_per_instance);
+  lim(have.max_samples, bound.max_samples);
+  have.allocated_samples = std::min(have.allocated_samples, have.max_samples);
+}
+
 template <class Qos, class Lookup>
-Qos endpoint_qos(Qos q, TopicKind t, bool writer, bool have_profiles, Lookup lookup) {
-  default_qos(t, q.reliability(), q.durability(), q.history(), q.liveliness());
+Qos endpoint_qos(Qos q, TopicKind t, bool writer, bool have_profiles, int vehicles, Lookup lookup) {
+  default_qos(t, q);
+  writer_defaults(t, q);
+  const fdds::ResourceLimitsQosPolicy bound = resource_limits(t, vehicles);
+  q.resource_limits() = bound;
   Qos from_file;
   if (have_profiles && lookup(qos_profile_name(t, writer), from_file) == ReturnCode_t::RETCODE_OK) {
     q = from_file;
+    tighten(q.resource_limits(), bound);
   }
   return q;
 }
@@ -300,14 +376,14 @@ Qos endpoint_qos(Qos q, TopicKind t, bool writer, bool have_profiles, Lookup loo
 
 fdds::DataWriterQos Participant::writer_qos(TopicKind t) const {
   return endpoint_qos(fdds::DataWriterQos(fdds::DATAWRITER_QOS_DEFAULT), t, true, have_profiles_,
-                      [this](const std::string& n, fdds::DataWriterQos& q) {
+                      vehicles_, [this](const std::string& n, fdds::DataWriterQos& q) {
                         return publisher_->get_datawriter_qos_from_profile(n, q);
                       });
 }
 
 fdds::DataReaderQos Participant::reader_qos(TopicKind t) const {
   return endpoint_qos(fdds::DataReaderQos(fdds::DATAREADER_QOS_DEFAULT), t, false,
-                      have_profiles_, [this](const std::string& n, fdds::DataReaderQos& q) {
+                      have_profiles_, vehicles_, [this](const std::string& n, fdds::DataReaderQos& q) {
                         return subscriber_->get_datareader_qos_from_profile(n, q);
                       });
 }

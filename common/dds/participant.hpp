@@ -23,6 +23,8 @@
 #include <utility>
 #include <vector>
 
+#include "scenario/scenario.hpp"
+
 namespace og::dds {
 
 namespace fdds = eprosima::fastdds::dds;
@@ -44,6 +46,20 @@ struct DdsOptions {
 enum class TopicKind { Announce, State, Control, Opinion };
 const char* topic_name(TopicKind t);
 const char* qos_profile_name(TopicKind t, bool writer);
+
+// Every DDS queue and table is bounded, sized for the scenario: keys are
+// instances, each keeps its history depth. Per partition reader:
+//   og/announce  kAgentsPerVehicle instances (an owner, a standby, a
+//                restarting agent, one spare), 1 sample each
+//   og/control   kAgentsPerVehicle instances, 8 samples each
+//   og/opinion   kAgentsPerVehicle x vehicles instances (an agent publishes
+//                its own opinion and models every vehicle without one), 8 each
+//   og/state     kWorldsPerDomain instances (world ids), 1 sample each
+// A sample past a bound is refused by DDS. A forger can so fill only the
+// partitions it can write in: under DDS Security, its own vehicle's.
+inline constexpr int kAgentsPerVehicle = 4;
+inline constexpr int kWorldsPerDomain = 2;
+fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles);
 
 // DDS partitions say who speaks: the world publishes in "og_world", the agent
 // of vehicle K in "og_vehicleK" (its announcement, control and opinions).
@@ -75,6 +91,10 @@ class Participant {
 
   fdds::DomainParticipant* raw() { return participant_; }
 
+  // Sizes the endpoints made from now on for a scenario of this many
+  // vehicles (resource_limits); until then, for kMaxVehicles.
+  void size_for(int vehicles) { vehicles_ = vehicles; }
+
   // Deletes every reader, writer, publisher, subscriber and topic. An owner
   // of listeners calls this before its listeners die, so that no reader
   // calls into a destroyed listener. Idempotent; the destructor calls it too.
@@ -96,6 +116,7 @@ class Participant {
   std::map<std::string, fdds::Subscriber*> subscribers_;
   std::vector<fdds::Topic*> topics_;
   bool have_profiles_ = false;
+  int vehicles_ = kMaxVehicles;
 };
 
 // A condition a process waits on; every reader listener bumps it.

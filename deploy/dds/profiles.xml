@@ -13,6 +13,12 @@
     og/opinion   reliable, transient-local, keep-last 8 per instance: a
                  restarted agent recovers its last published opinion
 
+  Every queue is bounded (resourceLimitsQos): keys are instances, each keeps
+  its history depth. The values here are for the largest scenario (16
+  vehicles: 4 agents per vehicle partition, 4 x 16 opinion instances); the
+  processes tighten them to their scenario (common/dds/participant.hpp,
+  resource_limits), never loosen them.
+
   Participant profiles (choose with - -participant-profile NAME):
     og_localhost  this host only: loopback UDP (the default when no profile
                   is given; no shared memory, whose stale segments slow a
@@ -60,6 +66,12 @@
     <data_writer profile_name="og_announce_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>4</max_samples>
+          <max_instances>4</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>4</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -74,6 +86,12 @@
     <data_reader profile_name="og_announce_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>4</max_samples>
+          <max_instances>4</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>4</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -89,9 +107,17 @@
     <data_writer profile_name="og_state_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>2</max_samples>
+          <max_instances>2</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>2</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
-        <reliability><kind>RELIABLE</kind></reliability>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness>
           <kind>AUTOMATIC</kind>
@@ -99,10 +125,20 @@
           <announcement_period><sec>0</sec><nanosec>500000000</nanosec></announcement_period>
         </liveliness>
       </qos>
+      <times>
+        <!-- a late reader (or one of another vendor) gets the state in 0.1 s -->
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      </times>
     </data_writer>
     <data_reader profile_name="og_state_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>2</max_samples>
+          <max_instances>2</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>2</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -118,6 +154,12 @@
     <data_writer profile_name="og_control_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>32</max_samples>
+          <max_instances>4</max_instances>
+          <max_samples_per_instance>8</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -127,6 +169,12 @@
     <data_reader profile_name="og_control_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>32</max_samples>
+          <max_instances>4</max_instances>
+          <max_samples_per_instance>8</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -137,6 +185,12 @@
     <data_writer profile_name="og_opinion_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>512</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>8</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -146,6 +200,12 @@
     <data_reader profile_name="og_opinion_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>512</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>8</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>

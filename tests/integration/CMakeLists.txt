@@ -38,6 +38,8 @@ set_tests_properties(secure_e1 secure_rogue_rejected secure_partition_denied
 # faults and bad input
 add_executable(og_inject inject.cpp)
 target_link_libraries(og_inject PRIVATE og_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_executable(og_garbage garbage.cpp)
+target_link_libraries(og_garbage PRIVATE fastrtps CLI11::CLI11 nlohmann_json::nlohmann_json)
 og_process_test(bad_input bad_input.sh 41)
 og_process_test(fault_agent_restart fault_agent_restart.sh 42)
 og_process_test(fault_world_killed fault_world_killed.sh 43)
@@ -51,3 +53,6 @@ set_tests_properties(soak_short PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 
 # the paper's experiments over seeds (single process)
 og_process_test(sweep_outcomes sweep_outcomes.sh)
+# identity from the writer: probes signing as another vehicle's agent (plain mode)
+og_process_test(forged_identity forged_identity.sh 45)
+set_tests_properties(forged_identity PROPERTIES RUN_SERIAL TRUE)

@@ -148,6 +148,20 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--agent-id", agent_id, "agent id of forged samples (default forged-car<K>)");
   app.add_option("--report", report_path, "also write the JSON report to this file");
+  int partition_of = 0, until_step = -1, period_ms = 50;
+  bool impersonate = false;
+  std::vector<double> opinion_z{5.0, -5.0};
+  app.add_option("--partition-of", partition_of,
+                 "publish the forged announce/control/opinion in og_vehicle<P> (default: K)")
+      ->check(CLI::Range(1, 64));
+  app.add_flag("--impersonate", impersonate,
+               "sign as vehicle K's agent: the agent_id the world's state names for it (needs "
+               "--subscribe-state; nothing is forged before a state names one)");
+  app.add_option("--opinion-z", opinion_z, "z of forged opinions (default 5 -5)");
+  app.add_option("--until-step", until_step,
+                 "stop (and leave the domain) once the world's state reaches this step");
+  app.add_option("--period-ms", period_ms, "time between forged writes (default 50)")
+      ->check(CLI::Range(1, 10000));
   bool verbose = false;
   app.add_flag("--verbose", verbose, "Fast DDS log at warning level (default: errors)");
   og::dds::add_dds_options(app, dds);
@@ -237,7 +251,8 @@ int main(int argc, char** argv) {
     f.topic = t;
     f.kind = kinds[t];
     f.partition = f.kind == TopicKind::State ? std::string(og::dds::kWorldPartition)
-                                             : og::dds::vehicle_partition(vehicle);
+                                             : og::dds::vehicle_partition(
+                                                   partition_of > 0 ? partition_of : vehicle);
     f.n = std::make_unique<WriterMatches>(own);
     try {
       f.w = p->make_writer(f.kind, f.partition, f.n.get());
@@ -269,10 +284,16 @@ int main(int argc, char** argv) {
         last_step = got[i].step();
         episode = got[i].episode_id();
         world_id = og::dds::str(got[i].world_id());
+        if (impersonate && static_cast<int>(got[i].slots().size()) >= vehicle) {
+          const std::string owner = og::dds::str(got[i].slots()[vehicle - 1].agent_id());
+          if (!owner.empty()) agent_id = owner;
+        }
       }
     }
+    if (until_step >= 0 && last_step >= until_step) break;
     for (auto& f : forged) {
       if (!f.w) continue;
+      if (impersonate && agent_id == "forged-car" + std::to_string(vehicle)) continue;
       bool ok = false;
       switch (f.kind) {
         case TopicKind::Announce: {
@@ -309,8 +330,8 @@ int main(int argc, char** argv) {
           o.episode_id(episode);
           o.step(static_cast<uint32_t>(std::max(0LL, last_step) + 1));
           o.modelled(false);
-          o.z(std::vector<double>{5.0, -5.0});
-          o.lambda(1.0);
+          o.z(opinion_z);
+          o.attention(1.0);
           o.poi(1.0);
           o.idl_version(og_msgs::CONTRACT_VERSION);
           ok = f.w->write(&o);
@@ -339,7 +360,7 @@ int main(int argc, char** argv) {
       }
       if (ok) ++f.written;
     }
-    wake.wait_until(std::chrono::steady_clock::now() + std::chrono::milliseconds(50),
+    wake.wait_until(std::chrono::steady_clock::now() + std::chrono::milliseconds(period_ms),
                     [] { return bool(g_stop); });
   }
   for (auto& f : forged) f.matched_max = f.n->max();
@@ -353,6 +374,7 @@ int main(int argc, char** argv) {
                   {"own_samples", own_state_samples},
                   {"last_step", last_step},
                   {"world_id", world_id}};
+  rep["agent_id"] = agent_id;
   int sum = 0;
   nlohmann::json ws = nlohmann::json::object();
   for (const auto& f : forged) {

@@ -115,7 +115,7 @@ int main(int argc, char** argv) {
     o.step(k + 1);
     o.modelled(false);
     o.z(std::move(z));
-    o.lambda(lambda);
+    o.attention(lambda);
     o.poi(1.0);
     o.idl_version(og_msgs::CONTRACT_VERSION);
     if (op_w->write(&o)) ++sent; else ++refused;

@@ -33,11 +33,50 @@ TEST(DdsQos, ProfilesFileMatchesBuiltInDefaults) {
     EXPECT_EQ(wa.liveliness().kind, wb.liveliness().kind);
     EXPECT_EQ(wa.liveliness().lease_duration, wb.liveliness().lease_duration);
     EXPECT_EQ(ra.liveliness().lease_duration, rb.liveliness().lease_duration);
+    EXPECT_EQ(wa.resource_limits().max_instances, wb.resource_limits().max_instances);
+    EXPECT_EQ(ra.resource_limits().max_instances, rb.resource_limits().max_instances);
+    EXPECT_EQ(ra.resource_limits().max_samples, rb.resource_limits().max_samples);
+    EXPECT_EQ(ra.resource_limits().max_samples_per_instance,
+              rb.resource_limits().max_samples_per_instance);
+    EXPECT_EQ(wa.reliable_writer_qos().times.heartbeatPeriod,
+              wb.reliable_writer_qos().times.heartbeatPeriod);
     // every topic is reliable; state, announcements and opinions outlive a join
     EXPECT_EQ(wb.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
     EXPECT_EQ(wb.durability().kind == fdds::TRANSIENT_LOCAL_DURABILITY_QOS,
               t != TopicKind::Control);
   }
+}
+
+// Every queue and table is bounded, and sized for the scenario: a profiles
+// file sized for 16 vehicles is tightened to the scenario's, never loosened.
+TEST(DdsQos, EveryQueueIsBoundedAndSizedForTheScenario) {
+  DdsOptions from_file;
+  from_file.domain = 97;
+  from_file.profiles_file = std::string(OG_SOURCE_DIR) + "/deploy/dds/profiles.xml";
+  for (const DdsOptions& o : {DdsOptions{97}, from_file}) {
+    Participant p(o, "qos_bounds");
+    p.size_for(2);
+    for (TopicKind t : {TopicKind::Announce, TopicKind::State, TopicKind::Control,
+                        TopicKind::Opinion}) {
+      SCOPED_TRACE(topic_name(t));
+      for (const fdds::ResourceLimitsQosPolicy& r :
+           {p.reader_qos(t).resource_limits(), p.writer_qos(t).resource_limits()}) {
+        EXPECT_GT(r.max_instances, 0);
+        EXPECT_GT(r.max_samples, 0);
+        EXPECT_GT(r.max_samples_per_instance, 0);
+        EXPECT_LE(r.max_samples, r.max_instances * r.max_samples_per_instance);
+        EXPECT_EQ(r.max_instances, resource_limits(t, 2).max_instances);
+      }
+      EXPECT_GE(p.reader_qos(t).resource_limits().max_samples_per_instance,
+                p.reader_qos(t).history().depth);
+    }
+    EXPECT_EQ(p.reader_qos(TopicKind::Opinion).resource_limits().max_instances,
+              kAgentsPerVehicle * 2);
+  }
+  // the state reaches a late reader within 0.1 s, not Fast DDS's 3 s heartbeat
+  Participant p(DdsOptions{97}, "qos_heartbeat");
+  EXPECT_EQ(p.writer_qos(TopicKind::State).reliable_writer_qos().times.heartbeatPeriod,
+            eprosima::fastrtps::Duration_t(0, 100000000));
 }
 
 TEST(DdsQos, MissingProfilesFileIsAnError) {
