@@ -98,7 +98,15 @@ void GinodAgent::poll_announcements() {
     }
     for (const auto& h : gone) mark_gone(announcers_.lost(dds::key_of(h), false));
   }
-  for (const auto& h : d.announce_n.take_lost()) mark_gone(announcers_.lost(dds::key_of(h), true));
+  for (const auto& e : d.announce_n.take_liveliness()) {
+    if (!e.alive) {
+      mark_gone(announcers_.lost(dds::key_of(e.writer), true));
+      continue;
+    }
+    for (const auto& a : announcers_.regained(dds::key_of(e.writer))) {
+      if (dead_.erase(a.id) > 0) spdlog::info("agent '{}' is back: taking its opinions again", a.id);
+    }
+  }
   for (int j = 0; j < s_.num_vehicles(); ++j) {
     if (publishes_[j] == 1 && dead_.count(owner_[j])) publishes_[j] = 0;
   }

@@ -79,6 +79,24 @@ void Referee::on_agent_gone(int v, const EndpointKey& key, bool by_writer) {
   }
 }
 
+void Referee::on_agent_back(int v, const EndpointKey& writer) {
+  for (auto& [id, a] : agents_) {
+    if (a.vehicle != v || a.alive || a.writer != writer) continue;
+    a.alive = true;
+    if (owner_[v].empty()) {
+      owner_[v] = id;
+      spdlog::info("vehicle {}: agent '{}' joined at step {} (its liveliness returned)", v + 1, id,
+                   step_);
+    } else if (owner_[v] != id &&
+               std::none_of(pending_[v].begin(), pending_[v].end(),
+                            [&](const Agent& p) { return p.id == id; })) {
+      pending_[v].push_back(a);
+      spdlog::info("vehicle {}: agent '{}' is back (liveliness returned); agent '{}' drives now, "
+                   "so it waits for the vehicle", v + 1, id, owner_[v]);
+    }
+  }
+}
+
 bool Referee::any_ginod_present() const {
   for (const auto& [id, a] : agents_) {
     if (a.ginod && a.alive && owner_[a.vehicle] == id) return true;

@@ -56,6 +56,10 @@ class Referee {
   // An agent is gone: its writer lost liveliness (by_writer) or its
   // announcement instance lost its writers.
   void on_agent_gone(int v, const EndpointKey& key, bool by_writer);
+  // A writer's liveliness (re)gained: an agent of vehicle v declared gone
+  // with that announcement writer (a paused process that resumed) is
+  // re-admitted if its vehicle is free, else queued behind its driver.
+  void on_agent_back(int v, const EndpointKey& writer);
   // writer: the transport's key of the sample's writer. A vehicle's control
   // and opinion count only from the participant that announced its owner
   // (identity from the writer, not from the agent_id in the payload).

@@ -74,8 +74,12 @@ void WorldNode::poll() {
                                dds::key_of(infos[i].publication_handle));
     }
     for (const auto& h : gone) referee_.on_agent_gone(v, dds::key_of(h), false);
-    for (const auto& h : d.announce_n[v]->take_lost()) {
-      referee_.on_agent_gone(v, dds::key_of(h), true);
+    for (const auto& e : d.announce_n[v]->take_liveliness()) {
+      if (e.alive) {
+        referee_.on_agent_back(v, dds::key_of(e.writer));
+      } else {
+        referee_.on_agent_gone(v, dds::key_of(e.writer), true);
+      }
     }
   }
   for (int v = 0; v < s_.num_vehicles(); ++v) {

@@ -174,18 +174,28 @@ class Notifier : public fdds::DataReaderListener {
     alive_ = s.alive_count;
     ++liveliness_changes_;
     // Fast DDS 2.9 reports a killed process's writers when its participant
-    // lease expires, as alive_count_change < 0 (not as not_alive)
-    if (s.not_alive_count_change > 0 || s.alive_count_change < 0) {
+    // lease expires, as alive_count_change < 0 (not as not_alive); a paused
+    // process that resumes comes back as alive_count_change > 0
+    {
       std::lock_guard<std::mutex> g(m_);
-      lost_.push_back(s.last_publication_handle);
+      if (s.not_alive_count_change > 0 || s.alive_count_change < 0) {
+        events_.push_back({s.last_publication_handle, false});
+      } else if (s.alive_count_change > 0) {
+        events_.push_back({s.last_publication_handle, true});
+      }
     }
     wake_.bump();
   }
-  // Writers whose liveliness was lost since the last call (their handles are
-  // SampleInfo::publication_handle of their samples).
-  std::vector<fdds::InstanceHandle_t> take_lost() {
+  // A writer's liveliness lost (alive = false) or (re)gained, by the handle
+  // that is SampleInfo::publication_handle of its samples.
+  struct LivelinessEvent {
+    fdds::InstanceHandle_t writer;
+    bool alive = false;
+  };
+  // The liveliness changes since the last call, in the order they came.
+  std::vector<LivelinessEvent> take_liveliness() {
     std::lock_guard<std::mutex> g(m_);
-    return std::exchange(lost_, {});
+    return std::exchange(events_, {});
   }
   int matched() const { return matched_; }
   bool ever_matched() const { return ever_matched_; }
@@ -199,7 +209,7 @@ class Notifier : public fdds::DataReaderListener {
   std::atomic<int> alive_{0};
   std::atomic<unsigned long> liveliness_changes_{0};
   std::mutex m_;
-  std::vector<fdds::InstanceHandle_t> lost_;
+  std::vector<LivelinessEvent> events_;
 };
 
 // A writer listener: wakes the process and keeps the matched-reader count.

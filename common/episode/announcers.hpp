@@ -63,25 +63,43 @@ class Announcers {
   }
 
   // The announcers gone with a lost writer (by_writer) or a not-alive
-  // instance; they leave the book.
+  // instance. They leave the book, but the last `capacity` of them are
+  // remembered: a paused process that resumes comes back by its writer.
   std::vector<Announcer> lost(const EndpointKey& key, bool by_writer) {
     std::vector<Announcer> out;
-    for (std::size_t i = 0; i < live_.size();) {
-      if ((by_writer ? live_[i].writer : live_[i].instance) == key) {
-        out.push_back(live_[i]);
-        live_.erase(live_.begin() + static_cast<std::ptrdiff_t>(i));
-      } else {
-        ++i;
-      }
-    }
+    move_if(live_, gone_, out,
+            [&](const Announcer& a) { return (by_writer ? a.writer : a.instance) == key; });
+    while (gone_.size() > capacity_) gone_.erase(gone_.begin());
+    return out;
+  }
+
+  // The announcers whose writer's liveliness returned; they are back in the book.
+  std::vector<Announcer> regained(const EndpointKey& writer) {
+    std::vector<Announcer> out;
+    move_if(gone_, live_, out, [&](const Announcer& a) { return a.writer == writer; });
     return out;
   }
 
   std::size_t size() const { return live_.size(); }
 
  private:
+  template <class Pred>
+  static void move_if(std::vector<Announcer>& from, std::vector<Announcer>& to,
+                      std::vector<Announcer>& moved, Pred pred) {
+    for (std::size_t i = 0; i < from.size();) {
+      if (pred(from[i])) {
+        moved.push_back(from[i]);
+        to.push_back(from[i]);
+        from.erase(from.begin() + static_cast<std::ptrdiff_t>(i));
+      } else {
+        ++i;
+      }
+    }
+  }
+
   std::size_t capacity_;
   std::vector<Announcer> live_;
+  std::vector<Announcer> gone_;  // lost, remembered for a return (bounded)
 };
 
 }  // namespace og

@@ -3,6 +3,8 @@
 // distributed agent.
 #include <gtest/gtest.h>
 
+#include "episode/announcers.hpp"
+
 #include <cmath>
 
 #include "episode/opinion_book.hpp"
@@ -233,4 +235,32 @@ TEST(OpinionBook, ResumeTakesTheWorldsRecordAndMyOwnLastOpinion) {
 }
 
 }  // namespace
+// The agents' book of announcers: bounded, an id is the owner's only from
+// the participant the world registered, and a lost writer that returns is back.
+TEST(Announcers, BoundedAndKnowsWhoComesBack) {
+  auto key = [](std::uint8_t participant, std::uint8_t entity) {
+    EndpointKey k{};
+    k.fill(participant);
+    k[15] = entity;
+    return k;
+  };
+  Announcers book(2);
+  EXPECT_FALSE(book.announced("a", 0, key(1, 1), key(1, 2)).has_value());
+  EXPECT_FALSE(book.announced("a", 0, key(7, 1), key(7, 2)).has_value());  // a twin, kept apart
+  EXPECT_TRUE(book.announced("c", 1, key(8, 1), key(8, 2)).has_value());   // full
+  EXPECT_EQ(book.size(), 2u);
+  // the world registered participant 1 for vehicle 0
+  EXPECT_TRUE(speaks_for(0, key(1, 0), 0, key(1, 9)));
+  EXPECT_FALSE(speaks_for(0, key(1, 0), 0, key(7, 9)));  // the twin
+  EXPECT_FALSE(speaks_for(0, key(1, 0), 1, key(1, 9)));  // another partition
+  EXPECT_FALSE(speaks_for(0, EndpointKey{}, 0, EndpointKey{}));  // nobody registered
+  const auto lost = book.lost(key(7, 2), true);
+  ASSERT_EQ(lost.size(), 1u);
+  EXPECT_EQ(lost[0].writer, key(7, 2));
+  EXPECT_EQ(book.size(), 1u);
+  EXPECT_TRUE(book.regained(key(5, 2)).empty());
+  ASSERT_EQ(book.regained(key(7, 2)).size(), 1u);
+  EXPECT_EQ(book.size(), 2u);
+}
+
 }  // namespace og

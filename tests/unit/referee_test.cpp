@@ -182,5 +182,32 @@ TEST(Referee, IdentityIsTheAnnouncingParticipantNotThePayload) {
   EXPECT_EQ(*r.input_for(0, 0).u, VehControl(0.2, 0.0));
 }
 
+// A paused agent's liveliness returns: it drives its vehicle again if the
+// vehicle is free, and waits behind the agent that took it over otherwise.
+TEST(Referee, AnAgentWhoseLivelinessReturnsIsReadmittedOrQueued) {
+  const Scenario s = load("e1_homogeneous.yaml");
+  Referee r(s, false, 1);
+  r.begin_episode(7);
+  r.on_announcement(announcement(s, "a1", 1), 0, key(1), key(2));
+  r.on_announcement(announcement(s, "a2", 2), 1, key(3), key(4));
+  r.on_agent_gone(1, key(4), true);  // a2 paused past its lease
+  EXPECT_EQ(r.slot(1).agent_id, "");
+  r.on_agent_back(1, key(9));  // somebody else's writer: nothing
+  EXPECT_EQ(r.slot(1).agent_id, "");
+  r.on_agent_back(1, key(4));
+  EXPECT_EQ(r.slot(1).agent_id, "a2");
+  r.on_control(control("a2", 2, 7, 0, 0.5, 0.0), 1, key(4, 7));
+  EXPECT_TRUE(r.input_for(1, 0).u.has_value());
+
+  // gone again, and a standby takes the vehicle: a2 waits behind it
+  r.on_announcement(announcement(s, "b2", 2), 1, key(5), key(6));  // queued while a2 drives
+  r.on_agent_gone(1, key(4), true);
+  EXPECT_EQ(r.slot(1).agent_id, "b2");
+  r.on_agent_back(1, key(4));
+  EXPECT_EQ(r.slot(1).agent_id, "b2");
+  r.on_agent_gone(1, key(6), true);  // b2 gone: a2, back and waiting, drives
+  EXPECT_EQ(r.slot(1).agent_id, "a2");
+}
+
 }  // namespace
 }  // namespace og::world
