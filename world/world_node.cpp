@@ -128,7 +128,7 @@ void WorldNode::publish(Status status, const std::string& reason) {
     }
   }
   m.status(kStatus[static_cast<int>(status)]);
-  m.status_reason(reason);
+  m.status_reason(reason.size() < 128 ? reason : reason.substr(0, 124) + "...");
   m.lockstep(opt_.lockstep);
   m.idl_version(og_msgs::CONTRACT_VERSION);
   dds_->state_w->write(&m);
@@ -227,15 +227,23 @@ int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
     const StepRecord& row = episode_.advance(in, slowest);
     step_plan_ms_.push_back(slowest);
     step_wall_ms_.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-    writer_->write(row);
-    if (k % 10 == 9) write_summary(false);
+    // a record that cannot be written (disk full) ends the episode: what is
+    // on disk stays valid, and the agents are told why
+    try {
+      writer_->write(row);
+      if (k % 10 == 9) write_summary(false);
+    } catch (const std::runtime_error& e) {
+      spdlog::error("step {}: {}", k, e.what());
+      return finish(false, std::string("cannot write the record: ") + e.what());
+    }
     if (k % 10 == 0 || k + 1 == s_.steps) spdlog::info("{}", progress_line(s_, row));
   }
   return finish(true, "");
 }
 
-EpisodeSummary WorldNode::write_summary(bool completed) {
+EpisodeSummary WorldNode::write_summary(bool completed, const std::string& abort_reason) {
   EpisodeSummary sum = episode_.summary(completed);
+  sum.abort_reason = abort_reason;
   const Counters& c = referee_.counters();
   sum.extra_counters.emplace_back("deadline_misses", c.deadline_misses);
   sum.extra_counters.emplace_back("rejected_samples", c.rejected_samples);
@@ -251,6 +259,7 @@ EpisodeSummary WorldNode::write_summary(bool completed) {
   }
   // atomic (temporary file + rename): a reader never sees half a summary
   write_summary_json((fs::path(out_dir_) / "summary.json").string(), sum);
+  summary_step_ = sum.steps;
   return sum;
 }
 
@@ -259,7 +268,15 @@ int WorldNode::finish(bool completed, const std::string& reason) {
   publish(completed ? Status::Finished : Status::Aborted,
           completed ? "episode complete" : reason);
   if (writer_) {
-    const EpisodeSummary sum = write_summary(completed);
+    EpisodeSummary sum;
+    try {
+      sum = write_summary(completed, completed ? "" : reason);
+    } catch (const std::runtime_error& e) {
+      // the summary.json on disk is the last one written: valid, and partial
+      spdlog::error("summary.json not updated ({}); the one on disk describes {} steps and says "
+                    "partial", e.what(), summary_step_);
+      sum = episode_.summary(completed);
+    }
     const fs::path dir(out_dir_);
     std::string err;
     if (!plot_episode((dir / "episode.png").string(), s_, episode_.record(), &err)) {

@@ -49,8 +49,10 @@ class WorldNode {
   void publish(Status status, const std::string& reason = "");
   int finish(bool completed, const std::string& reason);
   void reset(const std::string& out_dir);
-  // summary.json of the record so far (partial unless completed)
-  EpisodeSummary write_summary(bool completed);
+  // summary.json of the record so far (partial unless completed; with the
+  // reason when aborted). Throws std::runtime_error when it cannot be written.
+  EpisodeSummary write_summary(bool completed, const std::string& abort_reason = "");
+  int summary_step_ = -1;  // the recorded steps the summary.json on disk describes
 
   Scenario s_;
   WorldOptions opt_;

@@ -5,8 +5,11 @@
 #include "util/stats.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -65,7 +68,21 @@ TrajectoryWriter::TrajectoryWriter(const std::string& path, const Scenario& s)
   }
   out_ << header << '\n';
   out_.flush();
-  if (!out_) throw std::runtime_error("cannot write trajectory file '" + path + "'");
+  if (!out_) fail("its header");
+  good_bytes_ = header.size() + 1;
+}
+
+void TrajectoryWriter::fail(const std::string& what) {
+  const int err = errno;
+  failed_ = true;
+  out_.close();
+  // a part of a row may have reached the disk: cut the file back to its
+  // last whole row (shrinking needs no space), so what was recorded stays valid
+  std::error_code ec;
+  std::filesystem::resize_file(path_, good_bytes_, ec);
+  throw std::runtime_error("cannot write " + what + " to trajectory file '" + path_ + "': " +
+                           (err ? std::strerror(err) : "write failed") + " (" +
+                           std::to_string(rows_) + " steps on disk)");
 }
 
 void TrajectoryWriter::write(const StepRecord& row) {
@@ -108,9 +125,16 @@ void TrajectoryWriter::write(const StepRecord& row) {
     append_number(line, row.poi[i]);
   }
   line += '\n';
+  if (failed_) {
+    throw std::runtime_error("trajectory file '" + path_ + "' failed before (" +
+                             std::to_string(rows_) + " steps on disk)");
+  }
+  errno = 0;
   out_ << line;
   out_.flush();
-  if (!out_) throw std::runtime_error("cannot write trajectory file '" + path_ + "'");
+  if (!out_) fail("step " + std::to_string(row.step));
+  good_bytes_ += line.size();
+  ++rows_;
 }
 
 // ---------------------------------------------------------------------------
@@ -249,6 +273,7 @@ void write_summary_json(const std::string& path, const EpisodeSummary& sum) {
                        {"max", sum.step_ms_max}};
   j["poi_capped"] = sum.poi_capped;
   j["partial"] = sum.partial;
+  if (!sum.abort_reason.empty()) j["abort_reason"] = sum.abort_reason;
   std::set<std::string> seen;
   for (const auto& [name, value] : sum.extra_counters) {
     if (j.contains(name) || !seen.insert(name).second) {
@@ -265,15 +290,19 @@ void write_summary_json(const std::string& path, const EpisodeSummary& sum) {
 
   // Atomic: readers see the old file or the complete new one, never a part.
   const std::string tmp = path + ".tmp";
+  auto why = [](int err) { return std::string(err ? std::strerror(err) : "write failed"); };
   {
+    errno = 0;
     std::ofstream out(tmp, std::ios::out | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot open '" + tmp + "' for writing");
+    if (!out) throw std::runtime_error("cannot open '" + tmp + "' for writing: " + why(errno));
     out << j.dump(2) << '\n';
     out.flush();
     if (!out) {
+      const int err = errno;
       out.close();
       std::remove(tmp.c_str());
-      throw std::runtime_error("cannot write '" + tmp + "'");
+      throw std::runtime_error("cannot write '" + tmp + "': " + why(err) + " (" + path +
+                               " keeps its last complete version)");
     }
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {

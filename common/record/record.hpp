@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <fstream>
 #include <optional>
 #include <string>
@@ -63,6 +64,7 @@ struct EpisodeSummary {
   // (agent, step) pairs whose price of indecision was held at ginod.poi_cap
   int poi_capped = 0;
   bool partial = false;
+  std::string abort_reason;  // why the episode stopped early ("" when it did not)
   // Further counters (e.g. from the world process), written as top-level
   // numeric fields of summary.json; names must not clash with the fixed keys.
   std::vector<std::pair<std::string, double>> extra_counters;
@@ -80,13 +82,20 @@ class TrajectoryWriter {
  public:
   TrajectoryWriter(const std::string& path, const Scenario& s);  // writes the header
   // Throws std::invalid_argument when the row does not match the scenario
-  // (vehicle count, opinion sizes), std::runtime_error when the write fails.
+  // (vehicle count, opinion sizes), std::runtime_error when the write fails
+  // (the disk is full, say: the message says why). A failed write leaves the
+  // file as it was after its last whole row, and every later write throws.
   void write(const StepRecord& row);
   const std::string& path() const { return path_; }
+  int rows() const { return rows_; }  // whole rows on disk
 
  private:
+  void fail(const std::string& what);
   std::string path_;
   std::ofstream out_;
+  std::uintmax_t good_bytes_ = 0;  // the file's size after its last whole row
+  int rows_ = 0;
+  bool failed_ = false;
   int vehicles_;
   std::vector<int> options_;
 };

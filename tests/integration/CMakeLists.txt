@@ -59,3 +59,5 @@ set_tests_properties(forged_identity PROPERTIES RUN_SERIAL TRUE)
 # an agent paused past its lease is re-admitted when it resumes
 og_process_test(fault_agent_pause fault_agent_pause.sh 47)
 set_tests_properties(fault_agent_pause PROPERTIES RUN_SERIAL TRUE)
+# the disk fills while recording: ABORTED, and what was recorded stays valid
+og_process_test(record_disk_full record_disk_full.sh 48)

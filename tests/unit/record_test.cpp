@@ -2,6 +2,9 @@
 // from hand-made records, summary.json and episode.png.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+
+#include <csignal>
 
 #include <cmath>
 #include <cstdlib>
@@ -180,6 +183,47 @@ TEST(Trajectory, EveryRowIsOnDiskAfterWrite) {
     for (std::string l; std::getline(in, l);) ++lines;
     EXPECT_EQ(lines, k + 2);
   }
+}
+
+// A full disk in the middle of a row (here a file size limit, which fails a
+// write the same way): the writer says why, cuts the file back to its last
+// whole row, and refuses every later row; what was recorded stays valid.
+TEST(Trajectory, AFailedWriteLeavesTheLastWholeRow) {
+  const Scenario s = two_cars();
+  const fs::path file = test_dir("full") / "trajectory.csv";
+  const EpisodeRecord rec = crossing_record(s);
+  std::uintmax_t two_rows = 0;
+  {
+    TrajectoryWriter probe(file.string(), s);
+    probe.write(rec.steps[0]);
+    probe.write(rec.steps[1]);
+    two_rows = fs::file_size(file);
+  }
+  std::signal(SIGXFSZ, SIG_IGN);  // a write past the limit fails with EFBIG instead
+  rlimit old{};
+  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old), 0);
+  rlimit small = old;
+  small.rlim_cur = static_cast<rlim_t>(two_rows + 40);  // the third row is cut off
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+  std::string error;
+  int written = 0;
+  {
+    TrajectoryWriter w(file.string(), s);
+    try {
+      for (; written < 5; ++written) w.write(rec.steps[written]);
+    } catch (const std::runtime_error& e) {
+      error = e.what();
+    }
+    EXPECT_EQ(w.rows(), 2);
+    EXPECT_THROW(w.write(rec.steps[3]), std::runtime_error);
+  }
+  setrlimit(RLIMIT_FSIZE, &old);
+  std::signal(SIGXFSZ, SIG_DFL);
+  EXPECT_EQ(written, 2);
+  EXPECT_THAT(error, HasSubstr("File too large"));
+  EXPECT_THAT(error, HasSubstr("step 2"));
+  EXPECT_THAT(error, HasSubstr("2 steps on disk"));
+  EXPECT_EQ(fs::file_size(file), two_rows);  // no part of the third row
 }
 
 TEST(Trajectory, UnwritablePathNamesThePath) {
