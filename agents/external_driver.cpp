@@ -104,6 +104,14 @@ int main(int argc, char** argv) {
   udp->interfaceWhiteList.emplace_back("127.0.0.1");
   pq.transport().user_transports.push_back(udp);
   pq.transport().use_builtin_transports = false;
+  // a participant lease of 2 s, renewed every 0.4 s, as the world's and the
+  // GiNOD agents': Fast DDS 2.9 notices a dead writer only when its
+  // participant's lease runs out, whatever the writer's liveliness lease
+  // says, so with Fast DDS's default (20 s) a killed driver would leave its
+  // vehicle on the safe control for 20 s before another agent may take over
+  auto& disc = pq.wire_protocol().builtin.discovery_config;
+  disc.leaseDuration = eprosima::fastrtps::Duration_t(2, 0);
+  disc.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(0, 400000000);
   pq.name("og_external_driver");
   DomainParticipant* dp = DomainParticipantFactory::get_instance()->create_participant(a.domain, pq);
   if (!dp) {

@@ -11,13 +11,18 @@
 #   --time-scale X        real time: simulated seconds per wall second (default 1)
 #   --domain N            DDS domain (default 0)
 #   --external K:Y        vehicle K is driven by og_external_driver towards booth lane y = Y
+#   --cyclone-external K:Y  the same with og_cyclone_driver (agents/cyclone_driver.c, on
+#                         Cyclone DDS; built only where Cyclone DDS is installed). It reads
+#                         CYCLONEDDS_URI if set (e.g. file://$PWD/deploy/dds/cyclonedds.xml),
+#                         else it uses the same loopback settings built in
 #   --episodes N          run N episodes back to back (records in OUT/episode-NNNN)
 #   --duration S          run episodes back to back for S wall seconds
 #   --taskset CPUS        pin every process to these CPUs (taskset -c CPUS)
 #   --bin DIR             where the binaries are (default build/)
 #   --secure DIR          DDS Security material (deploy/security/make_security.sh DIR): the
 #                         world runs as identity "world", the agent of vehicle K as "carK".
-#                         Not with --external (og_external_driver has no security support)
+#                         Not with --external or --cyclone-external (the external drivers
+#                         have no security support)
 #                         nor with a discovery server (Fast DDS 2.9.1 cannot combine them)
 #   --pidfile FILE        write "ROLE PID" lines (world, car1, car2, ...) once all are started
 # Anything after `--` goes to every process (e.g. -- --profiles deploy/dds/profiles.xml).
@@ -26,7 +31,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="${OG_BUILD_DIR:-$root/build}"
 scenario="" out="" secure="" clock="lockstep" scale="1" domain="0" cpus="" episodes="1" duration="0"
 pidfile=""
-declare -A external=()
+declare -A external=() ext_bin=()
 extra=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -35,7 +40,8 @@ while [ $# -gt 0 ]; do
     --clock) clock="$2"; shift 2 ;;
     --time-scale) scale="$2"; shift 2 ;;
     --domain) domain="$2"; shift 2 ;;
-    --external) external["${2%%:*}"]="${2#*:}"; shift 2 ;;
+    --external) external["${2%%:*}"]="${2#*:}"; ext_bin["${2%%:*}"]=og_external_driver; shift 2 ;;
+    --cyclone-external) external["${2%%:*}"]="${2#*:}"; ext_bin["${2%%:*}"]=og_cyclone_driver; shift 2 ;;
     --taskset) cpus="$2"; shift 2 ;;
     --episodes) episodes="$2"; shift 2 ;;
     --duration) duration="$2"; shift 2 ;;
@@ -60,7 +66,7 @@ if [ -n "$secure" ]; then
   secure="$(cd "$secure" && pwd)"
   sec=(--secure "$secure")
 fi
-for b in og_world og_agent og_external_driver; do
+for b in og_world og_agent og_external_driver "${ext_bin[@]}"; do
   f=$(find "$bin" -maxdepth 2 -name "$b" -type f -perm -u+x | head -n 1)
   [ -n "$f" ] || { echo "launch: $b not found under $bin: build first (deploy/build.sh)" >&2; exit 2; }
   declare "BIN_$b=$f"
@@ -87,9 +93,10 @@ world=$!
 roles=("world $world")
 while read -r k vname policy; do
   if [ -n "${external[$k]:-}" ]; then
-    "${pin[@]}" "$BIN_og_external_driver" --vehicle "$k" --booth-y "${external[$k]}" \
+    drv="BIN_${ext_bin[$k]}"
+    "${pin[@]}" "${!drv}" --vehicle "$k" --booth-y "${external[$k]}" \
       --domain "$domain" >"$out/logs/car$k.log" 2>&1 &
-    echo "launch: vehicle $k ($vname): external driver towards y = ${external[$k]}"
+    echo "launch: vehicle $k ($vname): external driver ${ext_bin[$k]} towards y = ${external[$k]}"
   else
     "${pin[@]}" "$BIN_og_agent" --scenario "$scenario" --vehicle "$k" --domain "$domain" \
       "${sec[@]}" "${agent_extra[@]}" "${extra[@]}" >"$out/logs/car$k.log" 2>&1 &

@@ -9,6 +9,7 @@ packages=(
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev # tests and benchmarks
   libfastrtps-dev fastddsgen fastdds-tools   # Fast DDS 2.9, IDL compiler, discovery server
+  cyclonedds-dev cyclonedds-tools            # Cyclone DDS, idlc: interoperability example and test
   gnuplot-nox                                # episode.png
   iproute2 openssl util-linux procps         # namespaces, security, taskset, ps
 )

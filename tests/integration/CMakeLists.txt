@@ -56,6 +56,10 @@ og_process_test(sweep_outcomes sweep_outcomes.sh)
 # identity from the writer: probes signing as another vehicle's agent (plain mode)
 og_process_test(forged_identity forged_identity.sh 45)
 set_tests_properties(forged_identity PROPERTIES RUN_SERIAL TRUE)
+# an agent on another DDS vendor: car 2 on og_cyclone_driver (C, Cyclone DDS)
+# reproduces the og_external_driver episode (lockstep, so not timing-sensitive;
+# skipped without Cyclone DDS)
+og_process_test(cyclone_agent cyclone_agent.sh 46)
 # an agent paused past its lease is re-admitted when it resumes
 og_process_test(fault_agent_pause fault_agent_pause.sh 47)
 set_tests_properties(fault_agent_pause PROPERTIES RUN_SERIAL TRUE)
