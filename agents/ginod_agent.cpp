@@ -360,6 +360,15 @@ int GinodAgent::run(const std::atomic<bool>& stop) {
       finished_ = st.episode_id();
       continue;
     }
+    if (st.status() == og_msgs::STATUS_ABORTED && episode_ == 0 &&
+        dds::str(st.status_reason()).rfind(kRivalReason, 0) == 0) {
+      // two worlds on this domain, and ours left before any episode: follow the other
+      spdlog::warn("world '{}' left: {}; following the next world on this domain", world_id_,
+                   dds::str(st.status_reason()));
+      world_id_.clear();
+      ready_episode_ = 0;
+      continue;
+    }
     if (st.status() == og_msgs::STATUS_ABORTED) {
       spdlog::error("episode {} aborted by the world: {}", st.episode_id(),
                     dds::str(st.status_reason()));

@@ -29,6 +29,9 @@ struct WorldNode::Dds {
   dds::Wakeup wake;
   dds::WriterNotifier state_n{wake};
   dds::fdds::DataWriter* state_w = nullptr;
+  // og/state as the agents see it: another world on this domain shows here
+  dds::Notifier world_n{wake};
+  dds::fdds::DataReader* world_r = nullptr;
   std::vector<std::unique_ptr<dds::Notifier>> announce_n, control_n, opinion_n;
   std::vector<dds::fdds::DataReader*> announce_r, control_r, opinion_r;
 
@@ -47,6 +50,7 @@ WorldNode::WorldNode(const Scenario& s, const WorldOptions& o, dds::Participant&
   Dds& d = *dds_;
   d.p.size_for(s_.num_vehicles());
   d.state_w = d.p.make_writer(dds::TopicKind::State, dds::kWorldPartition, &d.state_n);
+  d.world_r = d.p.make_reader(dds::TopicKind::State, dds::kWorldPartition, &d.world_n);
   for (int v = 0; v < n; ++v) {
     const std::string part = dds::vehicle_partition(v + 1);
     d.announce_n.push_back(std::make_unique<dds::Notifier>(d.wake));
@@ -173,18 +177,38 @@ int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
   // joined, and every agent's endpoints matched ours, so that no state,
   // control or opinion of the first step is lost or late
   referee_.set_joining(true);
+  std::string rival;
+  auto last_waiting = Clock::now();
   const bool joined = d.wake.wait_until(join_deadline, [&] {
     poll();
     if (stop) return true;
+    // said again every second while waiting: an agent that turned away from
+    // another world on this domain finds this one without a new sample
+    if (Clock::now() - last_waiting > std::chrono::seconds(1)) {
+      publish(Status::Waiting);
+      last_waiting = Clock::now();
+    }
+    if (!(rival = other_world(true)).empty()) return true;
     // every agent that publishes opinions answered this episode's waiting
     // state (its initial opinion for step 0): it hears us, and we hear it
     int ginod = 0;
     if (!referee_.ready(ginod)) return false;
     const int na = n;  // one agent per vehicle
-    return Dds::matched(d.control_n) >= na && d.state_n.matched() >= na &&
+    // our state is read by every agent and by our own world_r
+    return Dds::matched(d.control_n) >= na && d.state_n.matched() >= na + 1 &&
            Dds::matched(d.opinion_n) >= ginod;
   });
   referee_.set_joining(false);
+  if (!rival.empty()) {
+    // two worlds on one domain: the agents would follow whichever they saw
+    // first, and the other would wait for its join timeout
+    spdlog::error("another world, '{}', runs on DDS domain {}: this one ('{}') leaves it; run "
+                  "each world on its own domain (--domain)", rival, d.p.raw()->get_domain_id(),
+                  opt_.world_id);
+    publish(Status::Aborted, std::string(kRivalReason) + ": " + rival);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    return 2;
+  }
   if (stop) return finish(false, "stopped while waiting for agents");
   if (!joined) {
     std::string miss;
@@ -219,6 +243,7 @@ int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
         return bool(stop);
       });
     }
+    other_world(false);  // said once; the other world yields
     for (int v = 0; v < n; ++v) in[v] = referee_.input_for(v, k);
     // the record's step time is the agents' planning compute (the slowest);
     // the wall time of a lockstep step adds the communication
@@ -239,6 +264,23 @@ int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
     if (k % 10 == 0 || k + 1 == s_.steps) spdlog::info("{}", progress_line(s_, row));
   }
   return finish(true, "");
+}
+
+// Another world's state on this domain: while waiting (`waiting`), returns
+// its id when this world is the one to leave: the other runs an episode
+// already, or both wait and the other's id is the smaller (a tie both sides
+// break the same way). Otherwise logs it once and returns "".
+std::string WorldNode::other_world(bool waiting) {
+  for (const auto& m : dds::take_all<og_msgs::WorldState>(dds_->world_r)) {
+    const std::string id = dds::str(m.world_id());
+    if (id == opt_.world_id) continue;
+    if (m.status() == og_msgs::STATUS_ABORTED) continue;  // one that left
+    if (waiting && (m.status() != og_msgs::STATUS_WAITING || id < opt_.world_id)) return id;
+    if (rivals_.insert(id).second) {
+      spdlog::warn("another world, '{}', appeared on this domain; it will leave it", id);
+    }
+  }
+  return "";
 }
 
 EpisodeSummary WorldNode::write_summary(bool completed, const std::string& abort_reason) {

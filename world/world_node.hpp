@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <memory>
+#include <set>
 #include <optional>
 #include <string>
 #include <vector>
@@ -49,6 +50,8 @@ class WorldNode {
   void publish(Status status, const std::string& reason = "");
   int finish(bool completed, const std::string& reason);
   void reset(const std::string& out_dir);
+  std::string other_world(bool waiting);
+  std::set<std::string> rivals_;  // other worlds seen on this domain (logged once)
   // summary.json of the record so far (partial unless completed; with the
   // reason when aborted). Throws std::runtime_error when it cannot be written.
   EpisodeSummary write_summary(bool completed, const std::string& abort_reason = "");

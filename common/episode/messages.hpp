@@ -26,6 +26,10 @@ inline bool same_participant(const EndpointKey& a, const EndpointKey& b) {
   return true;
 }
 
+// The status_reason of a world that leaves a domain on which another world
+// runs (before any episode): its agents follow the other world.
+inline constexpr const char* kRivalReason = "another world runs on this domain";
+
 struct AnnouncementMsg {
   std::string agent_id;
   int vehicle = 0;  // 1-based, as on the wire

@@ -65,3 +65,5 @@ og_process_test(fault_agent_pause fault_agent_pause.sh 47)
 set_tests_properties(fault_agent_pause PROPERTIES RUN_SERIAL TRUE)
 # the disk fills while recording: ABORTED, and what was recorded stays valid
 og_process_test(record_disk_full record_disk_full.sh 48)
+# two worlds on one domain: one leaves at once, the agents follow the other
+og_process_test(two_worlds two_worlds.sh 49)
