@@ -10,7 +10,11 @@
 #include <memory>
 #include <sstream>
 
+#include <fastdds/dds/log/Log.hpp>
+#include <iostream>
+
 #include "opinion_gamePubSubTypes.h"
+#include "util/log_limit.hpp"
 
 namespace og::dds {
 
@@ -238,7 +242,43 @@ void add_security(fdds::DomainParticipantQos& qos, const DdsOptions& opt) {
 
 }  // namespace
 
+namespace {
+
+// Fast DDS logs an error line per refused sample (an oversize payload, say):
+// a flood of them would flood the log beside the record. Its log goes
+// through this consumer, which writes at most LogLimit's lines a second to
+// stderr and says how many it left out.
+class LimitedLogConsumer : public fdds::LogConsumer {
+ public:
+  void Consume(const fdds::Log::Entry& e) override {
+    int left_out = 0;
+    const bool log = limit_.allow(&left_out);
+    if (left_out > 0) {
+      std::cerr << "[Fast DDS] " << left_out << " more log lines in the last second, not shown\n";
+    }
+    if (!log) return;
+    std::cerr << e.timestamp << " [Fast DDS " << (e.kind == fdds::Log::Error ? "error" : "warning")
+              << "] " << (e.context.category ? e.context.category : "") << ": " << e.message
+              << "\n";
+  }
+
+ private:
+  LogLimit limit_;  // called on Fast DDS's one logging thread
+};
+
+void install_log_limit() {
+  static const bool installed = [] {
+    fdds::Log::ClearConsumers();
+    fdds::Log::RegisterConsumer(std::make_unique<LimitedLogConsumer>());
+    return true;
+  }();
+  (void)installed;
+}
+
+}  // namespace
+
 Participant::Participant(const DdsOptions& opt, const std::string& name) {
+  install_log_limit();
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   if (!opt.profiles_file.empty()) {
     if (factory->load_XML_profiles_file(opt.profiles_file) != ReturnCode_t::RETCODE_OK) {

@@ -67,3 +67,6 @@ set_tests_properties(fault_agent_pause PROPERTIES RUN_SERIAL TRUE)
 og_process_test(record_disk_full record_disk_full.sh 48)
 # two worlds on one domain: one leaves at once, the agents follow the other
 og_process_test(two_worlds two_worlds.sh 49)
+# SIGTERM with samples in flight (the world under valgrind's memcheck)
+og_process_test(shutdown_under_traffic shutdown_under_traffic.sh 56)
+set_tests_properties(shutdown_under_traffic PROPERTIES RUN_SERIAL TRUE)

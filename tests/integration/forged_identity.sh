@@ -55,6 +55,9 @@ grep -q "ignored: an opinion for vehicle 2 in vehicle 1's partition" "$log1" ||
 grep -q "announced by a participant other than the one the world registered" "$log1" ||
   fail "car 1's agent did not refuse the twin's announcement"
 ! grep -q "is gone" "$log1" || fail "car 1's agent took car 2's agent for gone"
+# Fast DDS's own error line per oversize sample is rate-limited too
+grep -q "\[Fast DDS\] [0-9]* more log lines in the last second, not shown" "$out/logs/world.log" ||
+  fail "Fast DDS's log lines about the malformed samples were not rate-limited"
 chk json "$out/summary.json" rejected_samples ">" 0
 chk json "$out/summary.json" fallbacks == 0
 chk csv-equal "$WORK/sim/trajectory.csv" "$out/trajectory.csv" 1e-9
