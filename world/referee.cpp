@@ -135,7 +135,8 @@ void Referee::on_announcement(const AnnouncementMsg& a, int from, const Endpoint
   }
   if (!owner_[v].empty() && owner_[v] != id) {
     // kept: if the current agent turns out to be gone, this one takes over
-    if (std::none_of(pending_[v].begin(), pending_[v].end(),
+    if (pending_[v].size() < static_cast<std::size_t>(kAgentsPerVehicle) &&
+        std::none_of(pending_[v].begin(), pending_[v].end(),
                      [&](const Agent& p) { return p.id == id; })) {
       pending_[v].push_back(ag);
     }
@@ -217,8 +218,9 @@ void Referee::on_control(const ControlMsg& c, int from, const EndpointKey& write
 void Referee::on_opinion(const OpinionMsg& o, int from, const EndpointKey& writer) {
   const std::string& id = o.agent_id;
   const auto it = agents_.find(id);
-  if (it == agents_.end() && joining_ && o.step == 0) {
-    early_.push_back(Early{o, from, writer});  // its announcement is on the way
+  if (it == agents_.end() && joining_ && o.step == 0 &&
+      early_.size() < static_cast<std::size_t>(kAgentsPerVehicle) * owner_.size()) {
+    early_.push_back(Early{o, from, writer});  // its announcement is on the way (bounded)
     return;
   }
   if (it == agents_.end()) return reject("opinion from unknown agent id '" + id + "'");

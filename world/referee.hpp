@@ -29,6 +29,7 @@ struct Counters {
 // counted, and the number left out is logged once the second is over.
 inline constexpr int kRejectionLogsPerSecond = LogLimit::kDefaultPerSecond;
 
+
 // What the world tells the agents of one vehicle.
 struct SlotView {
   std::string agent_id;  // "" while none

@@ -73,7 +73,7 @@ fdds::TypeSupport type_of(TopicKind t) {
 
 }  // namespace
 
-fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles) {
+fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles, bool reader) {
   fdds::ResourceLimitsQosPolicy r;
   int depth = 1;
   switch (t) {
@@ -83,13 +83,10 @@ fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles) {
     case TopicKind::State:
       r.max_instances = kWorldsPerDomain;
       break;
-    case TopicKind::Control:
-      r.max_instances = kAgentsPerVehicle;
-      depth = 8;
-      break;
+    case TopicKind::Control:  // keyed by vehicle
     case TopicKind::Opinion:
-      r.max_instances = kAgentsPerVehicle * std::max(1, vehicles);
-      depth = 8;
+      r.max_instances = std::max(1, vehicles);
+      depth = reader ? kReaderDepth : 8;
       break;
   }
   r.max_samples_per_instance = depth;
@@ -402,8 +399,9 @@ template <class Qos, class Lookup>
 Qos endpoint_qos(Qos q, TopicKind t, bool writer, bool have_profiles, int vehicles, Lookup lookup) {
   default_qos(t, q);
   writer_defaults(t, q);
-  const fdds::ResourceLimitsQosPolicy bound = resource_limits(t, vehicles);
+  const fdds::ResourceLimitsQosPolicy bound = resource_limits(t, vehicles, !writer);
   q.resource_limits() = bound;
+  if (!writer && (t == TopicKind::Control || t == TopicKind::Opinion)) q.history().depth = kReaderDepth;
   Qos from_file;
   if (have_profiles && lookup(qos_profile_name(t, writer), from_file) == ReturnCode_t::RETCODE_OK) {
     q = from_file;

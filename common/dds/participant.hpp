@@ -23,6 +23,7 @@
 #include <utility>
 #include <vector>
 
+#include "episode/messages.hpp"
 #include "scenario/scenario.hpp"
 
 namespace og::dds {
@@ -49,17 +50,24 @@ const char* qos_profile_name(TopicKind t, bool writer);
 
 // Every DDS queue and table is bounded, sized for the scenario: keys are
 // instances, each keeps its history depth. Per partition reader:
-//   og/announce  kAgentsPerVehicle instances (an owner, a standby, a
-//                restarting agent, one spare), 1 sample each
-//   og/control   kAgentsPerVehicle instances, 8 samples each
-//   og/opinion   kAgentsPerVehicle x vehicles instances (an agent publishes
-//                its own opinion and models every vehicle without one), 8 each
+//   og/announce  kAgentsPerVehicle instances (keyed by agent id: an owner, a
+//                standby, a restarting agent, one spare), 1 sample each
+//   og/control   one instance per vehicle (keyed by vehicle), 8 samples each
+//   og/opinion   one instance per vehicle (an agent publishes its own
+//                opinion and models every vehicle without one), 8 each
 //   og/state     kWorldsPerDomain instances (world ids), 1 sample each
-// A sample past a bound is refused by DDS. A forger can so fill only the
-// partitions it can write in: under DDS Security, its own vehicle's.
-inline constexpr int kAgentsPerVehicle = 4;
+// A sample past a bound is refused by DDS. Controls and opinions are keyed
+// by vehicle, so a writer that makes up agent ids cannot exhaust their
+// instances; made-up ids can fill a partition's announcement instances
+// (then a new agent for that vehicle cannot announce until they leave), and
+// only in partitions the writer may write in: under DDS Security, its own.
+using og::kAgentsPerVehicle;  // episode/messages.hpp
 inline constexpr int kWorldsPerDomain = 2;
-fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles);
+// Readers of controls and opinions keep kReaderDepth samples per vehicle
+// (writers 8): a flood of samples in a vehicle's partition must push the
+// real one out of a reader's history before the process takes it.
+inline constexpr int kReaderDepth = 32;
+fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles, bool reader);
 
 // DDS partitions say who speaks: the world publishes in "og_world", the agent
 // of vehicle K in "og_vehicleK" (its announcement, control and opinions).

@@ -30,6 +30,12 @@ inline bool same_participant(const EndpointKey& a, const EndpointKey& b) {
 // runs (before any episode): its agents follow the other world.
 inline constexpr const char* kRivalReason = "another world runs on this domain";
 
+// The agents one vehicle may have at once: its driver, one waiting to take
+// over, one restarting, one spare. What the world keeps per vehicle (waiting
+// agents, opinions before their announcements) and the DDS readers' instance
+// limits (common/dds/participant.hpp) are sized by it.
+inline constexpr int kAgentsPerVehicle = 4;
+
 struct AnnouncementMsg {
   std::string agent_id;
   int vehicle = 0;  // 1-based, as on the wire

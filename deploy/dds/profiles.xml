@@ -9,13 +9,15 @@
                  lease 2 s: the world notices an agent that died
     og/state     reliable, transient-local, keep-last 1: a late or restarted
                  agent gets the newest state at once
-    og/control   reliable, volatile, keep-last 8 per agent
-    og/opinion   reliable, transient-local, keep-last 8 per instance: a
-                 restarted agent recovers its last published opinion
+    og/control   reliable, volatile, keep-last 8 per vehicle (readers 32: a
+                 flood in the partition must not push the real one out)
+    og/opinion   reliable, transient-local, keep-last 8 per vehicle (readers
+                 32): a restarted agent recovers its last published opinion
 
   Every queue is bounded (resourceLimitsQos): keys are instances, each keeps
   its history depth. The values here are for the largest scenario (16
-  vehicles: 4 agents per vehicle partition, 4 x 16 opinion instances); the
+  vehicles: 4 announcing agents per vehicle partition, 16 control and
+  opinion instances, as those are keyed by vehicle); the
   processes tighten them to their scenario (common/dds/participant.hpp,
   resource_limits), never loosen them.
 
@@ -155,8 +157,8 @@
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>32</max_samples>
-          <max_instances>4</max_instances>
+          <max_samples>128</max_samples>
+          <max_instances>16</max_instances>
           <max_samples_per_instance>8</max_samples_per_instance>
           <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
@@ -168,11 +170,11 @@
     </data_writer>
     <data_reader profile_name="og_control_reader">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>32</max_samples>
-          <max_instances>4</max_instances>
-          <max_samples_per_instance>8</max_samples_per_instance>
+          <max_samples>512</max_samples>
+          <max_instances>16</max_instances>
+          <max_samples_per_instance>32</max_samples_per_instance>
           <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
       </topic>
@@ -186,8 +188,8 @@
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>512</max_samples>
-          <max_instances>64</max_instances>
+          <max_samples>128</max_samples>
+          <max_instances>16</max_instances>
           <max_samples_per_instance>8</max_samples_per_instance>
           <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
@@ -199,11 +201,11 @@
     </data_writer>
     <data_reader profile_name="og_opinion_reader">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
         <resourceLimitsQos>
           <max_samples>512</max_samples>
-          <max_instances>64</max_instances>
-          <max_samples_per_instance>8</max_samples_per_instance>
+          <max_instances>16</max_instances>
+          <max_samples_per_instance>32</max_samples_per_instance>
           <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
       </topic>

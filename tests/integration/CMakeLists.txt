@@ -70,3 +70,6 @@ og_process_test(two_worlds two_worlds.sh 49)
 # SIGTERM with samples in flight (the world under valgrind's memcheck)
 og_process_test(shutdown_under_traffic shutdown_under_traffic.sh 56)
 set_tests_properties(shutdown_under_traffic PROPERTIES RUN_SERIAL TRUE)
+# the world's memory under floods of samples it refuses
+og_process_test(flood_memory flood_memory.sh 57)
+set_tests_properties(flood_memory PROPERTIES RUN_SERIAL TRUE)

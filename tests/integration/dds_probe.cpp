@@ -148,7 +148,11 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--agent-id", agent_id, "agent id of forged samples (default forged-car<K>)");
   app.add_option("--report", report_path, "also write the JSON report to this file");
-  int partition_of = 0, until_step = -1, period_ms = 50;
+  int partition_of = 0, until_step = -1, period_ms = 50, step_ahead = 1;
+  bool vary_id = false;
+  app.add_flag("--vary-id", vary_id, "a new agent_id for every sample (agent id + counter)");
+  app.add_option("--step-ahead", step_ahead, "forged opinions are for step k + N (default 1)")
+      ->check(CLI::Range(-1000000, 1000000));
   bool impersonate = false;
   std::vector<double> opinion_z{5.0, -5.0};
   app.add_option("--partition-of", partition_of,
@@ -291,8 +295,11 @@ int main(int argc, char** argv) {
       }
     }
     if (until_step >= 0 && last_step >= until_step) break;
+    const std::string base_id = agent_id;
+    static long serial = 0;
     for (auto& f : forged) {
       if (!f.w) continue;
+      if (vary_id) agent_id = base_id + "-" + std::to_string(++serial);
       if (impersonate && agent_id == "forged-car" + std::to_string(vehicle)) continue;
       bool ok = false;
       switch (f.kind) {
@@ -328,7 +335,7 @@ int main(int argc, char** argv) {
           o.agent_id(agent_id);
           o.vehicle(static_cast<uint32_t>(vehicle));
           o.episode_id(episode);
-          o.step(static_cast<uint32_t>(std::max(0LL, last_step) + 1));
+          o.step(static_cast<uint32_t>(std::max(0LL, last_step + step_ahead)));
           o.modelled(false);
           o.z(opinion_z);
           o.attention(1.0);
@@ -360,6 +367,7 @@ int main(int argc, char** argv) {
       }
       if (ok) ++f.written;
     }
+    agent_id = base_id;
     wake.wait_until(std::chrono::steady_clock::now() + std::chrono::milliseconds(period_ms),
                     [] { return bool(g_stop); });
   }

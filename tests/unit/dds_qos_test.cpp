@@ -59,19 +59,23 @@ TEST(DdsQos, EveryQueueIsBoundedAndSizedForTheScenario) {
     for (TopicKind t : {TopicKind::Announce, TopicKind::State, TopicKind::Control,
                         TopicKind::Opinion}) {
       SCOPED_TRACE(topic_name(t));
-      for (const fdds::ResourceLimitsQosPolicy& r :
-           {p.reader_qos(t).resource_limits(), p.writer_qos(t).resource_limits()}) {
+      for (const bool reader : {true, false}) {
+        const fdds::ResourceLimitsQosPolicy r =
+            reader ? p.reader_qos(t).resource_limits() : p.writer_qos(t).resource_limits();
         EXPECT_GT(r.max_instances, 0);
         EXPECT_GT(r.max_samples, 0);
         EXPECT_GT(r.max_samples_per_instance, 0);
         EXPECT_LE(r.max_samples, r.max_instances * r.max_samples_per_instance);
-        EXPECT_EQ(r.max_instances, resource_limits(t, 2).max_instances);
+        EXPECT_EQ(r.max_instances, resource_limits(t, 2, reader).max_instances);
+        EXPECT_EQ(r.max_samples_per_instance,
+                  resource_limits(t, 2, reader).max_samples_per_instance);
       }
       EXPECT_GE(p.reader_qos(t).resource_limits().max_samples_per_instance,
                 p.reader_qos(t).history().depth);
     }
-    EXPECT_EQ(p.reader_qos(TopicKind::Opinion).resource_limits().max_instances,
-              kAgentsPerVehicle * 2);
+    // keyed by vehicle: made-up agent ids cannot exhaust them
+    EXPECT_EQ(p.reader_qos(TopicKind::Opinion).resource_limits().max_instances, 2);
+    EXPECT_EQ(p.reader_qos(TopicKind::Control).resource_limits().max_instances, 2);
   }
   // the state reaches a late reader within 0.1 s, not Fast DDS's 3 s heartbeat
   Participant p(DdsOptions{97}, "qos_heartbeat");
