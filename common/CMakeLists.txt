@@ -14,7 +14,7 @@ add_library(og_model INTERFACE)
 target_link_libraries(og_model INTERFACE og_util Eigen3::Eigen)
 
 # cost/: the stage-cost terms of model.md section 3 and a player's cost
-add_library(og_cost cost/cost_terms.cpp cost/player_cost.cpp)
+add_library(og_cost cost/cost_terms.cpp cost/player_cost.cpp cost/stage_cost.cpp)
 target_link_libraries(og_cost PUBLIC og_model)
 
 # game/: LQ game (coupled Riccati), iLQ solver, subgames

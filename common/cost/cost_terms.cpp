@@ -25,61 +25,27 @@ double ScalarTerm::accumulate(const XRef& x, const VehControl& u, int self, doub
   return e.f;
 }
 
-Scalar3 SquareTerm::eval(double s) const {
-  const double r = s - ref_;
-  return {r * r, 2.0 * r, 2.0};
-}
+Scalar3 SquareTerm::eval(double s) const { return term_math::square(s, ref_); }
 
 Scalar3 ExpBarrierTerm::eval(double s) const {
-  const double r = s - limit_;
-  if (below_ ? r >= 0.0 : r <= 0.0) return {};
-  const double f = std::exp(r * r);
-  return {f, 2.0 * r * f, (2.0 + 4.0 * r * r) * f};
+  return term_math::exp_barrier(s, limit_, below_);
 }
 
 Scalar3 ControlBoxBarrierTerm::eval(double s) const {
-  const double eh = std::exp(q2_ * (s - hi_));
-  const double el = std::exp(q2_ * (lo_ - s));
-  return {q1_ * (eh - 1.0) + q1_ * (el - 1.0), q1_ * q2_ * (eh - el),
-          q1_ * q2_ * q2_ * (eh + el)};
+  return term_math::control_box(s, lo_, hi_, q1_, q2_);
 }
 
 Scalar3 LaneRewardTerm::eval(double s) const {
-  const double r = (s - ref_) / width_;
-  const double g = std::exp(-r * r);
-  // f = -g, f' = 2 r g / width, f'' = (2 - 4 r^2) g / width^2
-  return {-g, 2.0 * r * g / width_, (2.0 - 4.0 * r * r) * g / (width_ * width_)};
+  return term_math::lane_reward(s, ref_, width_);
 }
 
 // ------------------------------------------------------------ distance terms
 
 namespace {
 
-// exp(min(d - r, 0)^2) as a function of the distance d, capped at `cap`
-// (a capped value is constant, so its derivatives are zero).
-Scalar3 inside_penalty(double d, double r, double cap) {
-  const double m = d - r;
-  if (m >= 0.0) return {1.0, 0.0, 0.0};
-  const double f = std::exp(m * m);
-  if (f > cap) return {cap, 0.0, 0.0};
-  return {f, 2.0 * m * f, (2.0 + 4.0 * m * m) * f};
-}
-
-struct DistanceDerivs {
-  Eigen::Vector2d grad;  // d value / d p
-  Eigen::Matrix2d hess;  // d^2 value / d p^2
-};
-
-// Chain rule from d = |p - c| to p for a function g(d).
-DistanceDerivs through_distance(const Eigen::Vector2d& diff, double d, const Scalar3& g) {
-  DistanceDerivs out{Eigen::Vector2d::Zero(), Eigen::Matrix2d::Zero()};
-  if (d < 1e-12 || (g.df == 0.0 && g.ddf == 0.0)) return out;
-  const Eigen::Vector2d n = diff / d;
-  const Eigen::Matrix2d nn = n * n.transpose();
-  out.grad = g.df * n;
-  out.hess = g.ddf * nn + (g.df / d) * (Eigen::Matrix2d::Identity() - nn);
-  return out;
-}
+using term_math::DistanceDerivs;
+using term_math::inside_penalty;
+using term_math::through_distance;
 
 Eigen::Vector2d position(const XRef& x, int i) { return {x(kNx * i + PX), x(kNx * i + PY)}; }
 

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "cost/term_math.hpp"
 #include "model/road.hpp"
 #include "model/vehicle.hpp"
 
@@ -28,19 +29,32 @@ struct QuadRefs {
   Mat2& luu;
 };
 
+// A term's kind and constants, for the flat StageCost (stage_cost.hpp) that
+// evaluates the same arithmetic (term_math.hpp) without virtual calls.
+struct TermSpec {
+  enum class Kind { Square, ExpBarrier, ControlBox, LaneReward, Proximity, Obstacles };
+  Kind kind = Kind::Square;
+  bool from_state = true;   // scalar terms: a state entry (else a control entry)
+  int index = 0;            // scalar terms: which entry
+  double gate_px = -1e300;  // scalar terms: active once px >= gate_px
+  // Square: a = ref; ExpBarrier: a = limit, below; ControlBox: a = lo, b = hi,
+  // c = q1, d = q2; LaneReward: a = ref, b = width; Proximity: a = d_prox, b = cap
+  double a = 0.0, b = 0.0, c = 0.0, d = 0.0;
+  bool below = false;
+  const std::vector<Circle>* circles = nullptr;  // Obstacles (owned by the term)
+};
+
 class CostTerm {
  public:
   virtual ~CostTerm() = default;
+  // The flat description of this term; a term without one makes StageCost
+  // fall back to the virtual calls.
+  virtual bool spec(TermSpec&) const { return false; }
   virtual std::string name() const = 0;
   virtual double value(const XRef& x, const VehControl& u, int self) const = 0;
   // Adds w * gradient and w * Hessian into q and returns the unweighted value.
   virtual double accumulate(const XRef& x, const VehControl& u, int self, double w,
                             QuadRefs& q) const = 0;
-};
-
-// Value, first and second derivative of a function of one variable.
-struct Scalar3 {
-  double f = 0.0, df = 0.0, ddf = 0.0;
 };
 
 // A term that is a function of one entry of the player's own state or control,
@@ -56,6 +70,16 @@ class ScalarTerm : public CostTerm {
   double accumulate(const XRef& x, const VehControl& u, int self, double w,
                     QuadRefs& q) const override;
   virtual Scalar3 eval(double s) const = 0;
+
+ protected:
+  TermSpec scalar_spec(TermSpec::Kind kind) const {
+    TermSpec t;
+    t.kind = kind;
+    t.from_state = src_ == Source::State;
+    t.index = index_;
+    t.gate_px = gate_px_;
+    return t;
+  }
 
  private:
   bool active(const XRef& x, int self) const { return x(kNx * self + PX) >= gate_px_; }
@@ -74,6 +98,11 @@ class SquareTerm : public ScalarTerm {
   SquareTerm(std::string name, Source src, int index, double ref, double gate_px = -1e300)
       : ScalarTerm(std::move(name), src, index, gate_px), ref_(ref) {}
   Scalar3 eval(double s) const override;
+  bool spec(TermSpec& t) const override {
+    t = scalar_spec(TermSpec::Kind::Square);
+    t.a = ref_;
+    return true;
+  }
 
  private:
   double ref_;
@@ -86,6 +115,12 @@ class ExpBarrierTerm : public ScalarTerm {
   ExpBarrierTerm(std::string name, Source src, int index, double limit, bool below)
       : ScalarTerm(std::move(name), src, index), limit_(limit), below_(below) {}
   Scalar3 eval(double s) const override;
+  bool spec(TermSpec& t) const override {
+    t = scalar_spec(TermSpec::Kind::ExpBarrier);
+    t.a = limit_;
+    t.below = below_;
+    return true;
+  }
 
  private:
   double limit_;
@@ -98,6 +133,11 @@ class ControlBoxBarrierTerm : public ScalarTerm {
   ControlBoxBarrierTerm(std::string name, int index, double lo, double hi, double q1, double q2)
       : ScalarTerm(std::move(name), Source::Control, index), lo_(lo), hi_(hi), q1_(q1), q2_(q2) {}
   Scalar3 eval(double s) const override;
+  bool spec(TermSpec& t) const override {
+    t = scalar_spec(TermSpec::Kind::ControlBox);
+    t.a = lo_, t.b = hi_, t.c = q1_, t.d = q2_;
+    return true;
+  }
 
  private:
   double lo_, hi_, q1_, q2_;
@@ -110,6 +150,11 @@ class LaneRewardTerm : public ScalarTerm {
   LaneRewardTerm(std::string name, double ref, double width, double gate_px)
       : ScalarTerm(std::move(name), Source::State, PY, gate_px), ref_(ref), width_(width) {}
   Scalar3 eval(double s) const override;
+  bool spec(TermSpec& t) const override {
+    t = scalar_spec(TermSpec::Kind::LaneReward);
+    t.a = ref_, t.b = width_;
+    return true;
+  }
 
  private:
   double ref_, width_;
@@ -124,6 +169,12 @@ class ProximityTerm : public CostTerm {
   double value(const XRef& x, const VehControl& u, int self) const override;
   double accumulate(const XRef& x, const VehControl& u, int self, double w,
                     QuadRefs& q) const override;
+  bool spec(TermSpec& t) const override {
+    t = TermSpec{};
+    t.kind = TermSpec::Kind::Proximity;
+    t.a = d_prox_, t.b = cap_;
+    return true;
+  }
 
  private:
   double d_prox_, cap_;
@@ -137,6 +188,12 @@ class ObstacleTerm : public CostTerm {
   double value(const XRef& x, const VehControl& u, int self) const override;
   double accumulate(const XRef& x, const VehControl& u, int self, double w,
                     QuadRefs& q) const override;
+  bool spec(TermSpec& t) const override {
+    t = TermSpec{};
+    t.kind = TermSpec::Kind::Obstacles;
+    t.circles = &circles_;
+    return true;
+  }
 
  private:
   std::vector<Circle> circles_;

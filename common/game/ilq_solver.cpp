@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "cost/stage_cost.hpp"
 #include "game/lq_game.hpp"
 
 namespace og {
@@ -35,6 +36,7 @@ class Engine final : public IlqSolver::Engine {
       throw std::invalid_argument("IlqSolver: " + std::to_string(np_) + " player costs but " +
                                   std::to_string(set_.vehicles.size()) + " vehicle models");
     }
+    for (const PlayerCost& c : costs_) flat_.emplace_back(c);
     stages_.resize(K_);
     sols_.resize(K_);
     for (auto& st : stages_) Lq::resize_stage(st, nx_, np_);
@@ -151,7 +153,7 @@ class Engine final : public IlqSolver::Engine {
         t.u[k].template segment<kNu>(kNu * i) = set_.vehicles[i].clip(u);
       }
       for (int i = 0; i < np_; ++i) {
-        t.cost(i) += costs_[i].value(t.x[k], t.u[k].template segment<kNu>(kNu * i), i);
+        t.cost(i) += flat_[i].value(t.x[k], VehControl(t.u[k].template segment<kNu>(kNu * i)), i);
       }
       joint_step(set_.vehicles, t.x[k], t.u[k], set_.dt, t.x[k + 1]);
     }
@@ -173,8 +175,7 @@ class Engine final : public IlqSolver::Engine {
         st.A.template block<kNx, kNx>(kNx * i, kNx * i) = Ablk_;
         st.B[i].setZero();
         st.B[i].template block<kNx, kNu>(kNx * i, 0) = Bblk_;
-        QuadRefs q{st.l[i], st.Q[i], st.r[i], st.R[i]};
-        costs_[i].quadratise(op_.x[k], ui, i, q);
+        flat_[i].quadratise(op_.x[k], ui, i, st.l[i], st.Q[i], st.r[i], st.R[i]);
       }
     }
   }
@@ -194,6 +195,7 @@ class Engine final : public IlqSolver::Engine {
 
   IlqSettings set_;
   std::vector<PlayerCost> costs_;
+  std::vector<StageCost> flat_;  // the same costs in flat form, for the loops
   int np_, nx_, K_;
   std::vector<typename Lq::Stage> stages_;
   std::vector<typename Lq::Solution> sols_;

@@ -13,6 +13,7 @@
 
 #include "cost/cost_terms.hpp"
 #include "cost/player_cost.hpp"
+#include "cost/stage_cost.hpp"
 #include "episode/problem.hpp"
 #include "scenario/scenario.hpp"
 
@@ -468,4 +469,150 @@ TEST(PlayerCost, RewardFormAddsTheSameCentringTermForEveryBooth) {
 }
 
 }  // namespace
+// ------------------------------------------------------------- StageCost
+
+// Bitwise equality (== on every entry, so -0 == +0) of the flat StageCost
+// with PlayerCost, at random states over the whole road and at points inside
+// station circles and close to other cars, for every shipped cost form.
+void expect_stage_cost_equals_player_cost(const Scenario& s, int samples, unsigned seed) {
+  const int n = s.num_vehicles();
+  const int nx = kNx * n;
+  const GameSpec spec = game_spec(s);
+  const std::vector<Circle> circles = s.geometry.all_circles();
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  for (int t = 0; t < samples; ++t) {
+    VectorXd x(nx);
+    for (int i = 0; i < n; ++i) {
+      x(kNx * i + PX) = -5.0 + 100.0 * U(gen);
+      x(kNx * i + PY) = s.geometry.road_y_min - 2.0 +
+                        (s.geometry.road_y_max - s.geometry.road_y_min + 4.0) * U(gen);
+      x(kNx * i + PHI) = -0.6 + 1.2 * U(gen);
+      x(kNx * i + V) = -0.5 + 5.0 * U(gen);
+    }
+    if (t % 3 == 1 && !circles.empty()) {  // car 0 inside (or at the rim of) a circle
+      const Circle& c = circles[gen() % circles.size()];
+      x(PX) = c.cx + c.radius * (2.0 * U(gen) - 1.0);
+      x(PY) = c.cy + c.radius * (2.0 * U(gen) - 1.0);
+    }
+    if (t % 3 == 2 && n > 1) {  // car 1 close to car 0
+      x(kNx + PX) = x(PX) + 3.0 * (2.0 * U(gen) - 1.0);
+      x(kNx + PY) = x(PY) + 3.0 * (2.0 * U(gen) - 1.0);
+    }
+    if (t % 7 == 3 && !circles.empty()) x(PX) = circles[0].cx + circles[0].radius;  // a rim
+    const VehControl u(-3.0 + 5.0 * U(gen), -0.2 + 0.4 * U(gen));
+    for (int i = 0; i < n; ++i) {
+      for (const PlayerCost& pc : spec.option_costs[i]) {
+        const StageCost sc(pc);
+        ASSERT_TRUE(sc.flat());
+        EXPECT_EQ(sc.value(x, u, i), pc.value(x, u, i)) << s.name << " sample " << t;
+        VectorXd lx = VectorXd::Constant(nx, 7.0), lx2 = lx;
+        MatrixXd lxx = MatrixXd::Constant(nx, nx, -3.0), lxx2 = lxx;
+        VehControl lu(5.0, 5.0), lu2 = lu;
+        Mat2 luu = Mat2::Constant(9.0), luu2 = luu;
+        const double v1 = pc.quadratise(x, u, i, QuadRefs{lx, lxx, lu, luu});
+        const double v2 = sc.quadratise(x, u, i, lx2, lxx2, lu2, luu2);
+        EXPECT_EQ(v1, v2) << s.name << " sample " << t;
+        EXPECT_TRUE(lx == lx2) << s.name << " sample " << t;
+        EXPECT_TRUE(lxx == lxx2) << s.name << " sample " << t;
+        EXPECT_TRUE(lu == lu2) << s.name << " sample " << t;
+        EXPECT_TRUE(luu == luu2) << s.name << " sample " << t;
+        // the same with the fixed-size types the solver uses
+        if (n == 2) {
+          const Eigen::Matrix<double, 8, 1> xf = x;
+          Eigen::Matrix<double, 8, 1> lxf;
+          Eigen::Matrix<double, 8, 8> lxxf;
+          EXPECT_EQ(sc.value(xf, u, i), pc.value(x, u, i));
+          EXPECT_EQ(sc.quadratise(xf, u, i, lxf, lxxf, lu2, luu2), v1);
+          EXPECT_TRUE(lxf == lx && lxxf == lxx);
+        }
+      }
+    }
+  }
+}
+
+TEST(StageCost, EqualsPlayerCostBitForBitOnEveryShippedScenario) {
+  for (const char* f : {"e1_homogeneous.yaml", "e1_homogeneous_robust.yaml",
+                        "e2_heterogeneous.yaml", "three_cars.yaml", "three_cars_robust.yaml"}) {
+    expect_stage_cost_equals_player_cost(load_scenario_file(scenario_path(f)), 600, 7);
+  }
+}
+
+TEST(StageCost, RewardFormEqualsPlayerCostBitForBit) {
+  Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
+  s.costs.lane_form = LaneCostForm::Reward;
+  s.costs.lane_centering = 0.4;
+  expect_stage_cost_equals_player_cost(s, 300, 11);
+}
+
+// A term without a flat form: StageCost falls back to the virtual calls.
+class ConstantTerm : public CostTerm {
+ public:
+  std::string name() const override { return "constant"; }
+  double value(const XRef&, const VehControl&, int) const override { return 2.0; }
+  double accumulate(const XRef&, const VehControl&, int, double, QuadRefs&) const override {
+    return 2.0;
+  }
+};
+
+TEST(StageCost, FallsBackToTheVirtualTermsForAnUnknownTerm) {
+  const Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
+  PlayerCost pc = player_cost(s, 0, 0);
+  pc.add(3.0, std::make_shared<ConstantTerm>());
+  const StageCost sc(pc);
+  EXPECT_FALSE(sc.flat());
+  const VectorXd x = two_cars(52.0, 1.5, 0.15, 1.5, 56.0, -2.0, -0.2, 2.4);
+  const VehControl u(0.5, -0.07);
+  EXPECT_EQ(sc.value(x, u, 0), pc.value(x, u, 0));
+  VectorXd lx(8);
+  MatrixXd lxx(8, 8);
+  VehControl lu;
+  Mat2 luu;
+  EXPECT_EQ(sc.quadratise(x, u, 0, lx, lxx, lu, luu), pc.value(x, u, 0));
+}
+
+// The flat form's gradient and Hessian against finite differences of its own
+// value, at the E1 points of the PlayerCost test and inside station circles
+// of the three-car station.
+TEST(StageCost, QuadratiseMatchesFiniteDifferences) {
+  for (const char* f : {"e1_homogeneous.yaml", "three_cars.yaml"}) {
+    const Scenario s = load_scenario_file(scenario_path(f));
+    const int n = s.num_vehicles();
+    const int nx = kNx * n;
+    const std::vector<Circle> circles = s.geometry.all_circles();
+    std::mt19937 gen(5);
+    std::uniform_real_distribution<double> U(-1.0, 1.0);
+    for (int t = 0; t < 6; ++t) {
+      VectorXd x(nx);
+      for (int i = 0; i < n; ++i) {
+        x.segment<kNx>(kNx * i) << 35.0 + 5.0 * i + U(gen), 3.0 + 2.0 * i + U(gen),
+            0.2 * U(gen), 1.5 + 0.3 * U(gen);
+      }
+      const Circle& c = circles[(3 * t) % circles.size()];
+      x(PX) = c.cx + 0.6 * c.radius * U(gen);  // car 0 inside a circle
+      x(PY) = c.cy + 0.6 * c.radius * U(gen);
+      const VehControl u(0.5 * U(gen), 0.08 * U(gen));
+      for (int self = 0; self < n; ++self) {
+        const StageCost sc(game_spec(s).option_costs[self][t % 2]);
+        VectorXd lx(nx);
+        MatrixXd lxx(nx, nx);
+        VehControl lu;
+        Mat2 luu;
+        sc.quadratise(x, u, self, lx, lxx, lu, luu);
+        VectorXd grad(nx + kNu);
+        grad << lx, lu;
+        MatrixXd hess = MatrixXd::Zero(nx + kNu, nx + kNu);
+        hess.topLeftCorner(nx, nx) = lxx;
+        hess.bottomRightCorner(kNu, kNu) = luu;
+        const StackedFn fn = [&](const VectorXd& y) {
+          return sc.value(y.head(nx), VehControl(y.tail<kNu>()), self);
+        };
+        compare_with_fd(fn, stack(x, u), grad, hess,
+                        std::string(f) + " sample " + std::to_string(t) + " player " +
+                            std::to_string(self));
+      }
+    }
+  }
+}
+
 }  // namespace og

@@ -1,0 +1,40 @@
+#include "cost/stage_cost.hpp"
+
+#include <numeric>
+
+namespace og {
+
+StageCost::StageCost(const PlayerCost& pc) {
+  for (const auto& [w, term] : pc.terms()) {
+    TermSpec s;
+    if (!term->spec(s)) {
+      terms_.clear();
+      obstacles_.clear();
+      fallback_ = pc;
+      return;
+    }
+    Term t{s.kind, w, s.from_state, s.index, s.gate_px, s.a, s.b, s.c, s.d, s.below, -1};
+    if (s.kind == TermSpec::Kind::Obstacles) {
+      Obstacles o;
+      o.circles = *s.circles;
+      const int n = static_cast<int>(o.circles.size());
+      o.order.resize(n);
+      std::iota(o.order.begin(), o.order.end(), 0);
+      std::stable_sort(o.order.begin(), o.order.end(),
+                       [&](int i, int j) { return o.circles[i].cx < o.circles[j].cx; });
+      double rmax = 0.0;
+      for (int i : o.order) {
+        o.sorted_cx.push_back(o.circles[i].cx);
+        rmax = std::max(rmax, std::abs(o.circles[i].radius));
+      }
+      // a relative and an absolute margin far above the rounding of the
+      // distance test, so that a circle left out is surely not entered
+      o.reach = rmax * (1.0 + 1e-9) + 1e-6;
+      t.obstacles = static_cast<int>(obstacles_.size());
+      obstacles_.push_back(std::move(o));
+    }
+    terms_.push_back(t);
+  }
+}
+
+}  // namespace og

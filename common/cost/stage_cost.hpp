@@ -1,0 +1,273 @@
+// A player's stage cost in flat form for the solver's inner loops: the terms
+// of a PlayerCost as plain records evaluated by a switch (no virtual call, no
+// Eigen::Ref, no allocation), templated on the state vector and matrix types
+// so the iLQ engine's fixed-size vectors are read directly.
+//
+// It gives the same bits as PlayerCost: the terms are visited in the same
+// order, through the same arithmetic (term_math.hpp), with the same
+// summation order. One shortcut is exact too: a station circle whose centre
+// is farther than its radius from the car in x contributes the constant 1
+// and no derivative; such circles are found by a sorted-x search instead of
+// being visited one by one (their 1s are added in the same order).
+#pragma once
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "cost/player_cost.hpp"
+#include "cost/term_math.hpp"
+
+namespace og {
+
+class StageCost {
+ public:
+  StageCost() = default;
+  explicit StageCost(const PlayerCost& pc);
+
+  // PlayerCost::value
+  template <class X>
+  double value(const X& x, const VehControl& u, int self) const;
+
+  // PlayerCost::quadratise: sets lx, lxx, lu, luu to the gradient and
+  // Hessian at (x, u) and returns the value.
+  template <class X, class LX, class LXX>
+  double quadratise(const X& x, const VehControl& u, int self, LX& lx, LXX& lxx, VehControl& lu,
+                    Mat2& luu) const;
+
+  // false: some term has no flat form and the virtual calls are used
+  bool flat() const { return fallback_.terms().empty(); }
+
+ private:
+  struct Term {
+    TermSpec::Kind kind;
+    double w;
+    bool from_state;
+    int index;
+    double gate_px;
+    double a, b, c, d;
+    bool below;
+    int obstacles;  // index into obstacles_
+  };
+  struct Obstacles {
+    std::vector<Circle> circles;  // in the term's order
+    std::vector<double> sorted_cx;
+    std::vector<int> order;  // circles[order[s]].cx = sorted_cx[s]
+    double reach = 0.0;      // largest radius plus a margin
+  };
+
+  static Scalar3 scalar(const Term& t, double s) {
+    switch (t.kind) {
+      case TermSpec::Kind::Square: return term_math::square(s, t.a);
+      case TermSpec::Kind::ExpBarrier: return term_math::exp_barrier(s, t.a, t.below);
+      case TermSpec::Kind::ControlBox: return term_math::control_box(s, t.a, t.b, t.c, t.d);
+      default: return term_math::lane_reward(s, t.a, t.b);
+    }
+  }
+
+  // Calls f(i) for the circles that may hold px, in ascending i; every other
+  // circle has |px - cx| > radius (by a margin far above rounding), so the
+  // car is outside it. Visits them all if px is not a number or too many
+  // circles are near.
+  template <class F>
+  static void for_each_near(const Obstacles& o, double px, F&& f) {
+    const int total = static_cast<int>(o.circles.size());
+    const double reach = o.reach + 1e-12 * std::abs(px);
+    const double lo = px - reach, hi = px + reach;
+    constexpr int kMaxNear = 32;
+    int idx[kMaxNear];
+    int n = -1;
+    if (lo == lo && hi == hi) {
+      const auto b = std::lower_bound(o.sorted_cx.begin(), o.sorted_cx.end(), lo);
+      const auto e = std::upper_bound(b, o.sorted_cx.end(), hi);
+      if (e - b <= kMaxNear) {
+        n = 0;
+        for (auto it = b; it != e; ++it) idx[n++] = o.order[it - o.sorted_cx.begin()];
+        std::sort(idx, idx + n);
+      }
+    }
+    if (n < 0) {
+      for (int i = 0; i < total; ++i) f(i);
+    } else {
+      for (int s = 0; s < n; ++s) f(idx[s]);
+    }
+  }
+
+  template <class X>
+  double obstacles_value(const Obstacles& o, const X& x, int self) const;
+  template <class X, class LX, class LXX>
+  double obstacles_accumulate(const Obstacles& o, const X& x, int self, double w, LX& lx,
+                              LXX& lxx) const;
+
+  std::vector<Term> terms_;
+  std::vector<Obstacles> obstacles_;
+  PlayerCost fallback_;               // the whole cost when a term is not flat
+};
+
+// ------------------------------------------------------------ implementation
+
+// Adds `ones` circles that each contribute exactly 1 to `sum`: while every
+// addend so far was 1 the sum is an exact integer and adding them at once is
+// exact; afterwards each 1 is added on its own, as the term-by-term loop does.
+inline void add_unit_values(double& sum, bool& integral, int ones) {
+  if (integral) {
+    sum += static_cast<double>(ones);
+  } else {
+    for (int k = 0; k < ones; ++k) sum += 1.0;
+  }
+}
+
+template <class X>
+double StageCost::obstacles_value(const Obstacles& o, const X& x, int self) const {
+  const Eigen::Vector2d p(x(kNx * self + PX), x(kNx * self + PY));
+  double sum = 0.0;
+  bool integral = true;
+  int next = 0;
+  for_each_near(o, p(0), [&](int i) {
+    const Circle& c = o.circles[i];
+    add_unit_values(sum, integral, i - next);
+    next = i + 1;
+    const double d2 = (p - Eigen::Vector2d(c.cx, c.cy)).squaredNorm();
+    if (d2 >= c.radius * c.radius) {
+      add_unit_values(sum, integral, 1);
+    } else {
+      sum += term_math::inside_penalty(std::sqrt(d2), c.radius, 1e300).f;
+      integral = false;
+    }
+  });
+  add_unit_values(sum, integral, static_cast<int>(o.circles.size()) - next);
+  return sum;
+}
+
+template <class X, class LX, class LXX>
+double StageCost::obstacles_accumulate(const Obstacles& o, const X& x, int self, double w,
+                                       LX& lx, LXX& lxx) const {
+  const Eigen::Vector2d p(x(kNx * self + PX), x(kNx * self + PY));
+  const int a = kNx * self;
+  double sum = 0.0;
+  bool integral = true;
+  int next = 0;
+  // A circle the car is outside of adds w * 0 to the gradient and Hessian
+  // entries: that changes nothing but the sign of a zero (-0 + 0 = +0), and
+  // only the first of a run does even that.
+  const auto outside = [&](int count) {
+    add_unit_values(sum, integral, count);
+    if (count > 0) {
+      const Eigen::Vector2d zg = w * Eigen::Vector2d::Zero();
+      const Eigen::Matrix2d zh = w * Eigen::Matrix2d::Zero();
+      lx.template segment<2>(a) += zg;
+      lxx.template block<2, 2>(a, a) += zh;
+    }
+  };
+  for_each_near(o, p(0), [&](int i) {
+    const Circle& c = o.circles[i];
+    outside(i - next);
+    next = i + 1;
+    const Eigen::Vector2d diff = p - Eigen::Vector2d(c.cx, c.cy);
+    const double d = diff.norm();
+    const Scalar3 g = term_math::inside_penalty(d, c.radius, 1e300);
+    if (g.f == 1.0 && g.df == 0.0 && g.ddf == 0.0) {
+      outside(1);
+      return;
+    }
+    sum += g.f;
+    integral = false;
+    const term_math::DistanceDerivs dd = term_math::through_distance(diff, d, g);
+    lx.template segment<2>(a) += w * dd.grad;
+    lxx.template block<2, 2>(a, a) += w * dd.hess;
+  });
+  outside(static_cast<int>(o.circles.size()) - next);
+  return sum;
+}
+
+template <class X>
+double StageCost::value(const X& x, const VehControl& u, int self) const {
+  if (!flat()) return fallback_.value(x, u, self);
+  double sum = 0.0;
+  for (const Term& t : terms_) {
+    double v = 0.0;
+    switch (t.kind) {
+      case TermSpec::Kind::Proximity: {
+        const int n = static_cast<int>(x.size()) / kNx;
+        const Eigen::Vector2d pi(x(kNx * self + PX), x(kNx * self + PY));
+        for (int j = 0; j < n; ++j) {
+          if (j == self) continue;
+          const Eigen::Vector2d pj(x(kNx * j + PX), x(kNx * j + PY));
+          v += 2.0 * term_math::inside_penalty((pi - pj).norm(), t.a, t.b).f;
+        }
+        break;
+      }
+      case TermSpec::Kind::Obstacles: v = obstacles_value(obstacles_[t.obstacles], x, self); break;
+      default:
+        if (x(kNx * self + PX) >= t.gate_px) {
+          v = scalar(t, t.from_state ? x(kNx * self + t.index) : u(t.index)).f;
+        }
+    }
+    sum += t.w * v;
+  }
+  return sum;
+}
+
+template <class X, class LX, class LXX>
+double StageCost::quadratise(const X& x, const VehControl& u, int self, LX& lx, LXX& lxx,
+                             VehControl& lu, Mat2& luu) const {
+  if (!flat()) {
+    Eigen::Ref<Eigen::VectorXd> rx(lx);
+    Eigen::Ref<Eigen::MatrixXd> rxx(lxx);
+    return fallback_.quadratise(x, u, self, QuadRefs{rx, rxx, lu, luu});
+  }
+  lx.setZero();
+  lxx.setZero();
+  lu.setZero();
+  luu.setZero();
+  double sum = 0.0;
+  for (const Term& t : terms_) {
+    const double w = t.w;
+    double v = 0.0;
+    switch (t.kind) {
+      case TermSpec::Kind::Proximity: {
+        const int n = static_cast<int>(x.size()) / kNx;
+        const Eigen::Vector2d pi(x(kNx * self + PX), x(kNx * self + PY));
+        const int a = kNx * self;
+        for (int j = 0; j < n; ++j) {
+          if (j == self) continue;
+          const Eigen::Vector2d diff = pi - Eigen::Vector2d(x(kNx * j + PX), x(kNx * j + PY));
+          const double d = diff.norm();
+          const Scalar3 g = term_math::inside_penalty(d, t.a, t.b);
+          v += 2.0 * g.f;
+          const term_math::DistanceDerivs dd = term_math::through_distance(diff, d, g);
+          const double ww = 2.0 * w;
+          const int b = kNx * j;
+          lx.template segment<2>(a) += ww * dd.grad;
+          lx.template segment<2>(b) -= ww * dd.grad;
+          lxx.template block<2, 2>(a, a) += ww * dd.hess;
+          lxx.template block<2, 2>(b, b) += ww * dd.hess;
+          lxx.template block<2, 2>(a, b) -= ww * dd.hess;
+          lxx.template block<2, 2>(b, a) -= ww * dd.hess;
+        }
+        break;
+      }
+      case TermSpec::Kind::Obstacles:
+        v = obstacles_accumulate(obstacles_[t.obstacles], x, self, w, lx, lxx);
+        break;
+      default: {
+        if (!(x(kNx * self + PX) >= t.gate_px)) break;
+        const Scalar3 e = scalar(t, t.from_state ? x(kNx * self + t.index) : u(t.index));
+        if (t.from_state) {
+          const int k = kNx * self + t.index;
+          lx(k) += w * e.df;
+          lxx(k, k) += w * e.ddf;
+        } else {
+          lu(t.index) += w * e.df;
+          luu(t.index, t.index) += w * e.ddf;
+        }
+        v = e.f;
+      }
+    }
+    sum += w * v;
+  }
+  return sum;
+}
+
+}  // namespace og
