@@ -19,6 +19,12 @@
 #include "cost/player_cost.hpp"
 #include "cost/term_math.hpp"
 
+#if defined(__GNUC__)
+#define OG_STAGE_INLINE __attribute__((always_inline)) inline
+#else
+#define OG_STAGE_INLINE inline
+#endif
+
 namespace og {
 
 class StageCost {
@@ -57,7 +63,7 @@ class StageCost {
     double reach = 0.0;      // largest radius plus a margin
   };
 
-  static Scalar3 scalar(const Term& t, double s) {
+  OG_STAGE_INLINE static Scalar3 scalar(const Term& t, double s) {
     switch (t.kind) {
       case TermSpec::Kind::Square: return term_math::square(s, t.a);
       case TermSpec::Kind::ExpBarrier: return term_math::exp_barrier(s, t.a, t.below);
@@ -75,6 +81,7 @@ class StageCost {
     const int total = static_cast<int>(o.circles.size());
     const double reach = o.reach + 1e-12 * std::abs(px);
     const double lo = px - reach, hi = px + reach;
+    if (total == 0 || hi < o.sorted_cx.front() || lo > o.sorted_cx.back()) return;  // none near
     constexpr int kMaxNear = 32;
     int idx[kMaxNear];
     int n = -1;
