@@ -4,8 +4,10 @@
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
 
 #include "cost/stage_cost.hpp"
+#include "game/lq_block.hpp"
 #include "game/lq_game.hpp"
 
 namespace og {
@@ -18,6 +20,12 @@ struct IlqSolver::Engine {
 
 namespace {
 
+// A stand-in for BlockLqGame where the player count is not fixed.
+struct NoBlockLqGame {
+  struct Stage {};
+  struct Workspace {};
+};
+
 // NP players with fixed-size Eigen types for NP <= 4 (Eigen::Dynamic beyond).
 // All buffers are sized in the constructor; solve() allocates nothing.
 template <int NP>
@@ -27,19 +35,27 @@ class Engine final : public IlqSolver::Engine {
   using VecX = typename Lq::VecX;
   using MatX = typename Lq::MatX;
   using VecUJ = typename Lq::VecY;  // joint control (kNu per player)
+  // With a fixed player count the LQ step keeps only the vehicles' blocks of
+  // the dynamics Jacobians (the same bits as the dense step, lq_block.hpp).
+  static constexpr bool kBlock = NP != Eigen::Dynamic;
+  using Blk = std::conditional_t<kBlock, BlockLqGame<kBlock ? NP : 1>, NoBlockLqGame>;
 
  public:
   Engine(const IlqSettings& s, std::vector<PlayerCost> costs)
       : set_(s), costs_(std::move(costs)), np_(static_cast<int>(costs_.size())),
-        nx_(kNx * np_), K_(s.solver.horizon), ws_(nx_, np_) {
+        nx_(kNx * np_), K_(s.solver.horizon), ws_(kBlock ? 0 : nx_, kBlock ? 0 : np_) {
     if (static_cast<int>(set_.vehicles.size()) != np_) {
       throw std::invalid_argument("IlqSolver: " + std::to_string(np_) + " player costs but " +
                                   std::to_string(set_.vehicles.size()) + " vehicle models");
     }
     for (const PlayerCost& c : costs_) flat_.emplace_back(c);
-    stages_.resize(K_);
+    if constexpr (kBlock) {
+      bstages_.resize(K_);
+    } else {
+      stages_.resize(K_);
+      for (auto& st : stages_) Lq::resize_stage(st, nx_, np_);
+    }
     sols_.resize(K_);
-    for (auto& st : stages_) Lq::resize_stage(st, nx_, np_);
     for (auto& so : sols_) Lq::resize_solution(so, nx_, np_);
     op_.init(nx_, np_, K_);
     cand_.init(nx_, np_, K_);
@@ -85,7 +101,12 @@ class Engine final : public IlqSolver::Engine {
     double prev_social = op_.social;
     for (int it = 0; it < set_.solver.iterations; ++it) {
       linearise();
-      const LqStatus lq = Lq::solve(stages_, sols_, set_.keep_control_gradient, ws_);
+      LqStatus lq;
+      if constexpr (kBlock) {
+        lq = Blk::solve(bstages_, sols_, set_.keep_control_gradient, bws_);
+      } else {
+        lq = Lq::solve(stages_, sols_, set_.keep_control_gradient, ws_);
+      }
       if (!lq) {
         if (std::isfinite(best_social)) break;  // keep the best point found so far
         std::snprintf(lq_error_, sizeof lq_error_,
@@ -165,6 +186,18 @@ class Engine final : public IlqSolver::Engine {
 
   // Linear dynamics and quadratic costs about the operating point op_.
   void linearise() {
+    if constexpr (kBlock) {
+      for (int k = 0; k < K_; ++k) {
+        auto& st = bstages_[k];
+        for (int i = 0; i < np_; ++i) {
+          const VehControl ui = op_.u[k].template segment<kNu>(kNu * i);
+          vehicle_step_jacobians(set_.vehicles[i], op_.x[k].template segment<kNx>(kNx * i), ui,
+                                 set_.dt, st.A[i], st.B[i]);
+          flat_[i].quadratise(op_.x[k], ui, i, st.l[i], st.Q[i], st.r[i], st.R[i]);
+        }
+      }
+      return;
+    }
     for (int k = 0; k < K_; ++k) {
       auto& st = stages_[k];
       st.A.setZero();
@@ -197,7 +230,9 @@ class Engine final : public IlqSolver::Engine {
   std::vector<PlayerCost> costs_;
   std::vector<StageCost> flat_;  // the same costs in flat form, for the loops
   int np_, nx_, K_;
-  std::vector<typename Lq::Stage> stages_;
+  std::vector<typename Lq::Stage> stages_;     // dense LQ step (player count not fixed)
+  std::vector<typename Blk::Stage> bstages_;  // block LQ step
+  typename Blk::Workspace bws_;
   std::vector<typename Lq::Solution> sols_;
   typename Lq::Workspace ws_;
   Trajectory op_, cand_, best_cand_;

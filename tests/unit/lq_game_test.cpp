@@ -3,6 +3,7 @@
 // vector problem against the textbook discrete LQR recursion, and singular
 // or non-finite data.
 #include "game/lq_game.hpp"
+#include "game/lq_block.hpp"
 
 #include <gtest/gtest.h>
 
@@ -390,4 +391,97 @@ TEST(LqGameFailure, EmptyHorizonIsTrivial) {
 }
 
 }  // namespace
+// ------------------------------------------------ block-structured joint system
+
+// Random stages of the joint system: per vehicle a kNx x kNx block of A and
+// the vehicle's rows of B_i, either shaped like the kinematic model's
+// Jacobians (vehicle_like: identity plus five entries, two nonzeros in B) or
+// fully dense blocks; random symmetric Q_i, positive R_i.
+template <int NP>
+std::vector<typename BlockLqGame<NP>::Stage> random_block_stages(int K, bool vehicle_like,
+                                                                   unsigned seed) {
+  using G = BlockLqGame<NP>;
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  std::vector<typename G::Stage> st(K);
+  for (auto& s : st) {
+    for (int i = 0; i < NP; ++i) {
+      if (vehicle_like) {
+        VehicleParams p;
+        VehState x;
+        x << 30.0 * U(gen), 4.0 * U(gen), 0.3 * U(gen), 3.0 + U(gen);
+        vehicle_step_jacobians(p, x, VehControl(U(gen), 0.1 * U(gen)), 0.2, s.A[i], s.B[i]);
+      } else {
+        s.A[i] = VehA::Identity() + 0.3 * VehA::NullaryExpr([&] { return U(gen); });
+        s.B[i] = 0.5 * VehB::NullaryExpr([&] { return U(gen); });
+      }
+      const typename G::MatX M = G::MatX::NullaryExpr([&] { return U(gen); });
+      s.Q[i] = M.transpose() * M;
+      s.Q[i].diagonal().array() += 0.1;
+      s.l[i] = G::VecX::NullaryExpr([&] { return U(gen); });
+      s.R[i] << 2.0 + U(gen), 0.1 * U(gen), 0.0, 5.0 + U(gen);
+      s.R[i](1, 0) = s.R[i](0, 1);
+      s.r[i] << U(gen), U(gen);
+    }
+  }
+  return st;
+}
+
+template <int NP>
+void expect_block_equals_dense(bool vehicle_like, bool keep, unsigned seed) {
+  using G = BlockLqGame<NP>;
+  using D = typename G::Dense;
+  const int K = 15;
+  const auto bst = random_block_stages<NP>(K, vehicle_like, seed);
+  std::vector<typename D::Stage> dst(K);
+  for (int k = 0; k < K; ++k) G::to_dense(bst[k], dst[k]);
+  std::vector<typename D::Solution> s1(K), s2(K);
+  for (int k = 0; k < K; ++k) {
+    D::resize_solution(s1[k], G::NX, NP);
+    D::resize_solution(s2[k], G::NX, NP);
+  }
+  typename D::Workspace dw(G::NX, NP);
+  typename G::Workspace bw;
+  ASSERT_TRUE(D::solve(dst, s1, keep, dw));
+  ASSERT_TRUE(G::solve(bst, s2, keep, bw));
+  const std::string what = std::to_string(NP) + " players, " +
+                           (vehicle_like ? "vehicle Jacobians" : "dense blocks") +
+                           (keep ? ", r kept" : ", r dropped") + ", seed " + std::to_string(seed);
+  for (int k = 0; k < K; ++k) {
+    for (int i = 0; i < NP; ++i) {
+      // == on every entry: the same bits up to the sign of a zero
+      EXPECT_TRUE(s1[k].P[i] == s2[k].P[i]) << what << ": P, stage " << k << " player " << i;
+      EXPECT_TRUE(s1[k].alpha[i] == s2[k].alpha[i]) << what << ": alpha, stage " << k;
+      EXPECT_TRUE(s1[k].Z[i] == s2[k].Z[i]) << what << ": Z, stage " << k << " player " << i
+                                            << "\n" << (s1[k].Z[i] - s2[k].Z[i]);
+      EXPECT_TRUE(s1[k].zeta[i] == s2[k].zeta[i]) << what << ": zeta, stage " << k;
+    }
+  }
+}
+
+TEST(BlockLqGame, SameBitsAsTheDenseRecursion) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    for (bool vehicle_like : {true, false}) {
+      for (bool keep : {true, false}) {
+        expect_block_equals_dense<1>(vehicle_like, keep, seed);
+        expect_block_equals_dense<2>(vehicle_like, keep, seed);
+        expect_block_equals_dense<3>(vehicle_like, keep, seed);
+        expect_block_equals_dense<4>(vehicle_like, keep, seed);
+      }
+    }
+  }
+}
+
+TEST(BlockLqGame, SingularSystemIsReportedLikeTheDenseOne) {
+  using G = BlockLqGame<2>;
+  auto st = random_block_stages<2>(3, true, 4);
+  for (auto& s : st) s.R[0].setZero();  // player 1's control is free at the last stage
+  std::vector<G::Solution> sol(3);
+  for (auto& so : sol) G::Dense::resize_solution(so, G::NX, 2);
+  G::Workspace w;
+  const LqStatus s = G::solve(st, sol, true, w);
+  EXPECT_FALSE(s.ok);
+  EXPECT_EQ(s.stage, 2);
+}
+
 }  // namespace og
