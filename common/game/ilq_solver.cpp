@@ -196,19 +196,19 @@ class Engine final : public IlqSolver::Engine {
           flat_[i].quadratise(op_.x[k], ui, i, st.l[i], st.Q[i], st.r[i], st.R[i]);
         }
       }
-      return;
-    }
-    for (int k = 0; k < K_; ++k) {
-      auto& st = stages_[k];
-      st.A.setZero();
-      for (int i = 0; i < np_; ++i) {
-        const VehControl ui = op_.u[k].template segment<kNu>(kNu * i);
-        vehicle_step_jacobians(set_.vehicles[i], op_.x[k].template segment<kNx>(kNx * i), ui,
-                               set_.dt, Ablk_, Bblk_);
-        st.A.template block<kNx, kNx>(kNx * i, kNx * i) = Ablk_;
-        st.B[i].setZero();
-        st.B[i].template block<kNx, kNu>(kNx * i, 0) = Bblk_;
-        flat_[i].quadratise(op_.x[k], ui, i, st.l[i], st.Q[i], st.r[i], st.R[i]);
+    } else {
+      for (int k = 0; k < K_; ++k) {
+        auto& st = stages_[k];
+        st.A.setZero();
+        for (int i = 0; i < np_; ++i) {
+          const VehControl ui = op_.u[k].template segment<kNu>(kNu * i);
+          vehicle_step_jacobians(set_.vehicles[i], op_.x[k].template segment<kNx>(kNx * i), ui,
+                                 set_.dt, Ablk_, Bblk_);
+          st.A.template block<kNx, kNx>(kNx * i, kNx * i) = Ablk_;
+          st.B[i].setZero();
+          st.B[i].template block<kNx, kNu>(kNx * i, 0) = Bblk_;
+          flat_[i].quadratise(op_.x[k], ui, i, st.l[i], st.Q[i], st.r[i], st.R[i]);
+        }
       }
     }
   }

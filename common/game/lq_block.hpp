@@ -61,9 +61,6 @@ struct BlockLqGame {
     MatP RP;
     MatX Zero = MatX::Zero();
     VecX zero = VecX::Zero();
-    int nz[NX * NX];  // per column of F: its nonzero rows
-    int nnz[NX];
-    bool present[NP][NPK];  // per vehicle m: packet p of F's rows meets m's columns
     Eigen::Matrix<double, NX, kNu> Pt;
   };
 
@@ -89,35 +86,103 @@ struct BlockLqGame {
     return (a(0) * b(0) + a(2) * b(2)) + (a(1) * b(1) + a(3) * b(3));
   }
 
-  using Vec4 = Eigen::Matrix<double, kNx, 1>;
+#if defined(__GNUC__)
+#define OG_LQ_INLINE __attribute__((always_inline)) inline
+#else
+#define OG_LQ_INLINE inline
+#endif
 
-  // Vehicle m's rows of column c of Z = F'(Zn F): the tree of packets over k
-  // of F(k, r) ZF(k, c), the even and odd lanes apart, for the four rows r at
-  // once; a packet whose entries of F are all zero for these rows is left out
-  // of the tree (present[p] false). Returns false if every packet is.
-  template <int Start, int Len>
-  struct Tree {
-    static bool run(const bool* present, const MatX& Ft, const MatX& ZF, int row0, int c,
-                    Vec4& even, Vec4& odd) {
-      if constexpr (Len == 1) {
-        if (!present[Start]) return false;
-        even.noalias() = Ft.template block<kNx, 1>(row0, 2 * Start) * ZF(2 * Start, c);
-        odd.noalias() = Ft.template block<kNx, 1>(row0, 2 * Start + 1) * ZF(2 * Start + 1, c);
-        return true;
+  // y = s x and y += s x on N doubles (elementwise, so any vectorisation
+  // gives the same bits)
+  // (every pointer is 16-byte aligned: columns of fixed-size matrices with
+  // an even row count, at even row offsets)
+  template <int N>
+  using MapV = Eigen::Map<Eigen::Matrix<double, N, 1>, Eigen::Aligned16>;
+  template <int N>
+  using MapCV = Eigen::Map<const Eigen::Matrix<double, N, 1>, Eigen::Aligned16>;
+  template <int N>
+  OG_LQ_INLINE static void set_scaled(double* y, const double* x, double s) {
+    MapV<N> yy(y);
+    yy = MapCV<N>(x) * s;
+  }
+  template <int N>
+  OG_LQ_INLINE static void add_scaled(double* y, const double* x, double s) {
+    MapV<N> yy(y);
+    yy += MapCV<N>(x) * s;
+  }
+
+  // The vehicle pattern: every B_j is zero in its vehicle's first two rows
+  // (px, py), as the kinematic model's is. Then rows 4j, 4j+1 of F are zero
+  // outside vehicle j's columns, so of the packets (rows 2p, 2p+1 of F) that
+  // meet vehicle m's columns only the (phi, v) packets of every vehicle and
+  // m's own (px, py) packet can be nonzero.
+  static constexpr bool packet_may_meet(int p, int m) { return p % 2 == 1 || p / 2 == m; }
+  static constexpr bool any_may_meet(int start, int len, int m) {
+    for (int p = start; p < start + len; ++p) {
+      if (packet_may_meet(p, m)) return true;
+    }
+    return false;
+  }
+
+  // Vehicle m's four rows of column c of Z = F'(Zn F) under the vehicle
+  // pattern: the tree of packets over k of F(k, r) ZF(k, c) (Eigen's unrolled
+  // vectorised sum), the even and odd lanes apart, for the four rows at once,
+  // with the packets that are zero for these rows left out.
+  template <int M, int Start, int Len>
+  OG_LQ_INLINE static void tree(const double* Ft, const double* zf, double* even, double* odd) {
+    if constexpr (Len == 1) {
+      set_scaled<kNx>(even, Ft + NX * (2 * Start) + kNx * M, zf[2 * Start]);
+      set_scaled<kNx>(odd, Ft + NX * (2 * Start + 1) + kNx * M, zf[2 * Start + 1]);
+    } else {
+      constexpr int H = Len / 2;
+      constexpr bool a = any_may_meet(Start, H, M), b = any_may_meet(Start + H, Len - H, M);
+      if constexpr (a && b) {
+        alignas(16) double e2[kNx], o2[kNx];
+        tree<M, Start, H>(Ft, zf, even, odd);
+        tree<M, Start + H, Len - H>(Ft, zf, e2, o2);
+        MapV<kNx> ev(even), od(odd);
+        ev += MapCV<kNx>(e2);
+        od += MapCV<kNx>(o2);
+      } else if constexpr (a) {
+        tree<M, Start, H>(Ft, zf, even, odd);
       } else {
-        constexpr int H = Len / 2;
-        Vec4 e2, o2;
-        const bool a = Tree<Start, H>::run(present, Ft, ZF, row0, c, even, odd);
-        const bool b =
-            Tree<Start + H, Len - H>::run(present, Ft, ZF, row0, c, a ? e2 : even, a ? o2 : odd);
-        if (a && b) {
-          even += e2;
-          odd += o2;
-        }
-        return a || b;
+        tree<M, Start + H, Len - H>(Ft, zf, even, odd);
       }
     }
-  };
+  }
+  template <int M>
+  OG_LQ_INLINE static void z_rows(const double* Ft, const double* zf, double* z) {
+    alignas(16) double even[kNx], odd[kNx];
+    tree<M, 0, NPK>(Ft, zf, even, odd);
+    MapV<kNx> zz(z + kNx * M);
+    zz = MapCV<kNx>(even) + MapCV<kNx>(odd);
+    if constexpr (M + 1 < NP) z_rows<M + 1>(Ft, zf, z);
+  }
+
+  // Z = F'(Zn F) under the vehicle pattern. Zn F sums its inner index in
+  // ascending order over the rows of F that may be nonzero in the column.
+  static void ftzf(const MatX& Zn, Workspace& w, MatX& Z) {
+    const double* zn = Zn.data();
+    for (int m = 0; m < NP; ++m) {
+      for (int cc = 0; cc < kNx; ++cc) {
+        const int c = kNx * m + cc;
+        double* zf = w.ZF.data() + NX * c;
+        bool first = true;
+        for (int j = 0; j < NP; ++j) {
+          for (int q = (j == m ? 0 : 2); q < kNx; ++q) {
+            const int k = kNx * j + q;
+            if (first) {
+              set_scaled<NX>(zf, zn + NX * k, w.F(k, c));
+              first = false;
+            } else {
+              add_scaled<NX>(zf, zn + NX * k, w.F(k, c));
+            }
+          }
+        }
+      }
+    }
+    for (int c = 0; c < NX; ++c) z_rows<0>(w.Ft.data(), w.ZF.data() + NX * c, Z.data() + NX * c);
+  }
 
   static LqStatus solve(const std::vector<Stage>& stages, std::vector<Solution>& sol,
                         bool keep_control_gradient, Workspace& w) {
@@ -176,22 +241,13 @@ struct BlockLqGame {
         bj.setZero();
         bj.noalias() -= st.B[j] * out.alpha[j];
       }
+      bool pattern = false;
       if (!last) {
-        // the nonzero rows of every column of F (a structural zero row of
-        // some B_j leaves zeros outside vehicle j's diagonal block)
-        for (int c = 0; c < NX; ++c) {
-          int n = 0;
-          for (int r = 0; r < NX; ++r) {
-            if (w.F(r, c) != 0.0) w.nz[NX * c + n++] = r;
-          }
-          w.nnz[c] = n;
+        pattern = true;
+        for (int j = 0; j < NP; ++j) {
+          pattern = pattern && (st.B[j].template topRows<2>().array() == 0.0).all();
         }
-        w.Ft = w.F.transpose();
-        for (int m = 0; m < NP; ++m) {
-          for (int p = 0; p < NPK; ++p) {
-            w.present[m][p] = (w.F.template block<2, kNx>(2 * p, kNx * m).array() != 0.0).any();
-          }
-        }
+        if (pattern) w.Ft = w.F.transpose();
       }
       for (int i = 0; i < NP; ++i) {
         if (last) {
@@ -200,27 +256,11 @@ struct BlockLqGame {
         } else {
           const MatX& Zn = sol[k + 1].Z[i];
           const VecX& zn = sol[k + 1].zeta[i];
-          // Zn F, its inner index ascending over the nonzero rows of F
-          for (int c = 0; c < NX; ++c) {
-            const int* nz = &w.nz[NX * c];
-            const int n = w.nnz[c];
-            if (n == 0) {
-              w.ZF.col(c).setZero();
-              continue;
-            }
-            w.ZF.col(c) = Zn.col(nz[0]) * w.F(nz[0], c);
-            for (int t = 1; t < n; ++t) w.ZF.col(c) += Zn.col(nz[t]) * w.F(nz[t], c);
-          }
-          // F'(Zn F), column by column, vehicle by vehicle
-          for (int c = 0; c < NX; ++c) {
-            for (int m = 0; m < NP; ++m) {
-              Vec4 even, odd;
-              if (Tree<0, NPK>::run(w.present[m], w.Ft, w.ZF, kNx * m, c, even, odd)) {
-                out.Z[i].template block<kNx, 1>(kNx * m, c) = even + odd;
-              } else {
-                out.Z[i].template block<kNx, 1>(kNx * m, c).setZero();
-              }
-            }
+          if (pattern) {
+            ftzf(Zn, w, out.Z[i]);
+          } else {  // the dense products themselves
+            w.ZF.noalias() = Zn.lazyProduct(w.F);
+            out.Z[i].noalias() = w.F.transpose().lazyProduct(w.ZF);
           }
           out.Z[i] += st.Q[i];
           w.zn = zn;
