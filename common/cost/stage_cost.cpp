@@ -7,12 +7,25 @@ namespace og {
 StageCost::StageCost(const PlayerCost& pc) {
   for (const auto& [w, term] : pc.terms()) {
     TermSpec s;
-    if (!term->spec(s)) {
-      terms_.clear();
-      obstacles_.clear();
+    if (!term->spec(s) || static_cast<int>(terms_.size()) == kMaxFlatTerms) {
+      *this = StageCost();
       fallback_ = pc;
       return;
     }
+    const int pos = static_cast<int>(terms_.size());
+    using K = TermSpec::Kind;
+    if (s.kind == K::Square && s.from_state) {
+      square_state_.push_back({pos, s.index, s.a, s.gate_px});
+    } else if (s.kind == K::Square) {
+      square_control_.push_back({pos, s.index, s.a, s.gate_px});
+    } else if (s.kind == K::ExpBarrier && s.from_state) {
+      barrier_state_.push_back({pos, s.index, s.a, s.gate_px, s.below});
+    } else if (s.kind == K::ControlBox && !s.from_state) {
+      box_control_.push_back({pos, s.index, s.a, s.b, s.c, s.d, s.gate_px});
+    } else {
+      other_.push_back(pos);
+    }
+    weights_.push_back(w);
     Term t{s.kind, w, s.from_state, s.index, s.gate_px, s.a, s.b, s.c, s.d, s.below, -1};
     if (s.kind == TermSpec::Kind::Obstacles) {
       Obstacles o;

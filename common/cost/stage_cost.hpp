@@ -42,8 +42,10 @@ class StageCost {
   double quadratise(const X& x, const VehControl& u, int self, LX& lx, LXX& lxx, VehControl& lu,
                     Mat2& luu) const;
 
-  // false: some term has no flat form and the virtual calls are used
+  // false: some term has no flat form (or there are more than
+  // kMaxFlatTerms) and the virtual calls are used
   bool flat() const { return fallback_.terms().empty(); }
+  static constexpr int kMaxFlatTerms = 64;
 
  private:
   struct Term {
@@ -107,7 +109,32 @@ class StageCost {
   double obstacles_accumulate(const Obstacles& o, const X& x, int self, double w, LX& lx,
                               LXX& lxx) const;
 
+  // value(): the terms by kind (pos = the term's place in terms_)
+  struct SquareOnState {
+    int pos, index;
+    double ref, gate_px;
+  };
+  struct SquareOnControl {
+    int pos, index;
+    double ref, gate_px;
+  };
+  struct BarrierOnState {
+    int pos, index;
+    double limit, gate_px;
+    bool below;
+  };
+  struct BoxOnControl {
+    int pos, index;
+    double lo, hi, q1, q2, gate_px;
+  };
+  std::vector<SquareOnState> square_state_;
+  std::vector<SquareOnControl> square_control_;
+  std::vector<BarrierOnState> barrier_state_;
+  std::vector<BoxOnControl> box_control_;
+  std::vector<int> other_;  // every other term
+
   std::vector<Term> terms_;
+  std::vector<double> weights_;
   std::vector<Obstacles> obstacles_;
   PlayerCost fallback_;               // the whole cost when a term is not flat
 };
@@ -191,13 +218,36 @@ double StageCost::obstacles_accumulate(const Obstacles& o, const X& x, int self,
 template <class X>
 double StageCost::value(const X& x, const VehControl& u, int self) const {
   if (!flat()) return fallback_.value(x, u, self);
-  double sum = 0.0;
-  for (const Term& t : terms_) {
+  // Every term's value into vals[] (kind by kind, the commonest in tight
+  // loops), then the weighted sum in the terms' order.
+  double vals[kMaxFlatTerms];
+  const int a = kNx * self;
+  for (const SquareOnState& t : square_state_) {
+    vals[t.pos] = x(a + PX) >= t.gate_px ? term_math::square(x(a + t.index), t.ref).f : 0.0;
+  }
+  for (const SquareOnControl& t : square_control_) {
+    vals[t.pos] = x(a + PX) >= t.gate_px ? term_math::square(u(t.index), t.ref).f : 0.0;
+  }
+  for (const BarrierOnState& t : barrier_state_) {
+    double v = 0.0;
+    if (x(a + PX) >= t.gate_px) {
+      const double r = x(a + t.index) - t.limit;
+      if (!(t.below ? r >= 0.0 : r <= 0.0)) v = std::exp(r * r);  // exp_barrier's value
+    }
+    vals[t.pos] = v;
+  }
+  for (const BoxOnControl& t : box_control_) {
+    vals[t.pos] = x(a + PX) >= t.gate_px
+                      ? term_math::control_box(u(t.index), t.lo, t.hi, t.q1, t.q2).f
+                      : 0.0;
+  }
+  for (int pos : other_) {
+    const Term& t = terms_[pos];
     double v = 0.0;
     switch (t.kind) {
       case TermSpec::Kind::Proximity: {
         const int n = static_cast<int>(x.size()) / kNx;
-        const Eigen::Vector2d pi(x(kNx * self + PX), x(kNx * self + PY));
+        const Eigen::Vector2d pi(x(a + PX), x(a + PY));
         for (int j = 0; j < n; ++j) {
           if (j == self) continue;
           const Eigen::Vector2d pj(x(kNx * j + PX), x(kNx * j + PY));
@@ -207,12 +257,15 @@ double StageCost::value(const X& x, const VehControl& u, int self) const {
       }
       case TermSpec::Kind::Obstacles: v = obstacles_value(obstacles_[t.obstacles], x, self); break;
       default:
-        if (x(kNx * self + PX) >= t.gate_px) {
-          v = scalar(t, t.from_state ? x(kNx * self + t.index) : u(t.index)).f;
+        if (x(a + PX) >= t.gate_px) {
+          v = scalar(t, t.from_state ? x(a + t.index) : u(t.index)).f;
         }
     }
-    sum += t.w * v;
+    vals[pos] = v;
   }
+  double sum = 0.0;
+  const int n = static_cast<int>(terms_.size());
+  for (int t = 0; t < n; ++t) sum += weights_[t] * vals[t];
   return sum;
 }
 
