@@ -73,3 +73,5 @@ set_tests_properties(shutdown_under_traffic PROPERTIES RUN_SERIAL TRUE)
 # the world's memory under floods of samples it refuses
 og_process_test(flood_memory flood_memory.sh 57)
 set_tests_properties(flood_memory PROPERTIES RUN_SERIAL TRUE)
+# four cars, two booths: the robust model safe and live, the paper's runs through
+og_process_test(four_cars four_cars.sh)
