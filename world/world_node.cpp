@@ -50,7 +50,14 @@ WorldNode::WorldNode(const Scenario& s, const WorldOptions& o, dds::Participant&
   Dds& d = *dds_;
   d.p.size_for(s_.num_vehicles());
   d.state_w = d.p.make_writer(dds::TopicKind::State, dds::kWorldPartition, &d.state_n);
-  d.world_r = d.p.make_reader(dds::TopicKind::State, dds::kWorldPartition, &d.world_n);
+  try {
+    d.world_r = d.p.make_reader(dds::TopicKind::State, dds::kWorldPartition, &d.world_n);
+  } catch (const dds::DdsError& e) {
+    // DDS Security material made before worlds read og/state: no check for
+    // a second world, which the permissions make unlikely anyway
+    spdlog::warn("{}: this world cannot see another world on its domain (remake the security "
+                 "material with deploy/security/make_security.sh)", e.what());
+  }
   for (int v = 0; v < n; ++v) {
     const std::string part = dds::vehicle_partition(v + 1);
     d.announce_n.push_back(std::make_unique<dds::Notifier>(d.wake));
@@ -195,7 +202,7 @@ int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
     if (!referee_.ready(ginod)) return false;
     const int na = n;  // one agent per vehicle
     // our state is read by every agent and by our own world_r
-    return Dds::matched(d.control_n) >= na && d.state_n.matched() >= na + 1 &&
+    return Dds::matched(d.control_n) >= na && d.state_n.matched() >= na + (d.world_r ? 1 : 0) &&
            Dds::matched(d.opinion_n) >= ginod;
   });
   referee_.set_joining(false);
@@ -271,6 +278,7 @@ int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
 // already, or both wait and the other's id is the smaller (a tie both sides
 // break the same way). Otherwise logs it once and returns "".
 std::string WorldNode::other_world(bool waiting) {
+  if (!dds_->world_r) return "";
   for (const auto& m : dds::take_all<og_msgs::WorldState>(dds_->world_r)) {
     const std::string id = dds::str(m.world_id());
     if (id == opt_.world_id) continue;

@@ -229,6 +229,8 @@ EOF
   case "$role" in
     world)
       rule_block publish og_world og/state
+      # another world's state: two worlds on one domain see each other
+      rule_block subscribe og_world og/state
       rule_block subscribe 'og_vehicle*' og/announce og/control og/opinion
       ;;
     car:*)

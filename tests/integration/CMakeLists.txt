@@ -75,3 +75,6 @@ og_process_test(flood_memory flood_memory.sh 57)
 set_tests_properties(flood_memory PROPERTIES RUN_SERIAL TRUE)
 # four cars, two booths: the robust model safe and live, the paper's runs through
 og_process_test(four_cars four_cars.sh)
+# three cars in real time on cores 0-1: every deadline met (timing-sensitive)
+og_process_test(realtime_three_cars realtime_three_cars.sh 58)
+set_tests_properties(realtime_three_cars PROPERTIES RUN_SERIAL TRUE)

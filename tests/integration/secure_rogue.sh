@@ -18,10 +18,10 @@ make_material "$sec" --vehicles 2 --rogue rogue1
 "$SIM" --scenario "$scenario" --out "$WORK/sim" --quiet
 
 # control experiment, no security anywhere: the probe sees the world's states
-# and its (harmless) announcement for a vehicle the scenario does not have
-# matches the agents' readers
+# and its (harmless: refused) announcement for a vehicle the scenario does
+# not have, in vehicle 2's partition, matches the agents' readers there
 start_probe seeing --domain "$domain" --subscribe-state --forge announce --vehicle 3 \
-  --scenario "$scenario"
+  --partition-of 2 --scenario "$scenario"
 wait_probe_up seeing
 timeout -k 5 240 "$ROOT/deploy/launch.sh" --scenario "$scenario" --out "$WORK/plain" \
   --domain "$domain" >"$WORK/plain.log" 2>&1 || { tail -n 30 "$WORK/plain.log"; fail "plain run failed"; }
