@@ -34,7 +34,7 @@ struct GinodAgent::Dds {
 GinodAgent::GinodAgent(const Scenario& s, const AgentOptions& o, dds::Participant& p)
     : s_(s), opt_(o), digest_(scenario_digest(s)), planner_(planning_problem(s)),
       layout_(option_layout(s)), book_(s, o.vehicle),
-      announcers_(kAnnouncersPerVehicle * static_cast<std::size_t>(s.num_vehicles())),
+      announcers_(static_cast<std::size_t>(kAgentsPerVehicle * s.num_vehicles())),
       dds_(std::make_unique<Dds>(p)) {
   const int n = s_.num_vehicles();
   publishes_.assign(n, -1);
@@ -89,12 +89,12 @@ void GinodAgent::poll_announcements() {
         reject(*why);
         continue;
       }
-      if (v < n && !owner_[v].empty() && owner_[v] == id &&
-          !speaks_for(v, owner_participant_[v], v, writer)) {
+      if (speaks_for(v, owner_participant_[v], v, writer)) {
+        dead_.erase(id);
+      } else if (!owner_[v].empty() && owner_[v] == id) {
         reject(fmt::format("agent id '{}' announced by a participant other than the one the "
                            "world registered for vehicle {}", id, v + 1));
       }
-      if (speaks_for(v, owner_participant_[v], v, writer)) dead_.erase(id);
     }
     for (const auto& h : gone) mark_gone(announcers_.lost(dds::key_of(h), false));
   }

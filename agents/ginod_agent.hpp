@@ -76,9 +76,6 @@ class GinodAgent {
   std::set<std::string> dead_;  // agents whose liveliness was lost
   // per vehicle: the participant the world registered for its owner
   std::vector<EndpointKey> owner_participant_;
-  // at most this many announcers per vehicle are tracked (an owner, a
-  // standby, a restart, with room to spare)
-  static constexpr std::size_t kAnnouncersPerVehicle = 4;
   long long rejected_ = 0;         // samples ignored (logged at most 20 a second)
   LogLimit log_limit_;
   std::vector<std::string> owner_;

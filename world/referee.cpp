@@ -79,6 +79,16 @@ void Referee::on_agent_gone(int v, const EndpointKey& key, bool by_writer) {
   }
 }
 
+bool Referee::queue(int v, const Agent& a) {
+  auto& pend = pending_[v];
+  if (pend.size() >= static_cast<std::size_t>(kAgentsPerVehicle) ||
+      std::any_of(pend.begin(), pend.end(), [&](const Agent& p) { return p.id == a.id; })) {
+    return false;
+  }
+  pend.push_back(a);
+  return true;
+}
+
 void Referee::on_agent_back(int v, const EndpointKey& writer) {
   for (auto& [id, a] : agents_) {
     if (a.vehicle != v || a.alive || a.writer != writer) continue;
@@ -87,10 +97,7 @@ void Referee::on_agent_back(int v, const EndpointKey& writer) {
       owner_[v] = id;
       spdlog::info("vehicle {}: agent '{}' joined at step {} (its liveliness returned)", v + 1, id,
                    step_);
-    } else if (owner_[v] != id &&
-               std::none_of(pending_[v].begin(), pending_[v].end(),
-                            [&](const Agent& p) { return p.id == id; })) {
-      pending_[v].push_back(a);
+    } else if (owner_[v] != id && queue(v, a)) {
       spdlog::info("vehicle {}: agent '{}' is back (liveliness returned); agent '{}' drives now, "
                    "so it waits for the vehicle", v + 1, id, owner_[v]);
     }
@@ -135,11 +142,7 @@ void Referee::on_announcement(const AnnouncementMsg& a, int from, const Endpoint
   }
   if (!owner_[v].empty() && owner_[v] != id) {
     // kept: if the current agent turns out to be gone, this one takes over
-    if (pending_[v].size() < static_cast<std::size_t>(kAgentsPerVehicle) &&
-        std::none_of(pending_[v].begin(), pending_[v].end(),
-                     [&](const Agent& p) { return p.id == id; })) {
-      pending_[v].push_back(ag);
-    }
+    queue(v, ag);
     return reject("agent '" + id + "' claims vehicle " + std::to_string(v + 1) +
                   ", which agent '" + owner_[v] + "' already drives");
   }

@@ -29,7 +29,6 @@ struct Counters {
 // counted, and the number left out is logged once the second is over.
 inline constexpr int kRejectionLogsPerSecond = LogLimit::kDefaultPerSecond;
 
-
 // What the world tells the agents of one vehicle.
 struct SlotView {
   std::string agent_id;  // "" while none
@@ -118,6 +117,9 @@ class Referee {
   int step_ = 0;
   bool joining_ = false;
   std::map<std::string, Agent> agents_;
+  // Puts an agent in the line for vehicle v unless it is there already or
+  // the line is full (kAgentsPerVehicle); returns whether it was added.
+  bool queue(int v, const Agent& a);
   std::vector<std::vector<Agent>> pending_;  // per vehicle: claims waiting for it to be free
   struct Early {  // an opinion ahead of its announcement
     OpinionMsg msg;

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <memory>
 #include <sstream>
+#include <type_traits>
 
 #include <fastdds/dds/log/Log.hpp>
 #include <iostream>
@@ -73,9 +74,20 @@ fdds::TypeSupport type_of(TopicKind t) {
 
 }  // namespace
 
+int history_depth(TopicKind t, bool reader) {
+  switch (t) {
+    case TopicKind::Announce:  // the newest sample, kept for late joiners
+    case TopicKind::State:
+      return 1;
+    case TopicKind::Control:
+    case TopicKind::Opinion:
+      return reader ? kReaderDepth : 8;
+  }
+  return 1;
+}
+
 fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles, bool reader) {
   fdds::ResourceLimitsQosPolicy r;
-  int depth = 1;
   switch (t) {
     case TopicKind::Announce:
       r.max_instances = kAgentsPerVehicle;
@@ -86,9 +98,9 @@ fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles, bool re
     case TopicKind::Control:  // keyed by vehicle
     case TopicKind::Opinion:
       r.max_instances = std::max(1, vehicles);
-      depth = reader ? kReaderDepth : 8;
       break;
   }
+  const int depth = history_depth(t, reader);
   r.max_samples_per_instance = depth;
   r.max_samples = r.max_instances * depth;
   r.allocated_samples = std::min(r.max_samples, 16);
@@ -100,30 +112,35 @@ namespace {
 // Built-in QoS (model of deploy/dds/profiles.xml, which may override it):
 // every topic reliable; state and announcements keep the last sample for
 // late joiners; opinions keep theirs so a restarted agent recovers its own.
+// The state writer's heartbeat period: a reader that joins late (or of
+// another vendor, which waits for a heartbeat before it asks for the
+// transient-local sample) gets the state within 0.1 s, not Fast DDS's 3 s.
+const eprosima::fastrtps::Duration_t kStateHeartbeat(0, 100000000);
+
 template <class Qos>
 void default_qos(TopicKind t, Qos& q) {
-  fdds::ReliabilityQosPolicy& rel = q.reliability();
+  constexpr bool writer = std::is_same_v<Qos, fdds::DataWriterQos>;
   fdds::DurabilityQosPolicy& dur = q.durability();
-  fdds::HistoryQosPolicy& hist = q.history();
   fdds::LivelinessQosPolicy& live = q.liveliness();
-  rel.kind = fdds::RELIABLE_RELIABILITY_QOS;
-  hist.kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = history_depth(t, !writer);
+  if constexpr (writer) {
+    if (t == TopicKind::State) q.reliable_writer_qos().times.heartbeatPeriod = kStateHeartbeat;
+  }
   switch (t) {
     case TopicKind::Announce:  // announcements and state: the newest sample, kept
     case TopicKind::State:
       dur.kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
-      hist.depth = 1;
       live.kind = fdds::AUTOMATIC_LIVELINESS_QOS;
       live.lease_duration = eprosima::fastrtps::Duration_t(2, 0);
       live.announcement_period = eprosima::fastrtps::Duration_t(0, 500000000);
       break;
     case TopicKind::Control:
       dur.kind = fdds::VOLATILE_DURABILITY_QOS;
-      hist.depth = 8;
       break;
     case TopicKind::Opinion:
       dur.kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
-      hist.depth = 8;
       break;
   }
 }
@@ -375,16 +392,6 @@ namespace {
 
 // The built-in QoS of a topic's endpoint, replaced by the XML profile of the
 // same name when a profiles file is loaded and has it.
-// The state writer's heartbeat period: a reader that joins late (or of
-// another vendor, which waits for a heartbeat before it asks for the
-// transient-local sample) gets the state within 0.1 s, not Fast DDS's 3 s.
-const eprosima::fastrtps::Duration_t kStateHeartbeat(0, 100000000);
-
-void writer_defaults(TopicKind t, fdds::DataWriterQos& q) {
-  if (t == TopicKind::State) q.reliable_writer_qos().times.heartbeatPeriod = kStateHeartbeat;
-}
-void writer_defaults(TopicKind, fdds::DataReaderQos&) {}
-
 // A bound from a profiles file may be tighter than the scenario's sizing,
 // never looser (nor unlimited).
 void tighten(fdds::ResourceLimitsQosPolicy& have, const fdds::ResourceLimitsQosPolicy& bound) {
@@ -398,10 +405,8 @@ void tighten(fdds::ResourceLimitsQosPolicy& have, const fdds::ResourceLimitsQosP
 template <class Qos, class Lookup>
 Qos endpoint_qos(Qos q, TopicKind t, bool writer, bool have_profiles, int vehicles, Lookup lookup) {
   default_qos(t, q);
-  writer_defaults(t, q);
   const fdds::ResourceLimitsQosPolicy bound = resource_limits(t, vehicles, !writer);
   q.resource_limits() = bound;
-  if (!writer && (t == TopicKind::Control || t == TopicKind::Opinion)) q.history().depth = kReaderDepth;
   Qos from_file;
   if (have_profiles && lookup(qos_profile_name(t, writer), from_file) == ReturnCode_t::RETCODE_OK) {
     q = from_file;

@@ -67,6 +67,8 @@ inline constexpr int kWorldsPerDomain = 2;
 // (writers 8): a flood of samples in a vehicle's partition must push the
 // real one out of a reader's history before the process takes it.
 inline constexpr int kReaderDepth = 32;
+// The history depth (keep-last) of a topic's readers or writers.
+int history_depth(TopicKind t, bool reader);
 fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles, bool reader);
 
 // DDS partitions say who speaks: the world publishes in "og_world", the agent
