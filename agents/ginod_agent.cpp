@@ -321,6 +321,7 @@ int GinodAgent::run(const std::atomic<bool>& stop) {
       }
       return fresh || bool(stop);
     });
+    if (stop) continue;  // a signal wins over whatever state came with it (exit 130 above)
     // the world is gone: its state writer unmatched for world_timeout_s
     if (d.state_n.ever_matched() && d.state_n.matched() == 0) {
       if (gone_since == Clock::time_point::max()) gone_since = Clock::now();
