@@ -34,6 +34,15 @@ int main(int argc, char** argv) {
                  "seconds without a world before this agent stops")
       ->check(CLI::PositiveNumber);
   app.add_flag("--stay", opt.stay, "after an episode, wait for the world's next one");
+  std::string shared = "on";
+  app.add_option("--shared-solving", shared,
+                 "on: take a share of every step's subgames and use the other GiNOD agents' "
+                 "solutions (idl/README.md); off: solve every subgame here")
+      ->check(CLI::IsMember({"on", "off"}));
+  app.add_option("--share-wait-ms", opt.share_wait_ms,
+                 "real time: milliseconds after a state to wait for the others' solutions "
+                 "before solving the missing ones here (default: 40% of the state period)")
+      ->check(CLI::Range(0.0, 10000.0));
   og::dds::add_dds_options(app, dds);
   CLI11_PARSE(app, argc, argv);
 
@@ -50,6 +59,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   opt.vehicle = vehicle - 1;
+  opt.share_subgames = shared == "on";
   opt.policy = policy.empty() ? s.vehicles[opt.vehicle].policy : og::policy_from_string(policy);
   if (dds.identity.empty()) dds.identity = "car" + std::to_string(vehicle);
   std::signal(SIGINT, on_signal);

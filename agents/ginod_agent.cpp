@@ -11,7 +11,9 @@
 
 namespace og::agent {
 
-using Clock = std::chrono::steady_clock;
+// Lockstep: the least time an agent waits for the others' subgame solutions
+// once its own share is solved.
+constexpr std::chrono::milliseconds kMinShareWait{50};
 
 struct GinodAgent::Dds {
   explicit Dds(dds::Participant& p) : p(p) {}
@@ -19,15 +21,16 @@ struct GinodAgent::Dds {
   ~Dds() { p.delete_entities(); }
   dds::Participant& p;
   dds::Wakeup wake;
-  dds::Notifier state_n{wake}, opinion_n{wake}, announce_n{wake};
+  dds::Notifier state_n{wake}, opinion_n{wake}, announce_n{wake}, solution_n{wake};
   dds::fdds::DataWriter* announce_w = nullptr;
   dds::fdds::DataWriter* control_w = nullptr;
   dds::fdds::DataWriter* opinion_w = nullptr;
+  dds::fdds::DataWriter* solution_w = nullptr;
   dds::fdds::DataReader* state_r = nullptr;
   // per vehicle partition: a sample's partition is its reader's, so a
   // sample read here came in that vehicle's partition (which DDS Security
   // confines to that vehicle's identity)
-  std::vector<dds::fdds::DataReader*> opinion_r, announce_r;
+  std::vector<dds::fdds::DataReader*> opinion_r, announce_r, solution_r;
   og_msgs::WorldState state;  // the state being answered
 };
 
@@ -40,19 +43,29 @@ GinodAgent::GinodAgent(const Scenario& s, const AgentOptions& o, dds::Participan
   publishes_.assign(n, -1);
   owner_.assign(n, "");
   owner_participant_.assign(n, EndpointKey{});
+  solves_.assign(n, 0);
+  early_.resize(layout_.num_combos());
+  if (const auto why = cannot_share(layout_, s_.solver.horizon)) no_sharing_ = *why;
+  if (!opt_.share_subgames) no_sharing_ = "off (--shared-solving off)";
   if (opt_.agent_id.empty()) opt_.agent_id = dds::process_id("car" + std::to_string(o.vehicle + 1));
   // endpoints first, announcement last: when the world sees us, we can talk
   Dds& d = *dds_;
   const std::string mine = dds::vehicle_partition(o.vehicle + 1);
-  d.p.size_for(n);
+  d.p.size_for(n, layout_.num_combos());
   d.state_r = d.p.make_reader(dds::TopicKind::State, dds::kWorldPartition, &d.state_n);
   for (int v = 0; v < n; ++v) {
     const std::string part = dds::vehicle_partition(v + 1);
     d.opinion_r.push_back(d.p.make_reader(dds::TopicKind::Opinion, part, &d.opinion_n));
     d.announce_r.push_back(d.p.make_reader(dds::TopicKind::Announce, part, &d.announce_n));
+    if (no_sharing_.empty() && v != o.vehicle) {
+      d.solution_r.push_back(d.p.make_reader(dds::TopicKind::Solution, part, &d.solution_n));
+    } else {
+      d.solution_r.push_back(nullptr);
+    }
   }
   d.control_w = d.p.make_writer(dds::TopicKind::Control, mine);
   d.opinion_w = d.p.make_writer(dds::TopicKind::Opinion, mine);
+  if (no_sharing_.empty()) d.solution_w = d.p.make_writer(dds::TopicKind::Solution, mine);
   d.announce_w = d.p.make_writer(dds::TopicKind::Announce, mine);
 }
 
@@ -68,6 +81,7 @@ void GinodAgent::announce() {
   a.software_version("opinion-game 0.1");
   a.publishes_opinion(true);
   a.idl_version(og_msgs::CONTRACT_VERSION);
+  a.solves_subgames(no_sharing_.empty());
   dds_->announce_w->write(&a);
 }
 
@@ -86,13 +100,13 @@ void GinodAgent::poll_announcements() {
       const EndpointKey writer = dds::key_of(infos[i].publication_handle);
       if (const auto why =
               announcers_.announced(id, v, dds::key_of(infos[i].instance_handle), writer)) {
-        reject(*why);
+        reject(Rejected::Announcement, *why);
         continue;
       }
       if (speaks_for(v, owner_participant_[v], v, writer)) {
         dead_.erase(id);
       } else if (!owner_[v].empty() && owner_[v] == id) {
-        reject(fmt::format("agent id '{}' announced by a participant other than the one the "
+        reject(Rejected::Announcement, fmt::format("agent id '{}' announced by a participant other than the one the "
                            "world registered for vehicle {}", id, v + 1));
       }
     }
@@ -125,10 +139,11 @@ void GinodAgent::mark_gone(const std::vector<Announcers::Announcer>& lost) {
   }
 }
 
-void GinodAgent::reject(const std::string& why) {
+void GinodAgent::reject(Rejected kind, const std::string& why) {
   ++rejected_;
   int left_out = 0;
-  const bool log = log_limit_.allow(&left_out);
+  // one limit per kind: a flood of one kind does not hide another
+  const bool log = log_limits_[static_cast<int>(kind)].allow(&left_out);
   if (left_out > 0) spdlog::warn("{} more ignored samples in the last second, not logged", left_out);
   if (log) spdlog::warn("ignored: {}", why);
 }
@@ -142,6 +157,7 @@ void GinodAgent::update_registry() {
     std::copy_n(sl.agent_participant().begin(), sl.agent_participant().size(),
                 owner_participant_[j].begin());
     publishes_[j] = sl.agent_present() && sl.publishes_opinion() && !dead_.count(owner_[j]);
+    solves_[j] = sl.agent_present() && sl.solves_subgames();
   }
 }
 
@@ -166,26 +182,26 @@ void GinodAgent::consider_opinion(const OpinionMsg& m, int from, const EndpointK
   // only the steps this agent can still use: the one it plans and the next
   if (m.step < planning_step_ || m.step > planning_step_ + 1) return;
   if (v != from) {
-    return reject(fmt::format("an opinion for vehicle {} in vehicle {}'s partition", v + 1,
+    return reject(Rejected::Opinion, fmt::format("an opinion for vehicle {} in vehicle {}'s partition", v + 1,
                               from + 1));
   }
   if (!speaks_for(v, owner_participant_[v], from, writer)) {
-    return reject(fmt::format("an opinion for vehicle {} not from its agent '{}' (from another "
+    return reject(Rejected::Opinion, fmt::format("an opinion for vehicle {} not from its agent '{}' (from another "
                               "participant than the world registered, claiming '{}')",
                               v + 1, owner_[v], m.agent_id));
   }
   const int mv = layout_.num_options(v);
   if (static_cast<int>(m.z.size()) != mv) {
-    return reject(fmt::format("an opinion of vehicle {} with {} entries (expected {})", v + 1,
+    return reject(Rejected::Opinion, fmt::format("an opinion of vehicle {} with {} entries (expected {})", v + 1,
                               m.z.size(), mv));
   }
   const Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(m.z.data(), mv);
   if (!z.allFinite() || !std::isfinite(m.lambda)) {
-    return reject(fmt::format("a non-finite opinion of vehicle {}", v + 1));
+    return reject(Rejected::Opinion, fmt::format("a non-finite opinion of vehicle {}", v + 1));
   }
   if (z.cwiseAbs().maxCoeff() > kMaxOpinionMagnitude ||
       std::abs(m.lambda) > kMaxAttentionMagnitude) {
-    return reject(fmt::format("an opinion of vehicle {} out of range", v + 1));
+    return reject(Rejected::Opinion, fmt::format("an opinion of vehicle {} out of range", v + 1));
   }
   book_.receive(v, static_cast<int>(m.step), z, m.lambda);
 }
@@ -216,6 +232,104 @@ std::optional<OpinionSample> sample_of(const std::vector<double>& z, double lamb
 }
 }  // namespace
 
+// The vehicles whose agents take a share of this step's subgames (the
+// world's state says; ascending): empty if this agent does not share.
+std::vector<int> GinodAgent::sharers() const {
+  std::vector<int> out;
+  if (!no_sharing_.empty()) return out;
+  for (int v = 0; v < s_.num_vehicles(); ++v) {
+    if (solves_[v]) out.push_back(v);
+  }
+  // alone, there is nothing to share
+  if (out.size() == 1 && out[0] == opt_.vehicle) out.clear();
+  return out;
+}
+
+void GinodAgent::publish_solution(int c, int step) {
+  SolutionMsg m = encode_solution(planner_.subgames().solution(c), layout_, c);
+  m.agent_id = opt_.agent_id;
+  m.vehicle = opt_.vehicle + 1;
+  m.episode = episode_;
+  m.step = step;
+  m.scenario_digest = digest_;
+  og_msgs::SubgameSolution msg = dds::to_msg(m);
+  dds_->solution_w->write(&msg);
+}
+
+void GinodAgent::poll_solutions() {
+  for (int v = 0; v < s_.num_vehicles(); ++v) {
+    if (!dds_->solution_r[v]) continue;
+    std::vector<dds::fdds::SampleInfo> infos;
+    const auto samples = dds::take_all<og_msgs::SubgameSolution>(dds_->solution_r[v], &infos);
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      if (samples[i].idl_version() != og_msgs::CONTRACT_VERSION) {
+        reject(Rejected::Solution, fmt::format("a subgame solution of IDL version {} in vehicle {}'s partition",
+                           samples[i].idl_version(), v + 1));
+        continue;
+      }
+      consider_solution(dds::from_msg(samples[i]), v, dds::key_of(infos[i].publication_handle));
+    }
+  }
+}
+
+// A subgame solution from vehicle `from`'s partition: taken only from the
+// participant the world registered for a vehicle whose agent shares, for
+// this episode and scenario, for the step being planned (kept) or the next
+// (kept for it), and only if it is a solution of this game.
+void GinodAgent::consider_solution(const SolutionMsg& m, int from, const EndpointKey& writer) {
+  if (m.episode != episode_ || m.step < planning_step_ || m.step > planning_step_ + 1) return;
+  if (m.vehicle - 1 != from) {
+    return reject(Rejected::Solution, fmt::format("a subgame solution for vehicle {} in vehicle {}'s partition",
+                              m.vehicle, from + 1));
+  }
+  if (!speaks_for(from, owner_participant_[from], from, writer)) {
+    return reject(Rejected::Solution, fmt::format("a subgame solution in vehicle {}'s partition not from its agent "
+                              "'{}' (from another participant than the world registered, "
+                              "claiming '{}')", from + 1, owner_[from], m.agent_id));
+  }
+  if (!solves_[from]) {
+    return reject(Rejected::Solution, fmt::format("a subgame solution from vehicle {}'s agent, which takes no share",
+                              from + 1));
+  }
+  if (m.scenario_digest != digest_) {
+    return reject(Rejected::Solution, fmt::format("a subgame solution from vehicle {} for scenario digest {}",
+                              from + 1, m.scenario_digest));
+  }
+  DecodedSolution d = decode_solution(m, layout_, s_.solver.horizon);
+  if (!d.solution) return reject(Rejected::Solution, fmt::format("from vehicle {}: {}", from + 1, d.refused));
+  if (m.step == planning_step_ + 1) {
+    early_[m.subgame] = Early{m.step, std::move(*d.solution)};
+    return;
+  }
+  SubgameSet& games = planner_.subgames();
+  if (games.has(m.subgame)) return;  // solved here already (or received twice)
+  games.install(m.subgame, *d.solution);
+  ++counts_.received;
+}
+
+// Whether every subgame of the step is in, or not to be waited for: its
+// solver's agent is known to be gone.
+bool GinodAgent::solutions_in(const std::vector<int>& sharers) const {
+  const SubgameSet& games = planner_.games();
+  for (int c = 0; c < games.num_combos(); ++c) {
+    if (games.has(c)) continue;
+    const int v = solver_of(c, sharers);
+    if (v >= 0 && !dead_.count(owner_[v])) return false;
+  }
+  return true;
+}
+
+void GinodAgent::log_sharing() const {
+  if (!no_sharing_.empty()) {
+    spdlog::info("shared solving: {}; solved all {} subgames {} times", no_sharing_,
+                 layout_.num_combos(), counts_.alone);
+    return;
+  }
+  spdlog::info("shared solving: solved {} subgames of my shares, received {}, took over {}; "
+               "{} steps solved alone", counts_.solved, counts_.received, counts_.taken_over,
+               counts_.alone);
+}
+
 void GinodAgent::plan(int k) {
   Dds& d = *dds_;
   const og_msgs::WorldState& st = d.state;
@@ -243,27 +357,102 @@ void GinodAgent::plan(int k) {
                    fmt::join(src.begin(), src.end(), ", "),
                    st.slots()[opt_.vehicle].own_attention());
     }
-  } else {
-    // z_k of the others: their own samples, else this agent's model of them
-    if (lockstep) {
-      const auto deadline = Clock::now() + std::chrono::duration<double>(opt_.opinion_timeout_s);
-      const bool all = d.wake.wait_until(deadline, [&] {
-        poll_announcements();
-        poll_opinions();
-        for (int j = 0; j < n; ++j) {
-          if (j != opt_.vehicle && publishes_[j] == 1 && !book_.has(j, k)) return false;
-        }
-        return true;
-      });
-      if (!all) spdlog::warn("step {}: an opinion did not arrive in time; using my model", k);
-    } else {
-      poll_opinions();
-    }
-    book_.advance(k, lockstep);
   }
 
+  // The subgames: this agent's share first, published at once, then the
+  // others' solutions (and in lockstep the others' opinions) are waited
+  // for; what is still missing at the deadline is solved here.
   const auto t0 = Clock::now();
-  planner_.prepare(x, book_.state());
+  SubgameSet& games = planner_.subgames();
+  games.begin_step();
+  const std::vector<int> share = x.allFinite() ? sharers() : std::vector<int>{};
+  for (int c = 0; c < games.num_combos(); ++c) {
+    // solutions for this step that came while the last one was planned
+    if (early_[c].step == k && !share.empty()) {
+      games.install(c, early_[c].solution);
+      ++counts_.received;
+    }
+    early_[c].step = -1;
+  }
+  if (!share.empty()) {
+    for (const int c : share_of(opt_.vehicle, share, games.num_combos())) {
+      if (games.has(c)) continue;
+      games.solve(c, x);
+      publish_solution(c, k);
+      ++counts_.solved;
+    }
+  }
+  double compute_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  const bool wait_opinions = continuing && lockstep;
+  auto opinions_in = [&] {
+    for (int j = 0; j < n; ++j) {
+      if (j != opt_.vehicle && publishes_[j] == 1 && !book_.has(j, k)) return false;
+    }
+    return true;
+  };
+  if (wait_opinions || !share.empty()) {
+    // Opinions (lockstep): up to the opinion timeout. Solutions: whoever
+    // solves a subgame, its solution is the same, so waiting for them is
+    // only worth less than solving them here: in real time up to the share
+    // wait after the state, in lockstep up to as long again as this agent's
+    // own share took (at least kMinShareWait); and in both at least a
+    // quarter longer than its own share took, as the others' shares are as
+    // large. Then the missing ones are solved here.
+    const auto now = Clock::now();
+    auto after = [](Clock::time_point t, double ms) {
+      return t + std::chrono::duration_cast<Clock::duration>(
+                     std::chrono::duration<double, std::milli>(ms));
+    };
+    Clock::time_point solutions_by;
+    if (lockstep) {
+      solutions_by = after(now, std::max<double>(compute_ms, kMinShareWait.count()));
+    } else {
+      const double wait = opt_.share_wait_ms > 0.0 ? opt_.share_wait_ms
+                          : period_ms_ > 0.0       ? 0.4 * period_ms_
+                                                   : 0.4 * 1000.0 * st.dt();
+      solutions_by = std::max(after(state_time_, wait), after(now, 0.25 * compute_ms));
+    }
+    const Clock::time_point deadline =
+        wait_opinions ? std::max(solutions_by, after(now, 1000.0 * opt_.opinion_timeout_s))
+                      : solutions_by;
+    d.wake.wait_until(deadline, [&] {
+      poll_announcements();
+      poll_opinions();
+      if (!share.empty()) poll_solutions();
+      const bool solutions =
+          share.empty() || solutions_in(share) || Clock::now() >= solutions_by;
+      return (!wait_opinions || opinions_in()) && solutions;
+    });
+    if (wait_opinions && !opinions_in()) {
+      spdlog::warn("step {}: an opinion did not arrive in time; using my model", k);
+    }
+  } else {
+    poll_opinions();
+  }
+  if (continuing) book_.advance(k, lockstep);
+
+  const auto t1 = Clock::now();
+  int taken = 0;
+  std::set<int> late;
+  for (int c = 0; c < games.num_combos(); ++c) {
+    if (games.has(c)) continue;
+    if (!share.empty()) {
+      ++taken;
+      late.insert(solver_of(c, share) + 1);
+    }
+    if (x.allFinite()) games.solve(c, x);
+  }
+  if (share.empty()) {
+    ++counts_.alone;
+  } else if (taken > 0) {
+    counts_.taken_over += taken;
+    int left_out = 0;
+    if (takeover_log_.allow(&left_out)) {
+      spdlog::warn("step {}: took over {} subgame(s) of vehicle(s) {}: not in time", k, taken,
+                   fmt::join(late.begin(), late.end(), ", "));
+    }
+  }
+  planner_.finish(x, book_.state());
   const PlanResult pr = planner_.control(opt_.vehicle, opt_.policy);
   if (pr.fallback) spdlog::warn("step {}: safe fallback control: {}", k, pr.error);
   if (pr.solver_errors > 0) {
@@ -279,7 +468,9 @@ void GinodAgent::plan(int k) {
       publish_opinion(j, k + 1, u, true);  // nobody else speaks for this vehicle
     }
   }
-  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  // the planning compute time: this agent's share, what it took over and its
+  // own planning (not the waits)
+  compute_ms += std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
   ControlMsg c;
   c.agent_id = opt_.agent_id;
   c.vehicle = opt_.vehicle + 1;
@@ -287,7 +478,7 @@ void GinodAgent::plan(int k) {
   c.step = k;
   c.accel = pr.u(ACC);
   c.steer = pr.u(STEER);
-  c.plan_ms = ms;
+  c.plan_ms = compute_ms;
   c.fallback = pr.fallback;
   og_msgs::VehicleControl msg = dds::to_msg(c);
   d.control_w->write(&msg);
@@ -295,8 +486,11 @@ void GinodAgent::plan(int k) {
   if (k % 20 == 0) {
     const Eigen::VectorXd p = softmax(book_.state().z.segment(layout_.offset(opt_.vehicle),
                                                               layout_.num_options(opt_.vehicle)));
-    spdlog::info("step {}: a={:.2f} delta={:.3f} P(booth 1)={:.2f} plan {:.1f} ms", k,
-                 pr.u(ACC), pr.u(STEER), p(0), ms);
+    const double total =
+        std::chrono::duration<double, std::milli>(Clock::now() - state_time_).count();
+    spdlog::info("step {}: a={:.2f} delta={:.3f} P(booth 1)={:.2f} plan {:.1f} ms ({:.1f} ms "
+                 "from the state to the control)", k, pr.u(ACC), pr.u(STEER), p(0), compute_ms,
+                 total);
   }
 }
 
@@ -322,6 +516,7 @@ int GinodAgent::run(const std::atomic<bool>& stop) {
       return fresh || bool(stop);
     });
     if (stop) continue;  // a signal wins over whatever state came with it (exit 130 above)
+    if (fresh) state_time_ = Clock::now();
     // the world is gone: its state writer unmatched for world_timeout_s
     if (d.state_n.ever_matched() && d.state_n.matched() == 0) {
       if (gone_since == Clock::time_point::max()) gone_since = Clock::now();
@@ -357,6 +552,7 @@ int GinodAgent::run(const std::atomic<bool>& stop) {
       if (st.episode_id() == finished_) continue;
       spdlog::info("episode {} finished: {} ({} samples ignored)", st.episode_id(),
                    dds::str(st.status_reason()), rejected_);
+      log_sharing();
       if (!opt_.stay) return 0;
       finished_ = st.episode_id();
       continue;
@@ -399,6 +595,14 @@ int GinodAgent::run(const std::atomic<bool>& stop) {
     }
     const int k = static_cast<int>(st.step());
     if (k <= last_step_) continue;
+    // the state period (real time): how long the share wait may be
+    if (!st.lockstep() && last_state_step_ >= 0 && k == last_state_step_ + 1) {
+      const double ms =
+          std::chrono::duration<double, std::milli>(state_time_ - last_state_time_).count();
+      period_ms_ = period_ms_ > 0.0 ? 0.8 * period_ms_ + 0.2 * ms : ms;
+    }
+    last_state_step_ = k;
+    last_state_time_ = state_time_;
     try {
       d.state = st;
       plan(k);

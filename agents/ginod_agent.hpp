@@ -1,6 +1,8 @@
 // The GiNOD agent process: drives one vehicle. Every step it takes the
-// world's state x_k and the other agents' opinions z_k, solves every subgame
-// itself, plans with its L0- or L1-QMDP policy, steps its own GiNOD opinion
+// world's state x_k and the other agents' opinions z_k, solves the subgames
+// (its share of them, with shared solving: the other GiNOD agents solve the
+// rest and publish their solutions; what does not arrive in time it solves
+// itself), plans with its L0- or L1-QMDP policy, steps its own GiNOD opinion
 // and attention, and publishes its control for k and its opinion for k + 1.
 // For vehicles whose agents publish no opinion (external agents) it models
 // their opinion with the same dynamics and publishes that model too.
@@ -10,14 +12,18 @@
 // their Fast DDS adaptor, whose DDS parts stay in ginod_agent.cpp.
 #pragma once
 
+#include <array>
 #include <atomic>
+#include <chrono>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "episode/announcers.hpp"
 #include "episode/opinion_book.hpp"
+#include "episode/shared_solving.hpp"
 #include "planning/agent_planner.hpp"
 #include "util/log_limit.hpp"
 
@@ -27,6 +33,8 @@ class Participant;
 
 namespace og::agent {
 
+using Clock = std::chrono::steady_clock;
+
 struct AgentOptions {
   int vehicle = 0;  // 0-based
   Policy policy = Policy::L0;
@@ -34,6 +42,13 @@ struct AgentOptions {
   double opinion_timeout_s = 10.0;  // lockstep: wait this long for the others' opinions
   double world_timeout_s = 5.0;     // the world gone this long: exit
   bool stay = false;                // after an episode, wait for the world's next one
+  // Shared subgame solving (episode/shared_solving.hpp): take a share of
+  // every step's subgames, publish their solutions and use the others'.
+  bool share_subgames = true;
+  // Real time: how long after a state this agent waits for the others'
+  // solutions before it solves the missing ones itself; 0: 40% of the
+  // measured state period (and never less than 1.25 times its own share).
+  double share_wait_ms = 0.0;
 };
 
 class GinodAgent {
@@ -51,11 +66,19 @@ class GinodAgent {
   void poll_opinions();
   void consider_opinion(const OpinionMsg& m, int from, const EndpointKey& writer);
   void mark_gone(const std::vector<Announcers::Announcer>& lost);
-  void reject(const std::string& why);
+  enum class Rejected { Announcement, Opinion, Solution };
+  void reject(Rejected kind, const std::string& why);
   void poll_announcements();
   void plan(int k);
   void update_registry();
   void publish_opinion(int vehicle, int step, const OpinionUpdate& u, bool modelled);
+  // shared solving
+  std::vector<int> sharers() const;
+  void publish_solution(int c, int step);
+  void poll_solutions();
+  void consider_solution(const SolutionMsg& m, int from, const EndpointKey& writer);
+  bool solutions_in(const std::vector<int>& sharers) const;
+  void log_sharing() const;
 
   Scenario s_;
   AgentOptions opt_;
@@ -77,8 +100,26 @@ class GinodAgent {
   // per vehicle: the participant the world registered for its owner
   std::vector<EndpointKey> owner_participant_;
   long long rejected_ = 0;         // samples ignored (logged at most 20 a second)
-  LogLimit log_limit_;
+  std::array<LogLimit, 3> log_limits_;  // per Rejected kind
+  LogLimit takeover_log_;
   std::vector<std::string> owner_;
+  // shared solving: whether this game can be shared (why not, if not), the
+  // solutions that came for the next step, the time of the state being
+  // answered, the measured state period, and what was solved where
+  std::string no_sharing_;
+  std::vector<int> solves_;  // per vehicle: its agent takes a share (the world's state)
+  struct Early {
+    long long step = -1;  // the step it is for (-1: none)
+    SubgameSolution solution;
+  };
+  std::vector<Early> early_;  // per subgame
+  Clock::time_point state_time_{};
+  Clock::time_point last_state_time_{};
+  int last_state_step_ = -1;
+  double period_ms_ = 0.0;
+  struct SharingCounts {
+    long long solved = 0, received = 0, taken_over = 0, alone = 0;
+  } counts_;
 };
 
 }  // namespace og::agent

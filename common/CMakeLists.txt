@@ -43,7 +43,8 @@ target_compile_definitions(og_record PRIVATE OG_GNUPLOT="${GNUPLOT_EXECUTABLE}")
 # episode/: from a scenario to the planning objects and the initial state;
 # the transport-free episode core (physics, fallbacks, record) and the
 # opinion book a distributed agent keeps
-add_library(og_episode episode/problem.cpp episode/stepper.cpp episode/opinion_book.cpp)
+add_library(og_episode episode/problem.cpp episode/stepper.cpp episode/opinion_book.cpp
+  episode/shared_solving.cpp)
 target_link_libraries(og_episode PUBLIC og_planning og_record og_scenario)
 
 # sim/: the single-process receding-horizon simulator and the seed sweep

@@ -24,13 +24,16 @@
 #                         Not with --external or --cyclone-external (the external drivers
 #                         have no security support)
 #                         nor with a discovery server (Fast DDS 2.9.1 cannot combine them)
+#   --shared-solving on|off  on (default): the GiNOD agents split every step's subgames
+#                         between them and share the solutions (idl/README.md); off: every
+#                         agent solves every subgame itself
 #   --pidfile FILE        write "ROLE PID" lines (world, car1, car2, ...) once all are started
 # Anything after `--` goes to every process (e.g. -- --profiles deploy/dds/profiles.xml).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="${OG_BUILD_DIR:-$root/build}"
 scenario="" out="" secure="" clock="lockstep" scale="1" domain="0" cpus="" episodes="1" duration="0"
-pidfile=""
+pidfile="" shared="on"
 declare -A external=() ext_bin=()
 extra=()
 while [ $# -gt 0 ]; do
@@ -48,12 +51,14 @@ while [ $# -gt 0 ]; do
     --bin) bin="$2"; shift 2 ;;
     --secure) secure="$2"; shift 2 ;;
     --pidfile) pidfile="$2"; shift 2 ;;
+    --shared-solving) shared="$2"; shift 2 ;;
     --) shift; extra=("$@"); break ;;
     *) echo "launch: unknown option '$1' (see the header of $0)" >&2; exit 2 ;;
   esac
 done
 [ -n "$scenario" ] || { echo "launch: --scenario FILE is required" >&2; exit 2; }
 [ -f "$scenario" ] || { echo "launch: scenario '$scenario' not found" >&2; exit 2; }
+case "$shared" in on|off) ;; *) echo "launch: --shared-solving must be on or off, got '$shared'" >&2; exit 2 ;; esac
 sec=()
 if [ -n "$secure" ]; then
   [ -d "$secure" ] || { echo "launch: --secure '$secure': no such directory (make it with deploy/security/make_security.sh)" >&2; exit 2; }
@@ -77,8 +82,8 @@ out="${out:-$root/out/$name}"
 mkdir -p "$out/logs"
 pin=()
 [ -n "$cpus" ] && pin=(taskset -c "$cpus")
-agent_extra=()
-if [ "$episodes" != "1" ] || [ "$duration" != "0" ]; then agent_extra=(--stay); fi
+agent_extra=(--shared-solving "$shared")
+if [ "$episodes" != "1" ] || [ "$duration" != "0" ]; then agent_extra+=(--stay); fi
 
 pids=()
 cleanup() {

@@ -132,7 +132,9 @@ void Referee::on_announcement(const AnnouncementMsg& a, int from, const Endpoint
     return reject("agent '" + id + "' claims vehicle " + std::to_string(v + 1) +
                   " from vehicle " + std::to_string(from + 1) + "'s partition");
   }
-  Agent ag{id, v, a.ginod, a.publishes_opinion, true, instance, writer};
+  // only a GiNOD agent solves subgames for the others
+  Agent ag{id, v, a.ginod, a.publishes_opinion, a.ginod && a.solves_subgames, true, instance,
+           writer};
   if (const auto it = agents_.find(id);
       it != agents_.end() && it->second.alive && !same_participant(it->second.writer, writer)) {
     // the id is taken by a live participant: a second one claiming it is
@@ -380,6 +382,7 @@ SlotView Referee::slot(int v) const {
   sv.agent_id = owner_[v];
   if (!owner_[v].empty()) sv.agent_writer = agents_.at(owner_[v]).writer;
   sv.publishes_opinion = !owner_[v].empty() && agents_.at(owner_[v]).publishes_opinion;
+  sv.solves_subgames = !owner_[v].empty() && agents_.at(owner_[v]).solves_subgames;
   if (own_[v].step >= 0) {
     sv.own = own_[v].sample;
     sv.own_step = own_[v].step;

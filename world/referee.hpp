@@ -34,6 +34,7 @@ struct SlotView {
   std::string agent_id;  // "" while none
   EndpointKey agent_writer{};  // its announcement's writer (zeros while none)
   bool publishes_opinion = false;
+  bool solves_subgames = false;  // its agent takes a share of the subgames
   std::optional<OpinionSample> own;  // the last opinion its own agent published
   int own_step = -1;
 };
@@ -91,6 +92,7 @@ class Referee {
     int vehicle = 0;  // 0-based
     bool ginod = false;
     bool publishes_opinion = false;
+    bool solves_subgames = false;  // a GiNOD agent that takes a share of the subgames
     bool alive = true;  // false once its liveliness was lost
     EndpointKey instance{};  // its announcement instance
     EndpointKey writer{};    // its announcement writer (liveliness)

@@ -127,6 +127,7 @@ void WorldNode::publish(Status status, const std::string& reason) {
                 sl.agent_participant().begin());
     sl.agent_present(!view.agent_id.empty());
     sl.publishes_opinion(view.publishes_opinion);
+    sl.solves_subgames(view.solves_subgames);
     const Eigen::VectorXd z = episode_.z(v);
     if (z.allFinite()) {
       sl.z(std::vector<double>(z.data(), z.data() + z.size()));

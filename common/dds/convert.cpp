@@ -68,6 +68,7 @@ AnnouncementMsg from_msg(const og_msgs::AgentAnnouncement& a) {
   m.publishes_opinion = a.publishes_opinion();
   m.scenario_digest = str(a.scenario_digest());
   m.idl_version = a.idl_version();
+  m.solves_subgames = a.solves_subgames();
   return m;
 }
 
@@ -121,6 +122,55 @@ og_msgs::Opinion to_msg(const OpinionMsg& o) {
   m.z(o.z);
   m.attention(o.lambda);
   m.poi(o.poi);
+  m.idl_version(og_msgs::CONTRACT_VERSION);
+  return m;
+}
+
+SolutionMsg from_msg(const og_msgs::SubgameSolution& s) {
+  SolutionMsg m;
+  m.agent_id = str(s.agent_id());
+  m.vehicle = static_cast<int>(std::min<uint32_t>(s.vehicle(), 1u << 30));
+  m.episode = s.episode_id();
+  m.step = s.step();
+  m.scenario_digest = str(s.scenario_digest());
+  m.subgame = static_cast<int>(std::min<uint32_t>(s.subgame(), 1u << 30));
+  m.options.assign(s.options().begin(), s.options().end());
+  m.ok = s.ok();
+  m.error = s.error().to_string();
+  m.iterations = static_cast<int>(std::min<uint32_t>(s.iterations(), 1u << 30));
+  m.horizon = static_cast<int>(std::min<uint32_t>(s.horizon(), 1u << 30));
+  m.xs = s.xs();
+  m.us = s.us();
+  m.cost = s.cost();
+  m.social_cost = s.social_cost();
+  m.Z0 = s.z0();
+  m.Z1 = s.z1();
+  m.zeta0 = s.zeta0();
+  m.zeta1 = s.zeta1();
+  return m;
+}
+
+og_msgs::SubgameSolution to_msg(const SolutionMsg& s) {
+  og_msgs::SubgameSolution m;
+  m.agent_id(s.agent_id);
+  m.vehicle(static_cast<uint32_t>(s.vehicle));
+  m.episode_id(s.episode);
+  m.step(static_cast<uint32_t>(s.step));
+  m.scenario_digest(s.scenario_digest);
+  m.subgame(static_cast<uint32_t>(s.subgame));
+  m.options().assign(s.options.begin(), s.options.end());
+  m.ok(s.ok);
+  m.error(s.error);
+  m.iterations(static_cast<uint32_t>(s.iterations));
+  m.horizon(static_cast<uint32_t>(s.horizon));
+  m.xs(s.xs);
+  m.us(s.us);
+  m.cost(s.cost);
+  m.social_cost(s.social_cost);
+  m.z0(s.Z0);
+  m.z1(s.Z1);
+  m.zeta0(s.zeta0);
+  m.zeta1(s.zeta1);
   m.idl_version(og_msgs::CONTRACT_VERSION);
   return m;
 }

@@ -34,6 +34,8 @@ ControlMsg from_msg(const og_msgs::VehicleControl& c);
 OpinionMsg from_msg(const og_msgs::Opinion& o);
 og_msgs::VehicleControl to_msg(const ControlMsg& c);
 og_msgs::Opinion to_msg(const OpinionMsg& o);
+SolutionMsg from_msg(const og_msgs::SubgameSolution& s);
+og_msgs::SubgameSolution to_msg(const SolutionMsg& s);
 
 // A short identifier for this process: "<role>-<host>-<pid>".
 std::string process_id(const std::string& role);

@@ -27,6 +27,7 @@ const char* topic_name(TopicKind t) {
     case TopicKind::State: return "og/state";
     case TopicKind::Control: return "og/control";
     case TopicKind::Opinion: return "og/opinion";
+    case TopicKind::Solution: return "og/solution";
   }
   return "";
 }
@@ -37,6 +38,7 @@ const char* qos_profile_name(TopicKind t, bool writer) {
     case TopicKind::State: return writer ? "og_state_writer" : "og_state_reader";
     case TopicKind::Control: return writer ? "og_control_writer" : "og_control_reader";
     case TopicKind::Opinion: return writer ? "og_opinion_writer" : "og_opinion_reader";
+    case TopicKind::Solution: return writer ? "og_solution_writer" : "og_solution_reader";
   }
   return "";
 }
@@ -68,6 +70,8 @@ fdds::TypeSupport type_of(TopicKind t) {
     case TopicKind::Control:
       return fdds::TypeSupport(new Guarded<og_msgs::VehicleControlPubSubType>());
     case TopicKind::Opinion: return fdds::TypeSupport(new Guarded<og_msgs::OpinionPubSubType>());
+    case TopicKind::Solution:
+      return fdds::TypeSupport(new Guarded<og_msgs::SubgameSolutionPubSubType>());
   }
   return {};
 }
@@ -82,11 +86,14 @@ int history_depth(TopicKind t, bool reader) {
     case TopicKind::Control:
     case TopicKind::Opinion:
       return reader ? kReaderDepth : 8;
+    case TopicKind::Solution:  // this step's and the next (an agent a step ahead)
+      return 2;
   }
   return 1;
 }
 
-fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles, bool reader) {
+fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles, int subgames,
+                                              bool reader) {
   fdds::ResourceLimitsQosPolicy r;
   switch (t) {
     case TopicKind::Announce:
@@ -98,6 +105,9 @@ fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles, bool re
     case TopicKind::Control:  // keyed by vehicle
     case TopicKind::Opinion:
       r.max_instances = std::max(1, vehicles);
+      break;
+    case TopicKind::Solution:  // keyed by subgame
+      r.max_instances = std::max(1, subgames);
       break;
   }
   const int depth = history_depth(t, reader);
@@ -141,6 +151,13 @@ void default_qos(TopicKind t, Qos& q) {
       break;
     case TopicKind::Opinion:
       dur.kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      break;
+    case TopicKind::Solution:
+      // a solution is of use within its step only; a sample's bound (about
+      // 260 KB) is far above its usual size (10-20 KB): allocate what comes
+      dur.kind = fdds::VOLATILE_DURABILITY_QOS;
+      q.endpoint().history_memory_policy =
+          eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
       break;
   }
 }
@@ -362,7 +379,7 @@ Participant::Participant(const DdsOptions& opt, const std::string& name) {
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   for (TopicKind t : {TopicKind::Announce, TopicKind::State, TopicKind::Control,
-                      TopicKind::Opinion}) {
+                      TopicKind::Opinion, TopicKind::Solution}) {
     fdds::TypeSupport ts = type_of(t);
     ts.register_type(participant_);
     topics_.push_back(
@@ -403,9 +420,10 @@ void tighten(fdds::ResourceLimitsQosPolicy& have, const fdds::ResourceLimitsQosP
 }
 
 template <class Qos, class Lookup>
-Qos endpoint_qos(Qos q, TopicKind t, bool writer, bool have_profiles, int vehicles, Lookup lookup) {
+Qos endpoint_qos(Qos q, TopicKind t, bool writer, bool have_profiles, int vehicles, int subgames,
+                 Lookup lookup) {
   default_qos(t, q);
-  const fdds::ResourceLimitsQosPolicy bound = resource_limits(t, vehicles, !writer);
+  const fdds::ResourceLimitsQosPolicy bound = resource_limits(t, vehicles, subgames, !writer);
   q.resource_limits() = bound;
   Qos from_file;
   if (have_profiles && lookup(qos_profile_name(t, writer), from_file) == ReturnCode_t::RETCODE_OK) {
@@ -419,14 +437,14 @@ Qos endpoint_qos(Qos q, TopicKind t, bool writer, bool have_profiles, int vehicl
 
 fdds::DataWriterQos Participant::writer_qos(TopicKind t) const {
   return endpoint_qos(fdds::DataWriterQos(fdds::DATAWRITER_QOS_DEFAULT), t, true, have_profiles_,
-                      vehicles_, [this](const std::string& n, fdds::DataWriterQos& q) {
+                      vehicles_, subgames_, [this](const std::string& n, fdds::DataWriterQos& q) {
                         return publisher_->get_datawriter_qos_from_profile(n, q);
                       });
 }
 
 fdds::DataReaderQos Participant::reader_qos(TopicKind t) const {
   return endpoint_qos(fdds::DataReaderQos(fdds::DATAREADER_QOS_DEFAULT), t, false,
-                      have_profiles_, vehicles_, [this](const std::string& n, fdds::DataReaderQos& q) {
+                      have_profiles_, vehicles_, subgames_, [this](const std::string& n, fdds::DataReaderQos& q) {
                         return subscriber_->get_datareader_qos_from_profile(n, q);
                       });
 }

@@ -44,7 +44,7 @@ struct DdsOptions {
   std::string identity;             // which identity in secure_dir ("world", "car1", ...)
 };
 
-enum class TopicKind { Announce, State, Control, Opinion };
+enum class TopicKind { Announce, State, Control, Opinion, Solution };
 const char* topic_name(TopicKind t);
 const char* qos_profile_name(TopicKind t, bool writer);
 
@@ -56,6 +56,7 @@ const char* qos_profile_name(TopicKind t, bool writer);
 //   og/opinion   one instance per vehicle (an agent publishes its own
 //                opinion and models every vehicle without one), 8 each
 //   og/state     kWorldsPerDomain instances (world ids), 1 sample each
+//   og/solution  one instance per subgame (keyed by subgame), 2 samples each
 // A sample past a bound is refused by DDS. Controls and opinions are keyed
 // by vehicle, so a writer that makes up agent ids cannot exhaust their
 // instances; made-up ids can fill a partition's announcement instances
@@ -69,7 +70,11 @@ inline constexpr int kWorldsPerDomain = 2;
 inline constexpr int kReaderDepth = 32;
 // The history depth (keep-last) of a topic's readers or writers.
 int history_depth(TopicKind t, bool reader);
-fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles, bool reader);
+fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles, int subgames,
+                                              bool reader);
+// The most subgames a scenario can have that shared solving carries (every
+// option combination of kMaxSharedPlayers players with 3 options each).
+inline constexpr int kMaxSharedSubgames = 729;
 
 // DDS partitions say who speaks: the world publishes in "og_world", the agent
 // of vehicle K in "og_vehicleK" (its announcement, control and opinions).
@@ -102,8 +107,12 @@ class Participant {
   fdds::DomainParticipant* raw() { return participant_; }
 
   // Sizes the endpoints made from now on for a scenario of this many
-  // vehicles (resource_limits); until then, for kMaxVehicles.
-  void size_for(int vehicles) { vehicles_ = vehicles; }
+  // vehicles and subgames (resource_limits); until then, for kMaxVehicles
+  // and kMaxSharedSubgames.
+  void size_for(int vehicles, int subgames = kMaxSharedSubgames) {
+    vehicles_ = vehicles;
+    subgames_ = subgames;
+  }
 
   // Deletes every reader, writer, publisher, subscriber and topic. An owner
   // of listeners calls this before its listeners die, so that no reader
@@ -127,6 +136,7 @@ class Participant {
   std::vector<fdds::Topic*> topics_;
   bool have_profiles_ = false;
   int vehicles_ = kMaxVehicles;
+  int subgames_ = kMaxSharedSubgames;
 };
 
 // A condition a process waits on; every reader listener bumps it.

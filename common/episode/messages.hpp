@@ -43,6 +43,7 @@ struct AnnouncementMsg {
   bool publishes_opinion = false;
   std::string scenario_digest;
   unsigned idl_version = 0;
+  bool solves_subgames = false;  // takes a share of the subgames (GiNOD agents only)
 };
 
 struct ControlMsg {
@@ -72,6 +73,36 @@ struct OpinionMsg {
   std::vector<double> z;
   double lambda = 0.0;
   double poi = 1.0;
+};
+
+// A subgame's solution as one agent publishes it for the others (shared
+// subgame solving, episode/shared_solving.hpp): the nominal plan, the value
+// models and the costs of SubgameSolution, flattened (Eigen's column order).
+// Bounded like the IDL's sequences: games of at most kMaxSharedPlayers
+// players (joint state 4 n) and horizons of at most kMaxHorizon stages fit.
+inline constexpr int kMaxSharedPlayers = 6;
+inline constexpr int kMaxSolutionDoubles = 8192;  // xs, us, Z0, Z1
+inline constexpr int kMaxSolutionZeta = 256;      // zeta0, zeta1
+inline constexpr int kMaxSolutionError = 128;     // characters of `error`
+
+struct SolutionMsg {
+  std::string agent_id;
+  int vehicle = 0;  // 1-based: the solver's vehicle
+  unsigned long long episode = 0;
+  long long step = 0;  // k: solved from x_k
+  std::string scenario_digest;
+  int subgame = 0;           // 0-based combination index (OptionLayout order)
+  std::vector<int> options;  // that combination, l_i per vehicle, 1-based
+  bool ok = false;
+  std::string error;
+  int iterations = 0;
+  int horizon = 0;  // K
+  std::vector<double> xs;     // x_0 .. x_K, (K + 1) * 4 n
+  std::vector<double> us;     // u_0 .. u_{K-1}, K * 2 n
+  std::vector<double> cost;   // per player, n
+  double social_cost = 0.0;   // their sum, as the solver formed it
+  std::vector<double> Z0, Z1;        // per player a (4 n)^2 matrix, n * 16 n^2
+  std::vector<double> zeta0, zeta1;  // per player a 4 n vector, 4 n^2
 };
 
 }  // namespace og

@@ -1,5 +1,6 @@
 #include "game/subgames.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace og {
@@ -47,16 +48,38 @@ SubgameSet::SubgameSet(const GameSpec& spec) : layout_(spec.layout()) {
     solvers_.emplace_back(spec.settings, std::move(costs));
   }
   results_.assign(layout_.num_combos(), nullptr);
+  installed_.resize(layout_.num_combos());
+  have_.assign(layout_.num_combos(), 0);
 }
 
 bool SubgameSet::solve_all(const JointState& x) {
-  for (int c = 0; c < num_combos(); ++c) results_[c] = &solvers_[c].solve(x, results_[c]);
+  begin_step();
+  for (int c = 0; c < num_combos(); ++c) solve(c, x);
   return all_ok();
 }
 
+void SubgameSet::begin_step() { std::fill(have_.begin(), have_.end(), 0); }
+
+const SubgameSolution& SubgameSet::solve(int c, const JointState& x) {
+  // the warm start is this subgame's last solution, whoever solved it
+  results_[c] = &solvers_[c].solve(x, results_[c]);
+  have_[c] = 1;
+  return *results_[c];
+}
+
+void SubgameSet::install(int c, const SubgameSolution& s) {
+  installed_[c] = s;
+  results_[c] = &installed_[c];
+  have_[c] = 1;
+}
+
+int SubgameSet::missing() const {
+  return static_cast<int>(std::count(have_.begin(), have_.end(), 0));
+}
+
 bool SubgameSet::all_ok() const {
-  for (const auto* r : results_) {
-    if (!r || !r->ok) return false;
+  for (int c = 0; c < num_combos(); ++c) {
+    if (!have_[c] || !results_[c] || !results_[c]->ok) return false;
   }
   return true;
 }
@@ -64,14 +87,14 @@ bool SubgameSet::all_ok() const {
 std::string SubgameSet::failures() const {
   std::string out;
   for (int c = 0; c < num_combos(); ++c) {
-    const auto* r = results_[c];
+    const auto* r = have_[c] ? results_[c] : nullptr;
     if (r && r->ok) continue;
     if (!out.empty()) out += "; ";
     out += "subgame (";
     for (int i = 0; i < layout_.num_players(); ++i) {
       out += (i ? "," : "") + std::to_string(layout_.combo(c)[i] + 1);
     }
-    out += "): " + (r ? r->error : std::string("not solved"));
+    out += "): " + (r ? r->error : std::string("not solved this step"));
   }
   return out;
 }

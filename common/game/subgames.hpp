@@ -53,6 +53,18 @@ class SubgameSet {
   // scenario asks for it). Returns true if every subgame solved.
   bool solve_all(const JointState& x);
 
+  // The same step one subgame at a time, for agents that share the solving
+  // (episode/shared_solving.hpp): begin_step() forgets the last step's
+  // solutions (they stay the warm starts), solve(c, x) solves subgame c, and
+  // install(c, s) takes subgame c's solution from another agent that solved
+  // it from the same x and the same warm start, so that the step ends exactly
+  // as solve_all(x) would have.
+  void begin_step();
+  const SubgameSolution& solve(int c, const JointState& x);
+  void install(int c, const SubgameSolution& s);
+  bool has(int c) const { return have_[c] != 0; }
+  int missing() const;
+
   const SubgameSolution& solution(int c) const { return *results_[c]; }
   bool all_ok() const;
   // A readable list of the subgames that failed and why ("" if none).
@@ -62,6 +74,8 @@ class SubgameSet {
   OptionLayout layout_;
   std::vector<IlqSolver> solvers_;
   std::vector<const SubgameSolution*> results_;
+  std::vector<SubgameSolution> installed_;  // per subgame: the last one received
+  std::vector<char> have_;                  // per subgame: solved or received this step
 };
 
 }  // namespace og

@@ -8,7 +8,16 @@ AgentPlanner::AgentPlanner(const PlanningProblem& p)
       probs_zbar_(games_.layout()) {}
 
 bool AgentPlanner::prepare(const JointState& x, const OpinionState& o) {
-  ok_ = x.allFinite() && games_.solve_all(x);
+  if (x.allFinite()) {
+    games_.solve_all(x);
+  } else {
+    games_.begin_step();  // nothing to solve from
+  }
+  return finish(x, o);
+}
+
+bool AgentPlanner::finish(const JointState& x, const OpinionState& o) {
+  ok_ = x.allFinite() && games_.all_ok();
   input_.games = &games_;
   input_.x = x;
   input_.z = o.z;

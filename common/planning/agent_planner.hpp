@@ -29,6 +29,12 @@ class AgentPlanner {
   // control is then the safe one and the opinions hold.
   bool prepare(const JointState& x, const OpinionState& o);
 
+  // The same in two parts, for agents that share the subgames: solve or
+  // install each of them at x through subgames() (after begin_step()), then
+  // finish() prepares the step from them. prepare() is solve_all + finish.
+  SubgameSet& subgames() { return games_; }
+  bool finish(const JointState& x, const OpinionState& o);
+
   PlanResult control(int ego, Policy policy) const;
   // z^j_{k+1}, lambda^j_{k+1} and PoI^j_k of agent j.
   OpinionUpdate opinion(int j) const;

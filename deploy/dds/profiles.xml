@@ -13,6 +13,8 @@
                  flood in the partition must not push the real one out)
     og/opinion   reliable, transient-local, keep-last 8 per vehicle (readers
                  32): a restarted agent recovers its last published opinion
+    og/solution  reliable, volatile, keep-last 2 per subgame: the subgame
+                 solutions the GiNOD agents share within a step
 
   Every queue is bounded (resourceLimitsQos): keys are instances, each keeps
   its history depth. The values here are for the largest scenario (16
@@ -213,6 +215,41 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
+    </data_reader>
+
+    <!-- og/solution: keyed by subgame (729 instances: 6 vehicles of 3 options);
+         samples allocated as they come (their bound is about 260 KB) -->
+    <data_writer profile_name="og_solution_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>2</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>1458</max_samples>
+          <max_instances>729</max_instances>
+          <max_samples_per_instance>2</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="og_solution_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>2</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>1458</max_samples>
+          <max_instances>729</max_instances>
+          <max_samples_per_instance>2</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
   </profiles>
 </dds>

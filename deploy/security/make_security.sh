@@ -5,6 +5,7 @@
 # AES-GCM-GMAC). See deploy/security/README.md.
 #
 #   deploy/security/make_security.sh OUTDIR [--vehicles N] [--extra-identity NAME[:K] ...]
+#                                           [--external-identity NAME:K ...]
 #                                           [--rogue NAME ...] [--domains MIN-MAX]
 #                                           [--rtps-protection SIGN|ENCRYPT] [--days N]
 #
@@ -14,6 +15,10 @@
 #                             read (og/state, og/announce, og/opinion) and publish nothing;
 #                             NAME:K also gets carK's publish rights (a second process for
 #                             vehicle K). The tests make "intruder_signed" this way.
+#   --external-identity NAME:K  an identity for an external agent of vehicle K: it may
+#                             publish vehicle K's announcement, control and opinion, but
+#                             no subgame solutions (og/solution): only the GiNOD agents'
+#                             identities (carK and NAME:K of --extra-identity) may
 #   --rogue NAME              a complete, self-consistent set signed by a *different* CA
 #                             (same CA name, another key) in OUTDIR/rogue/: NAME may do
 #                             anything by its own documents, but the real participants
@@ -41,12 +46,13 @@ die() { echo "$me: error: $*" >&2; exit 2; }
 usage() { sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//' >&2; exit 2; }
 
 out="" vehicles=3 domains="0-232" rtps="SIGN" days=3650
-extras=() rogues=()
+extras=() rogues=() externals=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --vehicles) [ $# -ge 2 ] || die "--vehicles needs a number"; vehicles="$2"; shift 2 ;;
     --extra-identity) [ $# -ge 2 ] || die "--extra-identity needs a name"; extras+=("$2"); shift 2 ;;
     --rogue) [ $# -ge 2 ] || die "--rogue needs a name"; rogues+=("$2"); shift 2 ;;
+    --external-identity) [ $# -ge 2 ] || die "--external-identity needs NAME:K"; externals+=("$2"); shift 2 ;;
     --domains) [ $# -ge 2 ] || die "--domains needs MIN-MAX"; domains="$2"; shift 2 ;;
     --rtps-protection) [ $# -ge 2 ] || die "--rtps-protection needs SIGN or ENCRYPT"; rtps="$2"; shift 2 ;;
     --days) [ $# -ge 2 ] || die "--days needs a number"; days="$2"; shift 2 ;;
@@ -71,6 +77,10 @@ for e in "${extras[@]}"; do
   if [[ "$e" == *:* ]]; then
     [[ "${e#*:}" =~ ^[0-9]+$ ]] && [ "${e#*:}" -ge 1 ] || die "--extra-identity '$e': K must be a vehicle number"
   fi
+done
+for e in "${externals[@]}"; do
+  name_ok "${e%%:*}" && [[ "$e" == *:* ]] && [[ "${e#*:}" =~ ^[0-9]+$ ]] && [ "${e#*:}" -ge 1 ] ||
+    die "--external-identity '$e': NAME:K, a name of letters, digits, '_', '.', '-' and a vehicle number"
 done
 for r in "${rogues[@]}"; do name_ok "$r" || die "--rogue '$r': not a usable name"; done
 
@@ -203,7 +213,8 @@ rule_block() {
   echo "        </$kind>"
 }
 
-# permissions document of NAME; ROLE: world | car:K | observer | anything
+# permissions document of NAME; ROLE: world | car:K | external:K | observer | anything
+# (car:K is vehicle K's GiNOD agent: it also shares subgame solutions)
 permissions() {  # DIR NAME ROLE
   local d="$1" n="$2" role="$3" dates nb na subject
   dates=$(grant_dates "$d")
@@ -234,7 +245,12 @@ EOF
       rule_block subscribe 'og_vehicle*' og/announce og/control og/opinion
       ;;
     car:*)
-      rule_block publish "og_vehicle${role#car:}" og/announce og/control og/opinion
+      rule_block publish "og_vehicle${role#car:}" og/announce og/control og/opinion og/solution
+      rule_block subscribe og_world og/state
+      rule_block subscribe 'og_vehicle*' og/opinion og/announce og/solution
+      ;;
+    external:*)
+      rule_block publish "og_vehicle${role#external:}" og/announce og/control og/opinion
       rule_block subscribe og_world og/state
       rule_block subscribe 'og_vehicle*' og/opinion og/announce
       ;;
@@ -243,8 +259,8 @@ EOF
       rule_block subscribe 'og_vehicle*' og/opinion og/announce
       ;;
     anything)
-      rule_block publish '*' og/state og/announce og/control og/opinion
-      rule_block subscribe '*' og/state og/announce og/control og/opinion
+      rule_block publish '*' og/state og/announce og/control og/opinion og/solution
+      rule_block subscribe '*' og/state og/announce og/control og/opinion og/solution
       ;;
   esac
   cat <<EOF
@@ -273,6 +289,7 @@ for k in $(seq 1 "$vehicles"); do set_list+=("car$k=car:$k"); done
 for e in "${extras[@]}"; do
   if [[ "$e" == *:* ]]; then set_list+=("${e%%:*}=car:${e#*:}"); else set_list+=("$e=observer"); fi
 done
+for e in "${externals[@]}"; do set_list+=("${e%%:*}=external:${e#*:}"); done
 make_set "$out" "${set_list[@]}"
 
 if [ ${#rogues[@]} -gt 0 ]; then

@@ -42,6 +42,7 @@
 #include "dds/cli.hpp"
 #include "dds/convert.hpp"
 #include "dds/participant.hpp"
+#include "episode/problem.hpp"
 #include "opinion_game.h"
 #include "scenario/scenario.hpp"
 
@@ -140,8 +141,8 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", seconds, "how long to run")->check(CLI::Range(0.1, 3600.0));
   app.add_flag("--subscribe-state", subscribe_state, "subscribe og/state (partition og_world)");
   app.add_option("--forge", forge,
-                 "comma-separated forged publications: announce, control, opinion (partition "
-                 "og_vehicle<K>), state (partition og_world)");
+                 "comma-separated forged publications: announce, control, opinion, solution "
+                 "(partition og_vehicle<K>), state (partition og_world)");
   app.add_option("--vehicle", vehicle, "K: the vehicle the forged samples claim")
       ->check(CLI::Range(1, 64));
   app.add_option("--scenario", scenario_path, "scenario (digest and vehicles of forged samples)")
@@ -176,6 +177,7 @@ int main(int argc, char** argv) {
   std::map<std::string, TopicKind> kinds{{"announce", TopicKind::Announce},
                                          {"control", TopicKind::Control},
                                          {"opinion", TopicKind::Opinion},
+                                         {"solution", TopicKind::Solution},
                                          {"state", TopicKind::State}};
   std::vector<std::string> forge_list;
   {
@@ -203,9 +205,11 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (std::count(forge_list.begin(), forge_list.end(), "state") && !have_scenario) {
-    std::fprintf(stderr, "og_dds_probe: --forge state needs --scenario\n");
-    return 2;
+  for (const char* t : {"state", "solution"}) {
+    if (std::count(forge_list.begin(), forge_list.end(), t) && !have_scenario) {
+      std::fprintf(stderr, "og_dds_probe: --forge %s needs --scenario\n", t);
+      return 2;
+    }
   }
 
   nlohmann::json rep;
@@ -342,6 +346,38 @@ int main(int argc, char** argv) {
           o.poi(1.0);
           o.idl_version(og_msgs::CONTRACT_VERSION);
           ok = f.w->write(&o);
+          break;
+        }
+        case TopicKind::Solution: {
+          // every subgame of this step and the next, of the right sizes (a
+          // receiver's checks pass) and absurd content: a plan that parks
+          // every car at (50, 50), values of zero
+          const og::OptionLayout lay = og::option_layout(s);
+          const int n = s.num_vehicles(), K = s.solver.horizon, nx = og::kNx * n;
+          for (int c = 0; c < lay.num_combos(); ++c) {
+            for (long long step : {last_step, last_step + 1}) {
+              og::SolutionMsg m;
+              m.agent_id = agent_id;
+              m.vehicle = vehicle;
+              m.episode = episode;
+              m.step = std::max(0LL, step);
+              m.scenario_digest = digest;
+              m.subgame = c;
+              for (const int l : lay.combo(c)) m.options.push_back(l + 1);
+              m.ok = true;
+              m.iterations = 1;
+              m.horizon = K;
+              m.xs.assign(static_cast<std::size_t>((K + 1) * nx), 50.0);
+              m.us.assign(static_cast<std::size_t>(K * og::kNu * n), 0.0);
+              m.cost.assign(static_cast<std::size_t>(n), 0.0);
+              m.Z0.assign(static_cast<std::size_t>(n * nx * nx), 0.0);
+              m.Z1 = m.Z0;
+              m.zeta0.assign(static_cast<std::size_t>(n * nx), 0.0);
+              m.zeta1 = m.zeta0;
+              og_msgs::SubgameSolution w = og::dds::to_msg(m);
+              ok = f.w->write(&w) || ok;
+            }
+          }
           break;
         }
         case TopicKind::State: {

@@ -4,11 +4,14 @@
 # every world state) changes nothing. Two probes join before the world and
 # stay through a lockstep E1 run, plain (no DDS Security):
 #   "twin" publishes in og_vehicle2, as vehicle 2's agent: an announcement
-#     (a kick: the id is live), and car 2's opinion z = (50, -50) for every
-#     step; it leaves the domain at step 60, so that the agents would take
-#     car 2's agent for gone had they taken its announcement;
-#   "crossed" publishes car 2's opinion, signed likewise, in og_vehicle1
-#     (what car 1's own identity could do under DDS Security).
+#     (a kick: the id is live), car 2's opinion z = (50, -50) for every
+#     step, and a solution of every subgame for every step (of the right
+#     sizes, with a plan that parks every car at (50, 50)); it leaves the
+#     domain at step 60, so that the agents would take car 2's agent for
+#     gone had they taken its announcement;
+#   "crossed" publishes car 2's opinion and subgame solutions, signed
+#     likewise, in og_vehicle1 (what car 1's own identity could do under
+#     DDS Security).
 #   og_garbage writes malformed samples (a bool byte of 2, a sequence past
 #     its bound, a cut-off sample) on every topic, as vehicle 2 and as a world.
 # Car 1's agent must ignore all of them (its log says why), model nobody as gone,
@@ -22,8 +25,8 @@ scenario="$SCEN/e1_homogeneous.yaml"
 
 common=(--domain "$domain" --subscribe-state --impersonate --vehicle 2 --scenario "$scenario"
   --opinion-z 50 -50 --period-ms 2)
-start_probe twin "${common[@]}" --forge announce,opinion --until-step 60
-start_probe crossed "${common[@]}" --forge opinion --partition-of 1
+start_probe twin "${common[@]}" --forge announce,opinion,solution --until-step 60
+start_probe crossed "${common[@]}" --forge opinion,solution --partition-of 1
 wait_probe_up twin
 wait_probe_up crossed
 "$BIN/tests/integration/og_garbage" --domain "$domain" --vehicle 2 --seconds 240 \
@@ -38,7 +41,7 @@ stop_probe crossed
 kill -TERM $garbage 2>/dev/null || true
 wait $garbage || fail "og_garbage failed"
 cat "$WORK/garbage.json"
-for t in og/opinion og/announce og/control og/state; do
+for t in og/opinion og/announce og/control og/state og/solution; do
   chk json "$WORK/garbage.json" "$t.written" ">" 100
   chk json "$WORK/garbage.json" "$t.matched_max" ">=" 1  # it reached somebody
 done
@@ -46,12 +49,23 @@ probe_check twin writers.opinion.written ">" 100
 probe_check twin writers.opinion.matched_max ">=" 1   # its samples did reach the others
 probe_check crossed writers.opinion.written ">" 100
 probe_check crossed writers.opinion.matched_max ">=" 1
+for p in twin crossed; do
+  probe_check $p writers.solution.written ">" 100
+  probe_check $p writers.solution.matched_max ">=" 1
+done
 grep -q "og_garbage: ready" "$WORK/garbage.log" || fail "og_garbage did not start"
 log1="$out/logs/car1.log"
 grep -q "ignored: an opinion for vehicle 2 not from its agent" "$log1" ||
   fail "car 1's agent did not say it ignored the twin's opinions"
 grep -q "ignored: an opinion for vehicle 2 in vehicle 1's partition" "$log1" ||
   fail "car 1's agent did not say it ignored the crossed opinions"
+grep -q "ignored: a subgame solution in vehicle 2's partition not from its agent" "$log1" ||
+  fail "car 1's agent did not say it ignored the twin's subgame solutions"
+# (car 1 reads no solutions in its own partition: car 2's agent does)
+grep -q "ignored: a subgame solution for vehicle 2 in vehicle 1's partition" "$out/logs/car2.log" ||
+  fail "car 2's agent did not say it ignored the crossed subgame solutions"
+grep -q "shared solving: solved [1-9][0-9]* subgames of my shares, received [1-9]" "$log1" ||
+  fail "car 1's agent did not share the subgames with car 2's"
 grep -q "announced by a participant other than the one the world registered" "$log1" ||
   fail "car 1's agent did not refuse the twin's announcement"
 ! grep -q "is gone" "$log1" || fail "car 1's agent took car 2's agent for gone"

@@ -210,6 +210,34 @@ int main(int argc, char** argv) {
     w.byte(3);
     add("og/state", "og_msgs::WorldState", {w.b});
   }
+  {
+    // SubgameSolution: id, vehicle, episode, step, digest, subgame, no
+    // options, ok = 4; and one whose xs claims 100000 doubles (bound 8192)
+    Cdr a;
+    a.str("garbage");
+    a.u32(static_cast<std::uint32_t>(vehicle));
+    a.u64(1);
+    a.u32(1);
+    a.str("0123456789abcdef");
+    a.u32(0);
+    a.u32(0);
+    a.byte(4);
+    Cdr big;
+    big.str("garbage");
+    big.u32(static_cast<std::uint32_t>(vehicle));
+    big.u64(1);
+    big.u32(1);
+    big.str("0123456789abcdef");
+    big.u32(0);
+    big.u32(0);
+    big.byte(1);
+    big.str("");
+    big.u32(1);
+    big.u32(15);
+    big.u32(100000);
+    for (int i = 0; i < 64; ++i) big.u64(0);
+    add("og/solution", "og_msgs::SubgameSolution", {a.b, big.b});
+  }
   for (auto& o : outs) {
     fdds::TypeSupport ts(new RawType(o->type));
     ts.register_type(p);

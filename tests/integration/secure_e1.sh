@@ -54,6 +54,11 @@ attempt() {
   chk json "$out/summary.json" fallbacks == 0
   chk json "$out/summary.json" rejected_samples == 0
   chk json "$out/summary.json" step_overhead_ms_median ">=" 0
+  # the two GiNOD agents shared the subgames over the secure topics
+  for k in 1 2; do
+    grep -q "shared solving: solved [1-9][0-9]* subgames of my shares, received [1-9]" \
+      "$out/logs/car$k.log" || fail "car $k's agent did not share the subgames under security"
+  done
 }
 with_retries attempt
 echo "secure E1: reproduced og_sim's trajectory"

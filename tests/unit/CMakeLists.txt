@@ -35,3 +35,8 @@ target_link_libraries(test_referee PRIVATE og_referee)
 # the robust model end to end (deploy/scenarios/*_robust.yaml)
 og_unit_test(test_robust robust_test.cpp)
 target_link_libraries(test_robust PRIVATE og_sim_core)
+
+# episode/shared_solving: the split, the flat form and its checks, and shared
+# steps equal to solving alone
+og_unit_test(test_shared_solving shared_solving_test.cpp)
+target_link_libraries(test_shared_solving PRIVATE og_episode)

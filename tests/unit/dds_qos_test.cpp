@@ -19,7 +19,7 @@ TEST(DdsQos, ProfilesFileMatchesBuiltInDefaults) {
   Participant a(plain, "qos_builtin");
   Participant b(from_file, "qos_profiles");
   for (TopicKind t : {TopicKind::Announce, TopicKind::State, TopicKind::Control,
-                      TopicKind::Opinion}) {
+                      TopicKind::Opinion, TopicKind::Solution}) {
     SCOPED_TRACE(topic_name(t));
     const fdds::DataWriterQos wa = a.writer_qos(t), wb = b.writer_qos(t);
     const fdds::DataReaderQos ra = a.reader_qos(t), rb = b.reader_qos(t);
@@ -43,8 +43,13 @@ TEST(DdsQos, ProfilesFileMatchesBuiltInDefaults) {
     // every topic is reliable; state, announcements and opinions outlive a join
     EXPECT_EQ(wb.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
     EXPECT_EQ(wb.durability().kind == fdds::TRANSIENT_LOCAL_DURABILITY_QOS,
-              t != TopicKind::Control);
+              t != TopicKind::Control && t != TopicKind::Solution);
+    EXPECT_EQ(wa.endpoint().history_memory_policy, wb.endpoint().history_memory_policy);
+    EXPECT_EQ(ra.endpoint().history_memory_policy, rb.endpoint().history_memory_policy);
   }
+  // a solution's bound is far above its size: nothing preallocated at the bound
+  EXPECT_EQ(b.reader_qos(TopicKind::Solution).endpoint().history_memory_policy,
+            eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE);
 }
 
 // Every queue and table is bounded, and sized for the scenario: a profiles
@@ -55,9 +60,9 @@ TEST(DdsQos, EveryQueueIsBoundedAndSizedForTheScenario) {
   from_file.profiles_file = std::string(OG_SOURCE_DIR) + "/deploy/dds/profiles.xml";
   for (const DdsOptions& o : {DdsOptions{97}, from_file}) {
     Participant p(o, "qos_bounds");
-    p.size_for(2);
+    p.size_for(2, 4);
     for (TopicKind t : {TopicKind::Announce, TopicKind::State, TopicKind::Control,
-                        TopicKind::Opinion}) {
+                        TopicKind::Opinion, TopicKind::Solution}) {
       SCOPED_TRACE(topic_name(t));
       for (const bool reader : {true, false}) {
         const fdds::ResourceLimitsQosPolicy r =
@@ -66,9 +71,9 @@ TEST(DdsQos, EveryQueueIsBoundedAndSizedForTheScenario) {
         EXPECT_GT(r.max_samples, 0);
         EXPECT_GT(r.max_samples_per_instance, 0);
         EXPECT_LE(r.max_samples, r.max_instances * r.max_samples_per_instance);
-        EXPECT_EQ(r.max_instances, resource_limits(t, 2, reader).max_instances);
+        EXPECT_EQ(r.max_instances, resource_limits(t, 2, 4, reader).max_instances);
         EXPECT_EQ(r.max_samples_per_instance,
-                  resource_limits(t, 2, reader).max_samples_per_instance);
+                  resource_limits(t, 2, 4, reader).max_samples_per_instance);
       }
       EXPECT_GE(p.reader_qos(t).resource_limits().max_samples_per_instance,
                 p.reader_qos(t).history().depth);
@@ -76,6 +81,8 @@ TEST(DdsQos, EveryQueueIsBoundedAndSizedForTheScenario) {
     // keyed by vehicle: made-up agent ids cannot exhaust them
     EXPECT_EQ(p.reader_qos(TopicKind::Opinion).resource_limits().max_instances, 2);
     EXPECT_EQ(p.reader_qos(TopicKind::Control).resource_limits().max_instances, 2);
+    // keyed by subgame
+    EXPECT_EQ(p.reader_qos(TopicKind::Solution).resource_limits().max_instances, 4);
   }
   // the state reaches a late reader within 0.1 s, not Fast DDS's 3 s heartbeat
   Participant p(DdsOptions{97}, "qos_heartbeat");

@@ -77,6 +77,29 @@ TEST(Referee, RejectsWhatIsNotTheOwnersOrNotThisStep) {
   EXPECT_FALSE(r.all_joined());
 }
 
+// The state names the sharers of the subgames: GiNOD agents that announced
+// so, while they drive; an external agent's claim to solve is ignored.
+TEST(Referee, OnlyDrivingGinodAgentsShareTheSubgames) {
+  const Scenario s = load("three_cars.yaml");
+  Referee r(s, false, 1);
+  r.begin_episode(7);
+  AnnouncementMsg a1 = announcement(s, "a1", 1), a2 = announcement(s, "a2", 2),
+                  a3 = announcement(s, "a3", 3);
+  a1.solves_subgames = true;
+  a2.solves_subgames = false;  // e.g. --shared-solving off
+  a3.solves_subgames = true;
+  a3.ginod = false;  // an external agent
+  a3.publishes_opinion = false;
+  r.on_announcement(a1, 0, key(1), key(2));
+  r.on_announcement(a2, 1, key(3), key(4));
+  r.on_announcement(a3, 2, key(5), key(6));
+  EXPECT_TRUE(r.slot(0).solves_subgames);
+  EXPECT_FALSE(r.slot(1).solves_subgames);
+  EXPECT_FALSE(r.slot(2).solves_subgames);
+  r.on_agent_gone(0, key(2), true);
+  EXPECT_FALSE(r.slot(0).solves_subgames);  // gone: no longer a sharer
+}
+
 TEST(Referee, StepCompleteNeedsEveryControlAndOpinion) {
   const Scenario s = load("e1_homogeneous.yaml");
   Referee r(s, true, 1);
