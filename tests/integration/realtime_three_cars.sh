@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Three cars (27 three-player subgames per agent and step) in real time at
-# time scale 1, the world and the three agents as separate processes pinned
-# to cores 0-1: the first 40 steps (8 s) of three_cars.yaml meet every
-# deadline, with no fallback. (Before the faster solver the three agents
-# needed about 65% of both cores per step.)
+# Three cars (27 three-player subgames per step, shared between the three
+# agents: 9 each) in real time at time scale 1, the world and the three
+# agents as separate processes pinned to cores 0-1: the first 40 steps (8 s)
+# of three_cars.yaml meet every deadline, with no fallback. (Before the
+# faster solver and shared solving the three agents needed about 65% of both
+# cores per step; now about 26%.)
 #   realtime_three_cars.sh DOMAIN
 source "$(dirname "$0")/lib.sh"
 command -v taskset >/dev/null || skip "taskset is not installed"
@@ -12,6 +13,10 @@ grep -q '^steps: 40$' "$WORK/three_cars_40.yaml" || fail "three_cars.yaml no lon
 "$ROOT/deploy/launch.sh" --scenario "$WORK/three_cars_40.yaml" --out "$WORK/rt" \
   --domain "$1" --clock realtime --time-scale 1 --taskset 0,1 >"$WORK/launch.log" 2>&1 ||
   { tail -n 30 "$WORK/launch.log"; fail "real-time episode failed"; }
+for k in 1 2 3; do
+  grep -q "shared solving: solved [1-9][0-9]* subgames of my shares, received [1-9]" \
+    "$WORK/rt/logs/car$k.log" || fail "car $k's agent did not share the subgames"
+done
 "$CHECK" csv-rows "$WORK/rt/trajectory.csv" 40
 "$CHECK" json "$WORK/rt/summary.json" partial == false
 "$CHECK" json "$WORK/rt/summary.json" deadline_misses == 0
