@@ -18,8 +18,9 @@ add_library(og_cost cost/cost_terms.cpp cost/player_cost.cpp cost/stage_cost.cpp
 target_link_libraries(og_cost PUBLIC og_model)
 
 # game/: LQ game (coupled Riccati), iLQ solver, subgames
+find_package(Threads REQUIRED)
 add_library(og_game game/ilq_solver.cpp game/subgames.cpp)
-target_link_libraries(og_game PUBLIC og_cost)
+target_link_libraries(og_game PUBLIC og_cost PRIVATE Threads::Threads)
 
 # opinion/: softmax, values, GiNOD, Price of Indecision, attention
 add_library(og_opinion opinion/ginod.cpp)

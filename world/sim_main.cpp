@@ -4,6 +4,7 @@
 //   og_sim --scenario deploy/scenarios/e1_homogeneous.yaml --out out/e1
 //   og_sim --scenario deploy/scenarios/e3_l1_vs_l0.yaml --seeds 20 --out out/e3
 #include <CLI/CLI.hpp>
+#include <thread>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -16,7 +17,7 @@ namespace fs = std::filesystem;
 int main(int argc, char** argv) {
   CLI::App app{"opinion-game single-process simulator"};
   std::string scenario_path, out_dir = "out";
-  int steps = -1, seeds = 0, jobs = 0, progress_every = 10;
+  int steps = -1, seeds = 0, jobs = 0, progress_every = 10, threads = 0;
   std::uint64_t seed_start = 1;
   std::optional<std::uint64_t> seed;
   std::optional<double> sigma;
@@ -34,6 +35,10 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--seed-start", seed_start, "sweep: first seed");
   app.add_option("--jobs", jobs, "sweep: parallel episodes (default: one per core)");
+  app.add_option("--threads", threads,
+                 "one episode: solve each step's subgames on N threads (default: one per core; "
+                 "the result is the same bits for any N)")
+      ->check(CLI::Range(0, 64));
   app.add_option("--progress-every", progress_every, "log progress every N steps")
       ->check(CLI::PositiveNumber);
   app.add_flag("--quiet", quiet, "no progress lines");
@@ -91,7 +96,8 @@ int main(int argc, char** argv) {
                  s.num_vehicles(), s.steps, s.dt, s.symmetry.seed, s.symmetry.sigma);
     const fs::path dir(out_dir);
     og::TrajectoryWriter writer((dir / "trajectory.csv").string(), s);
-    og::Simulator sim(s);
+    if (threads == 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    og::Simulator sim(s, threads);
     const og::EpisodeResult r = sim.run([&](const og::StepRecord& row) {
       writer.write(row);
       if (!quiet && (row.step % progress_every == 0 || row.step + 1 == s.steps)) {

@@ -1,7 +1,9 @@
 #include "game/subgames.hpp"
 
 #include <algorithm>
+#include <exception>
 #include <stdexcept>
+#include <thread>
 
 namespace og {
 
@@ -52,9 +54,29 @@ SubgameSet::SubgameSet(const GameSpec& spec) : layout_(spec.layout()) {
   have_.assign(layout_.num_combos(), 0);
 }
 
-bool SubgameSet::solve_all(const JointState& x) {
+bool SubgameSet::solve_all(const JointState& x, int threads) {
   begin_step();
-  for (int c = 0; c < num_combos(); ++c) solve(c, x);
+  threads = std::clamp(threads, 1, num_combos());
+  std::vector<std::exception_ptr> errors(threads);
+  auto part = [&](int t) {
+    try {
+      for (int c = t; c < num_combos(); c += threads) solve(c, x);
+    } catch (...) {
+      errors[t] = std::current_exception();
+    }
+  };
+  if (threads == 1) {
+    part(0);
+  } else {
+    // solve(c) touches subgame c's solver and slots only
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(part, t);
+    part(0);
+    for (auto& th : pool) th.join();
+  }
+  for (const auto& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
   return all_ok();
 }
 
@@ -92,7 +114,8 @@ std::string SubgameSet::failures() const {
     if (!out.empty()) out += "; ";
     out += "subgame (";
     for (int i = 0; i < layout_.num_players(); ++i) {
-      out += (i ? "," : "") + std::to_string(layout_.combo(c)[i] + 1);
+      if (i > 0) out += ',';
+      out += std::to_string(layout_.combo(c)[i] + 1);
     }
     out += "): " + (r ? r->error : std::string("not solved this step"));
   }

@@ -50,8 +50,11 @@ class SubgameSet {
   int num_combos() const { return layout_.num_combos(); }
 
   // Solves every subgame from x (warm-started from the previous call when the
-  // scenario asks for it). Returns true if every subgame solved.
-  bool solve_all(const JointState& x);
+  // scenario asks for it). Returns true if every subgame solved. With
+  // threads > 1 the subgames are solved on that many threads (subgame c on
+  // thread c mod threads); each subgame's solver is its own, so the result
+  // is the same bits as on one thread.
+  bool solve_all(const JointState& x, int threads = 1);
 
   // The same step one subgame at a time, for agents that share the solving
   // (episode/shared_solving.hpp): begin_step() forgets the last step's

@@ -9,7 +9,7 @@ AgentPlanner::AgentPlanner(const PlanningProblem& p)
 
 bool AgentPlanner::prepare(const JointState& x, const OpinionState& o) {
   if (x.allFinite()) {
-    games_.solve_all(x);
+    games_.solve_all(x, threads_);
   } else {
     games_.begin_step();  // nothing to solve from
   }

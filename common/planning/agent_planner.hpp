@@ -28,6 +28,9 @@ class AgentPlanner {
   // step. Returns false if a subgame failed (failures() says which); the
   // control is then the safe one and the opinions hold.
   bool prepare(const JointState& x, const OpinionState& o);
+  // prepare() solves the subgames on this many threads (default 1): the
+  // same result, sooner, where cores are free (og_sim --threads).
+  void set_threads(int threads) { threads_ = threads < 1 ? 1 : threads; }
 
   // The same in two parts, for agents that share the subgames: solve or
   // install each of them at x through subgames() (after begin_step()), then
@@ -55,6 +58,7 @@ class AgentPlanner {
   PlanningInput input_;
   Eigen::MatrixXd values_;
   bool ok_ = false;
+  int threads_ = 1;
 };
 
 }  // namespace og

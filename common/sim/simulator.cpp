@@ -4,7 +4,10 @@
 
 namespace og {
 
-Simulator::Simulator(const Scenario& s) : episode_(s), planner_(planning_problem(s)) {}
+Simulator::Simulator(const Scenario& s, int threads)
+    : episode_(s), planner_(planning_problem(s)) {
+  planner_.set_threads(threads);
+}
 
 EpisodeResult Simulator::run(const std::function<void(const StepRecord&)>& on_step) {
   const Scenario& s = episode_.scenario();

@@ -21,7 +21,9 @@ struct EpisodeResult {
 
 class Simulator {
  public:
-  explicit Simulator(const Scenario& s);
+  // threads: the subgames of a step are solved on this many threads (the
+  // same result; a sweep runs its episodes one thread each).
+  explicit Simulator(const Scenario& s, int threads = 1);
 
   // Runs s.steps steps. on_step sees every finished row (streaming, progress).
   EpisodeResult run(const std::function<void(const StepRecord&)>& on_step = {});

@@ -2,11 +2,17 @@
 //   BM_SubgameSolve     one toll-station subgame, 36 iLQ iterations (target <= 1 ms)
 //   BM_AgentStepL0      one agent's full step: 4 subgames + GiNOD + L0 (target <= 5 ms)
 //   BM_PlannerL1        the L1 planner alone, subgames already solved (target <= 3 ms)
-//   BM_ThreeCarStep     a whole three-car simulator step (every agent)
+//   BM_AgentStepShared  one agent's step with shared solving: its share of the
+//                       subgames solved, the others' decoded from the protocol's
+//                       flat form and installed, its opinion step and QMDP
+//                       (E1, three cars, four cars; target <= 3 ms for E1)
+//   BM_ThreeCarStep     a whole three-car simulator step (every agent), on 1
+//   BM_FourCarStep      and 2 threads (og_sim --threads), and four cars
 #include <benchmark/benchmark.h>
 
 #include "planning/agent_planner.hpp"
 #include "episode/problem.hpp"
+#include "episode/shared_solving.hpp"
 #include "scenario/scenario.hpp"
 
 namespace {
@@ -81,9 +87,45 @@ void BM_PlannerL0(benchmark::State& st) {
 }
 BENCHMARK(BM_PlannerL0)->Unit(benchmark::kMicrosecond);
 
-void BM_ThreeCarStep(benchmark::State& st) {
-  const og::Scenario s = load("three_cars.yaml");
+const char* const kShared[] = {"e1_homogeneous.yaml", "three_cars.yaml", "four_cars.yaml"};
+
+void BM_AgentStepShared(benchmark::State& st) {
+  const og::Scenario s = load(kShared[st.range(0)]);
+  const int n = s.num_vehicles();
+  const og::OptionLayout layout = og::option_layout(s);
+  const og::JointState x = mid_state(s);
+  const og::OpinionState o = opinions(s);
+  std::vector<int> sharers(n);
+  for (int v = 0; v < n; ++v) sharers[v] = v;
+  const std::vector<int> mine = og::share_of(0, sharers, layout.num_combos());
+  // what the other agents publish for this state
+  og::SubgameSet others(og::game_spec(s));
+  others.solve_all(x);
+  std::vector<og::SolutionMsg> received;
+  for (int c = 0; c < layout.num_combos(); ++c) {
+    if (og::solver_of(c, sharers) != 0) received.push_back(og::encode_solution(others.solution(c), layout, c));
+  }
   og::AgentPlanner p(og::planning_problem(s));
+  for (auto _ : st) {
+    og::SubgameSet& g = p.subgames();
+    g.begin_step();
+    for (const int c : mine) g.solve(c, x);
+    for (const og::SolutionMsg& m : received) {
+      g.install(m.subgame, *og::decode_solution(m, layout, s.solver.horizon).solution);
+    }
+    p.finish(x, o);
+    benchmark::DoNotOptimize(p.control(0, s.vehicles[0].policy).u);
+    benchmark::DoNotOptimize(p.opinion(0).z_next);
+  }
+  st.counters["own_subgames"] = static_cast<double>(mine.size());
+  st.counters["subgames"] = layout.num_combos();
+}
+BENCHMARK(BM_AgentStepShared)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+
+void many_car_step(benchmark::State& st, const char* file) {
+  const og::Scenario s = load(file);
+  og::AgentPlanner p(og::planning_problem(s));
+  p.set_threads(static_cast<int>(st.range(0)));
   const og::JointState x = mid_state(s);
   const og::OpinionState o = opinions(s);
   for (auto _ : st) {
@@ -94,8 +136,12 @@ void BM_ThreeCarStep(benchmark::State& st) {
     }
   }
   st.counters["subgames"] = p.games().num_combos();
+  st.counters["threads"] = static_cast<double>(st.range(0));
 }
-BENCHMARK(BM_ThreeCarStep)->Unit(benchmark::kMillisecond);
+void BM_ThreeCarStep(benchmark::State& st) { many_car_step(st, "three_cars.yaml"); }
+void BM_FourCarStep(benchmark::State& st) { many_car_step(st, "four_cars.yaml"); }
+BENCHMARK(BM_ThreeCarStep)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FourCarStep)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -228,6 +228,23 @@ TEST(SharedSolving, ThreeAgentsSharingEqualOneSolvingAll) {
   expect_shared_equals_alone(load("three_cars.yaml"), 2);
 }
 
+// og_sim --threads: the subgames of a step on several threads, the same bits
+TEST(SharedSolving, SolvingOnThreadsGivesTheSameBits) {
+  const Scenario s = load("three_cars.yaml");
+  const JointState x = initial_state(s);
+  SubgameSet one(game_spec(s)), three(game_spec(s));
+  ASSERT_TRUE(one.solve_all(x, 1));
+  ASSERT_TRUE(three.solve_all(x, 3));
+  EXPECT_EQ(three.missing(), 0);
+  for (int c = 0; c < one.num_combos(); ++c) expect_same(three.solution(c), one.solution(c));
+  // more threads than subgames is one per subgame
+  const Scenario e1 = load("e1_homogeneous.yaml");
+  SubgameSet a(game_spec(e1)), b(game_spec(e1));
+  ASSERT_TRUE(a.solve_all(initial_state(e1), 1));
+  ASSERT_TRUE(b.solve_all(initial_state(e1), 64));
+  for (int c = 0; c < a.num_combos(); ++c) expect_same(b.solution(c), a.solution(c));
+}
+
 TEST(SharedSolving, ASubgameNeitherSolvedNorReceivedFailsTheStep) {
   const Scenario s = load("e1_homogeneous.yaml");
   AgentPlanner p(planning_problem(s));
