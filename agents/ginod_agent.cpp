@@ -421,8 +421,10 @@ void GinodAgent::plan(int k) {
       if (!share.empty()) poll_solutions();
       const bool solutions =
           share.empty() || solutions_in(share) || Clock::now() >= solutions_by;
-      return (!wait_opinions || opinions_in()) && solutions;
+      // a stop signal ends the wait (run() then exits without a control)
+      return ((!wait_opinions || opinions_in()) && solutions) || (stop_ && *stop_);
     });
+    if (stop_ && *stop_) return;
     if (wait_opinions && !opinions_in()) {
       spdlog::warn("step {}: an opinion did not arrive in time; using my model", k);
     }
@@ -496,6 +498,7 @@ void GinodAgent::plan(int k) {
 
 int GinodAgent::run(const std::atomic<bool>& stop) {
   Dds& d = *dds_;
+  stop_ = &stop;
   announce();
   spdlog::info("agent '{}' drives vehicle {} with {} (scenario '{}', digest {})", opt_.agent_id,
                opt_.vehicle + 1, to_string(opt_.policy), s_.name, digest_);

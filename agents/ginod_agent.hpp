@@ -88,6 +88,7 @@ class GinodAgent {
   OpinionBook book_;
   Announcers announcers_;  // who announced which id (for liveliness)
   std::unique_ptr<Dds> dds_;
+  const std::atomic<bool>* stop_ = nullptr;  // run()'s stop flag
 
   std::string world_id_;  // the world this agent follows (the first it sees)
   unsigned long long episode_ = 0;
