@@ -277,6 +277,26 @@ Eigen::VectorXd Ginod::value_bias(int i, const Eigen::Ref<const Eigen::VectorXd>
     vbar(0, l[i]) += w * v(c);
     for (int k = 0; k < nd; ++k) dvbar[k](0, l[i]) += w * (*dv)(c, k);
   }
+  if (cfg_.value_bias_form == ValueBiasForm::BestRival && mi >= 2) {
+    // d_l = vbar_l - (best other), b_l = -kappa d_l / sqrt(d_l^2 + 4 eps): for two
+    // options this is the standardised form
+    const double e4 = 4.0 * cfg_.std_epsilon;
+    Eigen::VectorXd b(mi);
+    if (d_bias) d_bias->assign(nd, Eigen::VectorXd(mi));
+    for (int l = 0; l < mi; ++l) {
+      int r = l == 0 ? 1 : 0;
+      for (int m = 0; m < mi; ++m) {
+        if (m != l && vbar(0, m) < vbar(0, r)) r = m;
+      }
+      const double d = vbar(0, l) - vbar(0, r), s2 = d * d + e4;
+      b(l) = -cfg_.value_bias * d / std::sqrt(s2);
+      const double slope = -cfg_.value_bias * e4 / (s2 * std::sqrt(s2));
+      for (int k = 0; d_bias && k < nd; ++k) {
+        (*d_bias)[k](l) = slope * (dvbar[k](0, l) - dvbar[k](0, r));
+      }
+    }
+    return b;
+  }
   std::vector<Eigen::MatrixXd> dstd;
   const Eigen::MatrixXd st =
       standardise_rows(vbar, cfg_.std_epsilon, d_bias ? &dvbar : nullptr, d_bias ? &dstd : nullptr);

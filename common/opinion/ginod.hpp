@@ -143,7 +143,11 @@ class Ginod {
   // its option l under the others' softmax opinions at z (v: agent i's value
   // per combination). Zero while those values are equal (Corollary 1 holds),
   // so an undecided agent drifts to its cheaper option, not the Hessian's
-  // arbitrary direction. With dv (combinations x directions), d_bias gets its
+  // arbitrary direction. ginod.value_bias_form best_rival compares each vbar_l
+  // with the best other option instead: b_l = -kappa d_l / sqrt(d_l^2 + 4 eps),
+  // d_l = vbar_l - min_{m != l} vbar_m (the same as standardising for two
+  // options; with three or more the cheapest gets about +kappa, the rest
+  // about -kappa). With dv (combinations x directions), d_bias gets its
   // derivatives.
   Eigen::VectorXd value_bias(int i, const Eigen::Ref<const Eigen::VectorXd>& v,
                              const Eigen::VectorXd& z, const Eigen::MatrixXd* dv = nullptr,

@@ -29,6 +29,18 @@ inline std::span<const EnumName<PoiForm>> enum_names(PoiForm) {
   return k;
 }
 
+// How the robust value bias compares agent i's expected values vbar^i of its
+// own options (Ginod::value_bias).
+enum class ValueBiasForm {
+  Standardised,  // -kappa standardise(vbar): each option against the mean of all
+  BestRival      // -kappa d / sqrt(d^2 + 4 eps), d_l = vbar_l - min over m != l of vbar_m
+};
+inline std::span<const EnumName<ValueBiasForm>> enum_names(ValueBiasForm) {
+  static constexpr EnumName<ValueBiasForm> k[] = {{"standardised", ValueBiasForm::Standardised},
+                                                  {"best_rival", ValueBiasForm::BestRival}};
+  return k;
+}
+
 struct GinodConfig {
   GinodForm form = GinodForm::Operational;
   PoiForm poi_form = PoiForm::Operational;
@@ -44,6 +56,7 @@ struct GinodConfig {
   double formed_threshold = 0.9;          // opinion formed: max softmax > this
   // robust model (off = the authors' behaviour: value_bias 0, substeps 1)
   double value_bias = 1.0;  // kappa of the value bias (Ginod::value_bias)
+  ValueBiasForm value_bias_form = ValueBiasForm::BestRival;
   int substeps = 10;        // Euler steps of dt / substeps per opinion step
 
   template <class Self, class V>
@@ -76,6 +89,12 @@ struct GinodConfig {
        "pulls an undecided agent towards its cheaper option; 0 = off (the authors')",
        non_negative(100.0)},
       s.value_bias);
+    v({"value_bias_form",
+       "robust: standardised: the bias standardises vbar over all own options (with three or "
+       "more, one far worse option leaves the better ones almost the same bias); best_rival: "
+       "each option against the best of the others, d / sqrt(d^2 + 4 std_epsilon), so the "
+       "cheapest gets +kappa, the rest -kappa; the two are equal for two options"},
+      s.value_bias_form);
     v({"substeps",
        "robust: the opinion ODE is integrated by this many Euler steps of dt / substeps per "
        "step, so attention cannot make it oscillate; 1 = the authors' single Euler step",

@@ -9,6 +9,10 @@
 #   - the robust mechanisms at their defaults (they are not named below):
 #     ginod.value_bias 1, ginod.substeps 10, planner.safety_filter true,
 #     planner.commit true (og_sim --scenario-reference lists their settings);
+#   - ginod.value_bias_form best_rival (named below): with three options the
+#     standardised bias gives the two nearer booths almost the same push, so
+#     a car stays undecided between them and drifts onto the station row
+#     between them (README "The robust model");
 #   - 200 steps.
 #
 # Three cars, three booths: a wider toll station with two station bodies, an
@@ -149,6 +153,9 @@ ginod:
   poi_cap: 10.0
   poi_opinion_norm_cutoff: 10.0
   formed_threshold: 0.9   # summary: opinion formed once max softmax(z) > 0.9
+  # robust value bias (value_bias 1 by default): each own booth's expected value
+  # against the best other booth, not against the mean of all three
+  value_bias_form: best_rival
 
 # Model options (model.md section 8): the textbook mathematics.
 options:

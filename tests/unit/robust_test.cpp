@@ -1,13 +1,15 @@
 // The robust model end to end (deploy/scenarios/*_robust.yaml): safe (no
 // collision, no station entry, no road departure) and live (every car past
 // the station) over 200 steps, from the published starts, from exactly
-// neutral opinions and from random starts; and the steering does not chatter.
+// neutral opinions and from random starts; the steering does not chatter;
+// three cars take three booths (ginod.value_bias_form best_rival).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 #include <string>
 
+#include "opinion/ginod.hpp"
 #include "sim/simulator.hpp"
 
 namespace og {
@@ -102,6 +104,92 @@ TEST(RobustE2, SteeringDoesNotChatterWhereThePaperModelDoes) {
   EXPECT_GT(paper_flips, 10);
   EXPECT_LE(robust_flips, paper_flips / 4);
   expect_safe_and_live(rr.summary, "E2 robust");
+}
+
+// The value bias of agent 0 in a {3, 2} game whose value depends only on
+// agent 0's own option.
+Eigen::VectorXd bias_of_three(ValueBiasForm form, const Eigen::Vector3d& own) {
+  const OptionLayout lay({3, 2});
+  Eigen::VectorXd v(lay.num_combos());
+  for (int c = 0; c < lay.num_combos(); ++c) v(c) = own(lay.combo(c)[0]);
+  GinodConfig cfg;
+  cfg.value_bias_form = form;
+  return Ginod(lay, cfg, 0.2).value_bias(0, v, Eigen::VectorXd::Zero(lay.total()));
+}
+
+TEST(RobustOpinions, BestRivalBiasSeparatesTheTwoCheapestOfThreeOptions) {
+  // booth 1 far worse, booths 2 and 3 close (three_cars_robust: car 3 near
+  // y = 1.5): the standardised bias gives 2 and 3 almost the same push, the
+  // best-rival bias pushes 3 (the cheapest) up and both others down
+  const Eigen::Vector3d own(150.0, 2.0, 0.0);
+  const Eigen::VectorXd st = bias_of_three(ValueBiasForm::Standardised, own);
+  const Eigen::VectorXd br = bias_of_three(ValueBiasForm::BestRival, own);
+  EXPECT_LT(std::abs(st(2) - st(1)), 0.05);
+  EXPECT_GT(br(2), 0.99);
+  EXPECT_LT(br(1), -0.99);
+  EXPECT_LT(br(0), -0.99);
+  // equal values: no bias (Corollary 1 holds)
+  EXPECT_EQ(bias_of_three(ValueBiasForm::BestRival, Eigen::Vector3d::Constant(5.0)),
+            Eigen::VectorXd(Eigen::VectorXd::Zero(3)));
+}
+
+TEST(RobustOpinions, BestRivalBiasEqualsTheStandardisedOneForTwoOptions) {
+  const OptionLayout lay({2, 2});
+  std::mt19937_64 gen(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  GinodConfig st, br;
+  br.value_bias_form = ValueBiasForm::BestRival;
+  for (int k = 0; k < 20; ++k) {
+    Eigen::VectorXd v(4), z(4);
+    for (int c = 0; c < 4; ++c) v(c) = 100.0 * u(gen);
+    for (int c = 0; c < 4; ++c) z(c) = u(gen);
+    const Eigen::VectorXd a = Ginod(lay, st, 0.2).value_bias(0, v, z);
+    const Eigen::VectorXd b = Ginod(lay, br, 0.2).value_bias(0, v, z);
+    EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+TEST(RobustOpinions, BestRivalBiasDerivativesMatchFiniteDifferences) {
+  const OptionLayout lay({3, 3});
+  std::mt19937_64 gen(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  GinodConfig cfg;
+  cfg.value_bias_form = ValueBiasForm::BestRival;
+  cfg.std_epsilon = 0.5;  // a smooth bias, so the difference quotient is accurate
+  const Ginod g(lay, cfg, 0.2);
+  Eigen::VectorXd v(9), z(6);
+  for (int c = 0; c < 9; ++c) v(c) = 3.0 * u(gen);
+  for (int c = 0; c < 6; ++c) z(c) = u(gen);
+  Eigen::MatrixXd dv(9, 2);
+  for (int c = 0; c < 9; ++c) dv.row(c) << u(gen), u(gen);
+  std::vector<Eigen::VectorXd> db;
+  g.value_bias(1, v, z, &dv, &db);
+  const double h = 1e-6;
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::VectorXd vp = v + h * dv.col(k), vm = v - h * dv.col(k);
+    const Eigen::VectorXd fd = (g.value_bias(1, vp, z) - g.value_bias(1, vm, z)) / (2 * h);
+    EXPECT_LT((db[k] - fd).cwiseAbs().maxCoeff(), 1e-6) << k;
+  }
+}
+
+TEST(RobustThreeCars, EachCarTakesItsOwnBoothSafelyAndLive) {
+  // with the standardised bias car 3 stays undecided between booths 2 and 3,
+  // slows in front of the row between them, and cars 1 and 2 share booth 1
+  const Scenario s = load("three_cars_robust.yaml");
+  ASSERT_EQ(s.ginod.value_bias_form, ValueBiasForm::BestRival);
+  ASSERT_EQ(s.steps, 200);
+  const EpisodeResult r = Simulator(s).run();
+  expect_safe_and_live(r.summary, "three cars robust");
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(r.summary.vehicles[i].booth, i + 1) << outcome(r.summary);
+}
+
+TEST(RobustThreeCars, ExactlyNeutralOpinionsStillGiveEachCarItsOwnBooth) {
+  Scenario s = load("three_cars_robust.yaml");
+  for (VehicleSpec& v : s.vehicles) v.z0 = {0.0, 0.0, 0.0};
+  s.symmetry = SymmetryBreaking{1, 1e-6};
+  const EpisodeResult r = Simulator(s).run();
+  expect_safe_and_live(r.summary, "three cars robust, neutral");
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(r.summary.vehicles[i].booth, i + 1) << outcome(r.summary);
 }
 
 }  // namespace
