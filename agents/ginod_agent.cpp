@@ -106,8 +106,10 @@ void GinodAgent::poll_announcements() {
       if (speaks_for(v, owner_participant_[v], v, writer)) {
         dead_.erase(id);
       } else if (!owner_[v].empty() && owner_[v] == id) {
-        reject(Rejected::Announcement, fmt::format("agent id '{}' announced by a participant other than the one the "
-                           "world registered for vehicle {}", id, v + 1));
+        reject(Rejected::Announcement,
+               fmt::format("agent id '{}' announced by a participant other than the one the "
+                           "world registered for vehicle {}",
+                           id, v + 1));
       }
     }
     for (const auto& h : gone) mark_gone(announcers_.lost(dds::key_of(h), false));
@@ -182,17 +184,20 @@ void GinodAgent::consider_opinion(const OpinionMsg& m, int from, const EndpointK
   // only the steps this agent can still use: the one it plans and the next
   if (m.step < planning_step_ || m.step > planning_step_ + 1) return;
   if (v != from) {
-    return reject(Rejected::Opinion, fmt::format("an opinion for vehicle {} in vehicle {}'s partition", v + 1,
-                              from + 1));
+    return reject(
+        Rejected::Opinion,
+        fmt::format("an opinion for vehicle {} in vehicle {}'s partition", v + 1, from + 1));
   }
   if (!speaks_for(v, owner_participant_[v], from, writer)) {
-    return reject(Rejected::Opinion, fmt::format("an opinion for vehicle {} not from its agent '{}' (from another "
+    return reject(Rejected::Opinion,
+                  fmt::format("an opinion for vehicle {} not from its agent '{}' (from another "
                               "participant than the world registered, claiming '{}')",
                               v + 1, owner_[v], m.agent_id));
   }
   const int mv = layout_.num_options(v);
   if (static_cast<int>(m.z.size()) != mv) {
-    return reject(Rejected::Opinion, fmt::format("an opinion of vehicle {} with {} entries (expected {})", v + 1,
+    return reject(Rejected::Opinion,
+                  fmt::format("an opinion of vehicle {} with {} entries (expected {})", v + 1,
                               m.z.size(), mv));
   }
   const Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(m.z.data(), mv);
@@ -263,7 +268,8 @@ void GinodAgent::poll_solutions() {
     const auto samples = dds::take_all<og_msgs::SubgameSolution>(dds_->solution_r[v], &infos);
     for (std::size_t i = 0; i < samples.size(); ++i) {
       if (samples[i].idl_version() != og_msgs::CONTRACT_VERSION) {
-        reject(Rejected::Solution, fmt::format("a subgame solution of IDL version {} in vehicle {}'s partition",
+        reject(Rejected::Solution,
+               fmt::format("a subgame solution of IDL version {} in vehicle {}'s partition",
                            samples[i].idl_version(), v + 1));
         continue;
       }
@@ -279,31 +285,38 @@ void GinodAgent::poll_solutions() {
 void GinodAgent::consider_solution(const SolutionMsg& m, int from, const EndpointKey& writer) {
   if (m.episode != episode_ || m.step < planning_step_ || m.step > planning_step_ + 1) return;
   if (m.vehicle - 1 != from) {
-    return reject(Rejected::Solution, fmt::format("a subgame solution for vehicle {} in vehicle {}'s partition",
+    return reject(Rejected::Solution,
+                  fmt::format("a subgame solution for vehicle {} in vehicle {}'s partition",
                               m.vehicle, from + 1));
   }
   if (!speaks_for(from, owner_participant_[from], from, writer)) {
-    return reject(Rejected::Solution, fmt::format("a subgame solution in vehicle {}'s partition not from its agent "
+    return reject(Rejected::Solution,
+                  fmt::format("a subgame solution in vehicle {}'s partition not from its agent "
                               "'{}' (from another participant than the world registered, "
-                              "claiming '{}')", from + 1, owner_[from], m.agent_id));
+                              "claiming '{}')",
+                              from + 1, owner_[from], m.agent_id));
   }
   if (!solves_[from]) {
-    return reject(Rejected::Solution, fmt::format("a subgame solution from vehicle {}'s agent, which takes no share",
-                              from + 1));
+    return reject(
+        Rejected::Solution,
+        fmt::format("a subgame solution from vehicle {}'s agent, which takes no share", from + 1));
   }
   if (m.scenario_digest != digest_) {
-    return reject(Rejected::Solution, fmt::format("a subgame solution from vehicle {} for scenario digest {}",
-                              from + 1, m.scenario_digest));
+    return reject(Rejected::Solution,
+                  fmt::format("a subgame solution from vehicle {} for scenario digest {}", from + 1,
+                              m.scenario_digest));
   }
   DecodedSolution d = decode_solution(m, layout_, s_.solver.horizon);
-  if (!d.solution) return reject(Rejected::Solution, fmt::format("from vehicle {}: {}", from + 1, d.refused));
+  if (!d.solution) {
+    return reject(Rejected::Solution, fmt::format("from vehicle {}: {}", from + 1, d.refused));
+  }
   if (m.step == planning_step_ + 1) {
     early_[m.subgame] = Early{m.step, std::move(*d.solution)};
     return;
   }
   SubgameSet& games = planner_.subgames();
   if (games.has(m.subgame)) return;  // solved here already (or received twice)
-  games.install(m.subgame, *d.solution);
+  games.install(m.subgame, std::move(*d.solution));
   ++counts_.received;
 }
 
@@ -369,7 +382,7 @@ void GinodAgent::plan(int k) {
   for (int c = 0; c < games.num_combos(); ++c) {
     // solutions for this step that came while the last one was planned
     if (early_[c].step == k && !share.empty()) {
-      games.install(c, early_[c].solution);
+      games.install(c, std::move(early_[c].solution));
       ++counts_.received;
     }
     early_[c].step = -1;

@@ -72,6 +72,7 @@ SolutionMsg encode_solution(const SubgameSolution& s, const OptionLayout& layout
                 : s.error.substr(0, kMaxSolutionError - 3) + "...";
   m.iterations = s.iterations;
   m.horizon = static_cast<int>(s.us.size());
+  if (!s.ok) return m;  // a failed solve: no plan (a receiver fails the same way)
   for (const auto& x : s.xs) append(m.xs, x);
   for (const auto& u : s.us) append(m.us, u);
   append(m.cost, s.cost);

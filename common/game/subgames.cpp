@@ -89,8 +89,8 @@ const SubgameSolution& SubgameSet::solve(int c, const JointState& x) {
   return *results_[c];
 }
 
-void SubgameSet::install(int c, const SubgameSolution& s) {
-  installed_[c] = s;
+void SubgameSet::install(int c, SubgameSolution s) {
+  installed_[c] = std::move(s);
   results_[c] = &installed_[c];
   have_[c] = 1;
 }

@@ -64,7 +64,7 @@ class SubgameSet {
   // as solve_all(x) would have.
   void begin_step();
   const SubgameSolution& solve(int c, const JointState& x);
-  void install(int c, const SubgameSolution& s);
+  void install(int c, SubgameSolution s);
   bool has(int c) const { return have_[c] != 0; }
   int missing() const;
 
