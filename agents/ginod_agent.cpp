@@ -579,7 +579,6 @@ int GinodAgent::run(const std::atomic<bool>& stop) {
       spdlog::warn("world '{}' left: {}; following the next world on this domain", world_id_,
                    dds::str(st.status_reason()));
       world_id_.clear();
-      ready_episode_ = 0;
       continue;
     }
     if (st.status() == og_msgs::STATUS_ABORTED) {
@@ -587,10 +586,12 @@ int GinodAgent::run(const std::atomic<bool>& stop) {
                     dds::str(st.status_reason()));
       return 4;
     }
-    if (st.status() == og_msgs::STATUS_WAITING && st.episode_id() != ready_episode_) {
+    if (st.status() == og_msgs::STATUS_WAITING) {
       // ready: the world starts an episode once every GiNOD agent has
-      // answered its waiting state with its initial opinion (step 0)
-      ready_episode_ = st.episode_id();
+      // answered its waiting state with its initial opinion (step 0). Every
+      // waiting state (the world says it again each second) is answered, so
+      // that an answer the world could not keep (heard before this agent's
+      // announcement, under a flood) is made good by the next one.
       const unsigned long long keep = episode_;
       episode_ = st.episode_id();
       OpinionUpdate init;

@@ -93,7 +93,6 @@ class GinodAgent {
   std::string world_id_;  // the world this agent follows (the first it sees)
   unsigned long long episode_ = 0;
   unsigned long long finished_ = 0;       // last episode seen finished (with stay)
-  unsigned long long ready_episode_ = 0;  // last waiting episode answered
   int last_step_ = -1;
   int planning_step_ = 0;  // the step being planned (opinions for it and the next are kept)
   std::vector<int> publishes_;  // per vehicle: 1 if its agent publishes its own opinion

@@ -223,9 +223,20 @@ void Referee::on_control(const ControlMsg& c, int from, const EndpointKey& write
 void Referee::on_opinion(const OpinionMsg& o, int from, const EndpointKey& writer) {
   const std::string& id = o.agent_id;
   const auto it = agents_.find(id);
-  if (it == agents_.end() && joining_ && o.step == 0 &&
-      early_.size() < static_cast<std::size_t>(kAgentsPerVehicle) * owner_.size()) {
-    early_.push_back(Early{o, from, writer});  // its announcement is on the way (bounded)
+  if (it == agents_.end() && joining_ && o.step == 0) {
+    // its announcement is on the way: kept, the newest per participant, and at
+    // most kAgentsPerVehicle participants per partition, so that a flood of
+    // made-up ids from one participant cannot push out another's opinion
+    int in_partition = 0;
+    for (Early& e : early_) {
+      if (e.from != from) continue;
+      if (same_participant(e.writer, writer)) {
+        e.msg = o;
+        return;
+      }
+      ++in_partition;
+    }
+    if (in_partition < kAgentsPerVehicle) early_.push_back(Early{o, from, writer});
     return;
   }
   if (it == agents_.end()) return reject("opinion from unknown agent id '" + id + "'");

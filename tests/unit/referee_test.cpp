@@ -158,6 +158,35 @@ TEST(Referee, OpinionsOnlyForStepsKAndKPlusOneAndInRange) {
   EXPECT_EQ(r.slot(0).own->z(0), 0.3);
 }
 
+// Initial opinions heard before their announcement are kept for it; a flood
+// under made-up ids from one participant keeps one of them, not all, and
+// cannot push out the real agent's opinion in the same partition.
+TEST(Referee, EarlyOpinionsAreKeptPerParticipantUnderAFlood) {
+  const Scenario s = load("e1_homogeneous.yaml");
+  Referee r(s, true, 1);
+  r.begin_episode(7);
+  r.set_joining(true);
+  auto initial = [&](const std::string& id, int vehicle, std::uint8_t participant) {
+    OpinionMsg o;
+    o.agent_id = id;
+    o.vehicle = vehicle;
+    o.episode = 7;
+    o.step = 0;
+    o.z = {0.0, 0.0};
+    o.lambda = 0.1;
+    o.poi = 1.0;
+    r.on_opinion(o, vehicle - 1, key(participant, 8));
+  };
+  for (int i = 0; i < 500; ++i) initial("made-up-" + std::to_string(i), 2, 9);
+  initial("a2", 2, 4);  // car 2's agent, its announcement still on the way
+  initial("a1", 1, 2);
+  r.on_announcement(announcement(s, "a1", 1), 0, key(1), key(2));
+  r.on_announcement(announcement(s, "a2", 2), 1, key(3), key(4));
+  int publishers = 0;
+  EXPECT_TRUE(r.ready(publishers));
+  EXPECT_EQ(publishers, 2);
+}
+
 TEST(Referee, AFloodOfBadSamplesIsCountedButNotAllLogged) {
   const Scenario s = load("e1_homogeneous.yaml");
   Referee r(s, true, 1);
