@@ -18,7 +18,6 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <Eigen/LU>
 #include <vector>
 
 #include "game/lq_game.hpp"
@@ -54,7 +53,7 @@ struct BlockLqGame {
     Eigen::Matrix<double, NUT, NX + 1> rhs;  // [Y | y]
     Eigen::Matrix<double, NUT, NX + 1> sol;  // [P | alpha]
     typename Dense::MatS Sinv;
-    Eigen::PartialPivLU<typename Dense::MatS> lu;
+    typename Dense::MatS LU;  // scratch of invert_nash_system
     MatX F, Ft, ZF;
     VecX beta, zn, Zn0, zn0;
     Eigen::Matrix<double, NX, kNu> ZB;
@@ -222,11 +221,8 @@ struct BlockLqGame {
           w.rhs.col(NX).template segment<kNu>(kNu * i) += st.r[i];
         }
       }
-      // The system is 2N x 2N: an explicit inverse beats a blocked solve.
-      w.lu.compute(w.S);
-      const double rcond = w.S.allFinite() ? w.lu.rcond() : 0.0;
+      const double rcond = invert_nash_system(w.S, w.LU, w.Sinv);
       if (!(rcond >= kMinNashRcond)) return {false, k, rcond, "ill-conditioned Nash system"};
-      w.Sinv = w.lu.inverse();
       w.sol.noalias() = w.Sinv.lazyProduct(w.rhs);
       // F = A - sum_j B_j P_j (row block j holds vehicle j's rows),
       // beta = -sum_j B_j alpha_j
@@ -264,8 +260,8 @@ struct BlockLqGame {
           }
           out.Z[i] += st.Q[i];
           w.zn = zn;
-          w.zn.noalias() += Zn * w.beta;
-          out.zeta[i].noalias() = w.F.transpose() * w.zn;
+          w.zn.noalias() += Zn.lazyProduct(w.beta);
+          out.zeta[i].noalias() = w.F.transpose().lazyProduct(w.zn);
           out.zeta[i] += st.l[i];
         }
         w.RP.noalias() = st.R[i] * out.P[i];
@@ -276,7 +272,7 @@ struct BlockLqGame {
         }
         VecU ra = st.R[i] * out.alpha[i];
         if (keep_control_gradient) ra -= st.r[i];
-        out.zeta[i].noalias() += out.P[i].transpose() * ra;
+        out.zeta[i].noalias() += out.P[i].transpose().lazyProduct(ra);
         if (!out.Z[i].allFinite() || !out.zeta[i].allFinite()) {
           return {false, k, rcond, "value not finite"};
         }

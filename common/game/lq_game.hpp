@@ -17,7 +17,6 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <Eigen/LU>
 #include <cmath>
 #include <vector>
 
@@ -37,6 +36,53 @@ struct LqStatus {
 // Below this reciprocal condition number the stage's Nash system counts as
 // singular: its solution would be mostly rounding.
 inline constexpr double kMinNashRcond = 1e-12;
+
+// The coupled Nash system S of one stage is small (2N x 2N for N players)
+// and solved for 4N + 1 right-hand sides, so its explicit inverse is formed:
+// LU with partial pivoting (the first largest entry of the column below the
+// diagonal is the pivot), carried out on [S | I], then the triangular
+// substitutions on I's columns. Returns the exact reciprocal condition number
+// in the 1-norm, 1 / (|S|_1 |S^-1|_1), or 0 when S is singular or not finite
+// (then `inv` is not a valid inverse). `lu` is scratch of S's size; nothing
+// is allocated when both are sized already.
+template <class MatS>
+double invert_nash_system(const MatS& S, MatS& lu, MatS& inv) {
+  constexpr int N = MatS::RowsAtCompileTime;  // fixed: the loops unroll
+  const int n = N == Eigen::Dynamic ? static_cast<int>(S.rows()) : N;
+  lu = S;
+  inv.setIdentity(n, n);
+  for (int k = 0; k < n; ++k) {
+    int p = k;
+    double best = std::abs(lu(k, k));
+    for (int i = k + 1; i < n; ++i) {
+      const double v = std::abs(lu(i, k));
+      if (v > best) {
+        best = v;
+        p = i;
+      }
+    }
+    if (!(best > 0.0) || !std::isfinite(best)) return 0.0;
+    if (p != k) {
+      lu.row(k).swap(lu.row(p));
+      inv.row(k).swap(inv.row(p));
+    }
+    const double piv = lu(k, k);
+    for (int i = k + 1; i < n; ++i) {
+      const double l = lu(i, k) / piv;
+      lu(i, k) = l;
+      for (int j = k + 1; j < n; ++j) lu(i, j) -= l * lu(k, j);
+      inv.row(i) -= l * inv.row(k);  // forward substitution, one row at a time
+    }
+  }
+  for (int i = n - 1; i >= 0; --i) {  // back substitution
+    for (int j = i + 1; j < n; ++j) inv.row(i) -= lu(i, j) * inv.row(j);
+    inv.row(i) /= lu(i, i);
+  }
+  const double norm_s = S.cwiseAbs().colwise().sum().maxCoeff();
+  const double norm_inv = inv.cwiseAbs().colwise().sum().maxCoeff();
+  const double rcond = 1.0 / (norm_s * norm_inv);
+  return std::isfinite(rcond) ? rcond : 0.0;
+}
 
 constexpr int dim_mul(int a, int b) {
   return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a * b;
@@ -90,11 +136,11 @@ struct LqGame {
     MatX ZF;
     MatP RP;
     MatS Sinv;
-    Eigen::PartialPivLU<MatS> lu;
+    MatS LU;  // scratch of invert_nash_system
     Workspace(int nx, int np)
         : S(NU * np, NU * np), Y(NU * np, nx), y(NU * np), F(nx, nx), beta(nx), Zn(nx, nx),
           zn(nx), rhs(NU * np, nx + 1), sol(NU * np, nx + 1), ZB(nx, NU), ZF(nx, nx),
-          RP(NU, nx), Sinv(NU * np, NU * np), lu(NU * np) {}
+          RP(NU, nx), Sinv(NU * np, NU * np), LU(NU * np, NU * np) {}
   };
 
   static void resize_stage(Stage& s, int nx, int np) {
@@ -113,8 +159,8 @@ struct LqGame {
   }
 
   // Solves the game backwards over stages[0..K-1] into sol[0..K-1]. Fails
-  // at the first stage whose Nash system is ill-conditioned (LU with a
-  // condition estimate) or whose value is not finite.
+  // at the first stage whose Nash system is ill-conditioned (its exact
+  // 1-norm condition) or whose value is not finite.
   static LqStatus solve(const std::vector<Stage>& stages, std::vector<Solution>& sol,
                         bool keep_control_gradient, Workspace& w) {
     const int K = static_cast<int>(stages.size());
@@ -146,11 +192,8 @@ struct LqGame {
         w.y.template segment<NU>(NU * i).noalias() = st.B[i].transpose() * zn;
         if (keep_control_gradient) w.y.template segment<NU>(NU * i) += st.r[i];
       }
-      // The system is 2N x 2N: an explicit inverse beats a blocked solve.
-      w.lu.compute(w.S);
-      const double rcond = w.S.allFinite() ? w.lu.rcond() : 0.0;
+      const double rcond = invert_nash_system(w.S, w.LU, w.Sinv);
       if (!(rcond >= kMinNashRcond)) return {false, k, rcond, "ill-conditioned Nash system"};
-      w.Sinv = w.lu.inverse();
       w.rhs.leftCols(nx) = w.Y;
       w.rhs.col(nx) = w.y;
       w.sol.noalias() = w.Sinv.lazyProduct(w.rhs);
@@ -173,15 +216,15 @@ struct LqGame {
           out.Z[i].noalias() = w.F.transpose().lazyProduct(w.ZF);
           out.Z[i] += st.Q[i];
           w.zn = zn;
-          w.zn.noalias() += Zn * w.beta;
-          out.zeta[i].noalias() = w.F.transpose() * w.zn;
+          w.zn.noalias() += Zn.lazyProduct(w.beta);
+          out.zeta[i].noalias() = w.F.transpose().lazyProduct(w.zn);
           out.zeta[i] += st.l[i];
         }
         w.RP.noalias() = st.R[i] * out.P[i];
         out.Z[i].noalias() += out.P[i].transpose().lazyProduct(w.RP);
         VecU ra = st.R[i] * out.alpha[i];
         if (keep_control_gradient) ra -= st.r[i];
-        out.zeta[i].noalias() += out.P[i].transpose() * ra;
+        out.zeta[i].noalias() += out.P[i].transpose().lazyProduct(ra);
         if (!out.Z[i].allFinite() || !out.zeta[i].allFinite()) {
           return {false, k, rcond, "value not finite"};
         }

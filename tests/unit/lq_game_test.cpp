@@ -372,6 +372,38 @@ TEST(LqGameFailure, IllConditionedStageIsReportedWithItsIndex) {
   EXPECT_TRUE(Lq::solve(stages, sol, true, ws).ok);
 }
 
+// The Nash system's inverse: against Eigen's, with pivoting where the
+// diagonal starts at zero, and the exact 1-norm condition.
+TEST(NashSystemInverse, MatchesEigenWithPivotingAndGivesTheExactCondition) {
+  using M6 = Eigen::Matrix<double, 6, 6>;
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    M6 S = M6::NullaryExpr([&] { return u(gen); });
+    if (trial % 2 == 0) S(0, 0) = 0.0;  // the first pivot must come from below
+    M6 lu, inv;
+    const double rcond = invert_nash_system(S, lu, inv);
+    const M6 ref = S.inverse();
+    EXPECT_LT((inv - ref).cwiseAbs().maxCoeff(), 1e-9 * ref.cwiseAbs().maxCoeff()) << trial;
+    EXPECT_LT((S * inv - M6::Identity()).cwiseAbs().maxCoeff(), 1e-10) << trial;
+    const double exact = 1.0 / (S.cwiseAbs().colwise().sum().maxCoeff() *
+                                ref.cwiseAbs().colwise().sum().maxCoeff());
+    EXPECT_NEAR(rcond, exact, 1e-9 * exact) << trial;
+  }
+  // dynamic size, the same as fixed
+  Eigen::MatrixXd D = Eigen::MatrixXd::Random(4, 4) + 4.0 * Eigen::MatrixXd::Identity(4, 4);
+  Eigen::MatrixXd dlu(4, 4), dinv(4, 4);
+  EXPECT_GT(invert_nash_system(D, dlu, dinv), 0.0);
+  EXPECT_LT((D * dinv - Eigen::MatrixXd::Identity(4, 4)).cwiseAbs().maxCoeff(), 1e-12);
+  // singular and not finite: 0
+  Eigen::Matrix2d sing;
+  sing << 1.0, 2.0, 2.0, 4.0;
+  Eigen::Matrix2d l2, i2;
+  EXPECT_EQ(invert_nash_system(sing, l2, i2), 0.0);
+  sing(1, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(invert_nash_system(sing, l2, i2), 0.0);
+}
+
 TEST(LqGameFailure, NonFiniteDataReturnsFalse) {
   ScalarData d;
   d.q[1] = std::nan("");
