@@ -3,21 +3,19 @@
 // diagonal with one kNx x kNx block per vehicle and player i's B_i is zero
 // outside the kNx rows of vehicle i. Only those blocks are stored.
 //
-// The result is the same bits as LqGame on the dense matrices: every sum is
-// formed in the order the dense products form it, with the terms that are
-// products with the structural zeros left out (adding them changes nothing
-// but, at most, the sign of a zero result):
-//  - a column-major lazy product (Zn B_i, Zn F, B_j P_j) sums its inner index
-//    in ascending order;
-//  - a lazy product with a row-major left side (B_i'Zn B_j, B_i'Zn A, F'Zn F)
-//    forms each coefficient as Eigen's unrolled vectorised sum: packets of two
-//    entries summed as a balanced tree (halves of the packet count, first
-//    half first), then the two lanes added; a vehicle's kNx = 4 entries are
-//    two neighbouring packets, which gives (t0 + t2) + (t1 + t3).
-// tests/unit/lq_game_test.cpp compares it with LqGame entry by entry.
+// Beyond the storage, the value update Z_i = F'Z_i'F + Q_i + P_i'R_i P_i
+// (the bulk of the work) uses two more facts:
+//  - the vehicle pattern: B_j is zero in the (px, py) rows of vehicle j (the
+//    kinematic model's is), so rows 4j, 4j+1 of F = A - sum_j B_j P_j are
+//    zero outside vehicle j's columns; the products skip those zeros;
+//  - Z_i is symmetric: only its block upper triangle is formed, the rest is
+//    its mirror.
+// The result agrees with LqGame on the dense matrices to rounding (the sums
+// are formed in another order); tests/unit/lq_game_test.cpp compares them.
 #pragma once
 
 #include <Eigen/Core>
+#include <utility>
 #include <vector>
 
 #include "game/lq_game.hpp"
@@ -78,109 +76,95 @@ struct BlockLqGame {
     }
   }
 
-  // (t0 + t2) + (t1 + t3) of t_q = a(q) * b(q): one vehicle's four entries as
-  // two packets of a vectorised sum
+  // (t0 + t2) + (t1 + t3) of t_q = a(q) * b(q) over one vehicle's entries
   template <class VA, class VB>
   static double sum4(const VA& a, const VB& b) {
     return (a(0) * b(0) + a(2) * b(2)) + (a(1) * b(1) + a(3) * b(3));
   }
 
-#if defined(__GNUC__)
-#define OG_LQ_INLINE __attribute__((always_inline)) inline
-#else
-#define OG_LQ_INLINE inline
-#endif
-
-  // y = s x and y += s x on N doubles (elementwise, so any vectorisation
-  // gives the same bits)
-  // (every pointer is 16-byte aligned: columns of fixed-size matrices with
-  // an even row count, at even row offsets)
+  // (every column of a fixed-size matrix with an even row count starts
+  // 16-byte aligned, and so does every segment at an even row offset)
   template <int N>
   using MapV = Eigen::Map<Eigen::Matrix<double, N, 1>, Eigen::Aligned16>;
   template <int N>
   using MapCV = Eigen::Map<const Eigen::Matrix<double, N, 1>, Eigen::Aligned16>;
-  template <int N>
-  OG_LQ_INLINE static void set_scaled(double* y, const double* x, double s) {
-    MapV<N> yy(y);
-    yy = MapCV<N>(x) * s;
-  }
-  template <int N>
-  OG_LQ_INLINE static void add_scaled(double* y, const double* x, double s) {
-    MapV<N> yy(y);
-    yy += MapCV<N>(x) * s;
-  }
 
-  // The vehicle pattern: every B_j is zero in its vehicle's first two rows
-  // (px, py), as the kinematic model's is. Then rows 4j, 4j+1 of F are zero
-  // outside vehicle j's columns, so of the packets (rows 2p, 2p+1 of F) that
-  // meet vehicle m's columns only the (phi, v) packets of every vehicle and
-  // m's own (px, py) packet can be nonzero.
-  static constexpr bool packet_may_meet(int p, int m) { return p % 2 == 1 || p / 2 == m; }
-  static constexpr bool any_may_meet(int start, int len, int m) {
-    for (int p = start; p < start + len; ++p) {
-      if (packet_may_meet(p, m)) return true;
-    }
-    return false;
-  }
-
-  // Vehicle m's four rows of column c of Z = F'(Zn F) under the vehicle
-  // pattern: the tree of packets over k of F(k, r) ZF(k, c) (Eigen's unrolled
-  // vectorised sum), the even and odd lanes apart, for the four rows at once,
-  // with the packets that are zero for these rows left out.
-  template <int M, int Start, int Len>
-  OG_LQ_INLINE static void tree(const double* Ft, const double* zf, double* even, double* odd) {
-    if constexpr (Len == 1) {
-      set_scaled<kNx>(even, Ft + NX * (2 * Start) + kNx * M, zf[2 * Start]);
-      set_scaled<kNx>(odd, Ft + NX * (2 * Start + 1) + kNx * M, zf[2 * Start + 1]);
-    } else {
-      constexpr int H = Len / 2;
-      constexpr bool a = any_may_meet(Start, H, M), b = any_may_meet(Start + H, Len - H, M);
-      if constexpr (a && b) {
-        alignas(16) double e2[kNx], o2[kNx];
-        tree<M, Start, H>(Ft, zf, even, odd);
-        tree<M, Start + H, Len - H>(Ft, zf, e2, o2);
-        MapV<kNx> ev(even), od(odd);
-        ev += MapCV<kNx>(e2);
-        od += MapCV<kNx>(o2);
-      } else if constexpr (a) {
-        tree<M, Start, H>(Ft, zf, even, odd);
-      } else {
-        tree<M, Start + H, Len - H>(Ft, zf, even, odd);
+  // The rows of F that may be nonzero in vehicle m's columns under the
+  // vehicle pattern, ascending: vehicle m's own rows and every other
+  // vehicle's (phi, v) rows.
+  static constexpr int kRows = kNx + 2 * (NP - 1);
+  struct RowTable {
+    int row[NP][kRows];
+  };
+  static constexpr RowTable make_rows() {
+    RowTable t{};
+    for (int m = 0; m < NP; ++m) {
+      int n = 0;
+      for (int k = 0; k < NX; ++k) {
+        if (k / kNx == m || k % kNx >= 2) t.row[m][n++] = k;
       }
     }
+    return t;
+  }
+  static constexpr RowTable kNear = make_rows();
+
+  // Column c of Zn F over the rows of F that may be nonzero in vehicle M's
+  // columns (compile-time rows: the offsets are constants)
+  template <int M, std::size_t... T>
+  static VecX zf_column(const double* zn, const double* f, std::index_sequence<T...>) {
+    VecX zf = VecX::Zero();
+    ((zf += MapCV<NX>(zn + NX * kNear.row[M][T]) * f[kNear.row[M][T]]), ...);
+    return zf;
+  }
+  // Vehicle B's rows of column c of F'(Zn F), from w.Ft = F' and ZF's column
+  template <int B, std::size_t... T>
+  static void ft_zf_rows(const double* ft, const double* zf, Eigen::Matrix<double, kNx, 1>& acc,
+                         std::index_sequence<T...>) {
+    ((acc += MapCV<kNx>(ft + NX * kNear.row[B][T] + kNx * B) * zf[kNear.row[B][T]]), ...);
+  }
+  // Vehicle M's columns: ZF, then the blocks B = 0 .. M above the diagonal
+  template <int M, int B = 0>
+  static void upper_blocks(const MatX& Q, Workspace& w, MatX& Z) {
+    constexpr int r = kNx * B;
+    for (int cc = 0; cc < kNx; ++cc) {
+      const int c = kNx * M + cc;
+      Eigen::Matrix<double, kNx, 1> acc = MapCV<kNx>(Q.data() + NX * c + r);
+      acc += MapCV<kNx>(w.Pt.data() + r) * w.RP(0, c) +
+             MapCV<kNx>(w.Pt.data() + NX + r) * w.RP(1, c);
+      ft_zf_rows<B>(w.Ft.data(), w.ZF.data() + NX * c, acc, std::make_index_sequence<kRows>{});
+      MapV<kNx>(Z.data() + NX * c + r) = acc;
+    }
+    if constexpr (B < M) upper_blocks<M, B + 1>(Q, w, Z);
   }
   template <int M>
-  OG_LQ_INLINE static void z_rows(const double* Ft, const double* zf, double* z) {
-    alignas(16) double even[kNx], odd[kNx];
-    tree<M, 0, NPK>(Ft, zf, even, odd);
-    MapV<kNx> zz(z + kNx * M);
-    zz = MapCV<kNx>(even) + MapCV<kNx>(odd);
-    if constexpr (M + 1 < NP) z_rows<M + 1>(Ft, zf, z);
+  static void value_columns(const MatX& Zn, const MatX& Q, Workspace& w, MatX& Z) {
+    for (int cc = 0; cc < kNx; ++cc) {
+      const int c = kNx * M + cc;
+      // (summed in a local: stores into w.ZF could alias the reads of w.F)
+      w.ZF.col(c) = zf_column<M>(Zn.data(), w.F.data() + NX * c, std::make_index_sequence<kRows>{});
+    }
+    upper_blocks<M>(Q, w, Z);
+    if constexpr (M + 1 < NP) value_columns<M + 1>(Zn, Q, w, Z);
   }
 
-  // Z = F'(Zn F) under the vehicle pattern. Zn F sums its inner index in
-  // ascending order over the rows of F that may be nonzero in the column.
-  static void ftzf(const MatX& Zn, Workspace& w, MatX& Z) {
-    const double* zn = Zn.data();
+  // Z = F'(Zn F) + Q + P'(R P) under the vehicle pattern, with w.Ft = F'
+  // and w.Pt = P', w.RP = R P set.
+#if defined(__GNUC__)
+  __attribute__((flatten))  // the folds above are one unrolled loop nest
+#endif
+  static void value_update(const MatX& Zn, const MatX& Q, Workspace& w, MatX& Z) {
+    value_columns<0>(Zn, Q, w, Z);
+    // the mirror: the blocks below the diagonal, and the lower half of each
+    // diagonal block (formed, but its own sums round differently)
     for (int m = 0; m < NP; ++m) {
-      for (int cc = 0; cc < kNx; ++cc) {
-        const int c = kNx * m + cc;
-        double* zf = w.ZF.data() + NX * c;
-        bool first = true;
-        for (int j = 0; j < NP; ++j) {
-          for (int q = (j == m ? 0 : 2); q < kNx; ++q) {
-            const int k = kNx * j + q;
-            if (first) {
-              set_scaled<NX>(zf, zn + NX * k, w.F(k, c));
-              first = false;
-            } else {
-              add_scaled<NX>(zf, zn + NX * k, w.F(k, c));
-            }
-          }
-        }
+      for (int b = 0; b < m; ++b) {
+        Z.template block<kNx, kNx>(kNx * m, kNx * b) =
+            Z.template block<kNx, kNx>(kNx * b, kNx * m).transpose();
+      }
+      for (int c = 0; c < kNx; ++c) {
+        for (int r = c + 1; r < kNx; ++r) Z(kNx * m + r, kNx * m + c) = Z(kNx * m + c, kNx * m + r);
       }
     }
-    for (int c = 0; c < NX; ++c) z_rows<0>(w.Ft.data(), w.ZF.data() + NX * c, Z.data() + NX * c);
   }
 
   static LqStatus solve(const std::vector<Stage>& stages, std::vector<Solution>& sol,
@@ -246,30 +230,27 @@ struct BlockLqGame {
         if (pattern) w.Ft = w.F.transpose();
       }
       for (int i = 0; i < NP; ++i) {
+        w.RP.noalias() = st.R[i] * out.P[i];
+        w.Pt = out.P[i].transpose();
         if (last) {
           out.Z[i] = st.Q[i];
           out.zeta[i] = st.l[i];
         } else {
           const MatX& Zn = sol[k + 1].Z[i];
           const VecX& zn = sol[k + 1].zeta[i];
-          if (pattern) {
-            ftzf(Zn, w, out.Z[i]);
-          } else {  // the dense products themselves
-            w.ZF.noalias() = Zn.lazyProduct(w.F);
-            out.Z[i].noalias() = w.F.transpose().lazyProduct(w.ZF);
-          }
-          out.Z[i] += st.Q[i];
           w.zn = zn;
           w.zn.noalias() += Zn.lazyProduct(w.beta);
           out.zeta[i].noalias() = w.F.transpose().lazyProduct(w.zn);
           out.zeta[i] += st.l[i];
+          if (pattern) {
+            value_update(Zn, st.Q[i], w, out.Z[i]);
+          } else {  // the dense products themselves
+            w.ZF.noalias() = Zn.lazyProduct(w.F);
+            out.Z[i].noalias() = w.F.transpose().lazyProduct(w.ZF);
+            out.Z[i] += st.Q[i];
+          }
         }
-        w.RP.noalias() = st.R[i] * out.P[i];
-        // += P_i'(R_i P_i): each coefficient is the two-term sum t0 + t1
-        w.Pt = out.P[i].transpose();
-        for (int c = 0; c < NX; ++c) {
-          out.Z[i].col(c) += w.Pt.col(0) * w.RP(0, c) + w.Pt.col(1) * w.RP(1, c);
-        }
+        if (last || !pattern) out.Z[i].noalias() += w.Pt.lazyProduct(w.RP);
         VecU ra = st.R[i] * out.alpha[i];
         if (keep_control_gradient) ra -= st.r[i];
         out.zeta[i].noalias() += out.P[i].transpose().lazyProduct(ra);

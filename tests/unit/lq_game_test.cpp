@@ -479,19 +479,25 @@ void expect_block_equals_dense(bool vehicle_like, bool keep, unsigned seed) {
   const std::string what = std::to_string(NP) + " players, " +
                            (vehicle_like ? "vehicle Jacobians" : "dense blocks") +
                            (keep ? ", r kept" : ", r dropped") + ", seed " + std::to_string(seed);
+  // to rounding: relative to the largest entry of the dense result
+  const auto close = [](const auto& a, const auto& b) {
+    return (a - b).cwiseAbs().maxCoeff() <= 1e-11 * std::max(1.0, a.cwiseAbs().maxCoeff());
+  };
   for (int k = 0; k < K; ++k) {
     for (int i = 0; i < NP; ++i) {
-      // == on every entry: the same bits up to the sign of a zero
-      EXPECT_TRUE(s1[k].P[i] == s2[k].P[i]) << what << ": P, stage " << k << " player " << i;
-      EXPECT_TRUE(s1[k].alpha[i] == s2[k].alpha[i]) << what << ": alpha, stage " << k;
-      EXPECT_TRUE(s1[k].Z[i] == s2[k].Z[i]) << what << ": Z, stage " << k << " player " << i
-                                            << "\n" << (s1[k].Z[i] - s2[k].Z[i]);
-      EXPECT_TRUE(s1[k].zeta[i] == s2[k].zeta[i]) << what << ": zeta, stage " << k;
+      EXPECT_TRUE(close(s1[k].P[i], s2[k].P[i])) << what << ": P, stage " << k << " player " << i;
+      EXPECT_TRUE(close(s1[k].alpha[i], s2[k].alpha[i])) << what << ": alpha, stage " << k;
+      EXPECT_TRUE(close(s1[k].Z[i], s2[k].Z[i])) << what << ": Z, stage " << k << " player " << i
+                                                 << "\n" << (s1[k].Z[i] - s2[k].Z[i]);
+      EXPECT_TRUE(close(s1[k].zeta[i], s2[k].zeta[i])) << what << ": zeta, stage " << k;
+      // the block form's Z is exactly symmetric
+      EXPECT_TRUE(s2[k].Z[i] == s2[k].Z[i].transpose() || k == K - 1 || !vehicle_like)
+          << what << ": Z not symmetric, stage " << k;
     }
   }
 }
 
-TEST(BlockLqGame, SameBitsAsTheDenseRecursion) {
+TEST(BlockLqGame, AgreesWithTheDenseRecursion) {
   for (unsigned seed : {1u, 2u, 3u}) {
     for (bool vehicle_like : {true, false}) {
       for (bool keep : {true, false}) {
