@@ -56,6 +56,8 @@ set_tests_properties(soak_short PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 
 # the paper's experiments over seeds (single process)
 og_process_test(sweep_outcomes sweep_outcomes.sh)
+# the contested booth over 12 seeds, car 1 on L1 and on L0: safe, live, contested
+og_process_test(contested_sweep contested_sweep.sh)
 # identity from the writer: probes signing as another vehicle's agent (plain mode)
 og_process_test(forged_identity forged_identity.sh 45)
 set_tests_properties(forged_identity PROPERTIES RUN_SERIAL TRUE)

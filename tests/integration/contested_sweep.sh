@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# The contested booth (deploy/scenarios/contested_robust.yaml: both cars prefer
+# booth 2 and start level) over 12 seeds, car 1 on L1 and on L0 (a copy of the
+# file with car 1's policy L0), 200 steps each. Every run safe (no collision,
+# station entry or road departure) and live (both cars past the station), and
+# the booth really at stake: car 1 on L0 gets booth 2 in at most half the
+# seeds. Prints how often car 1 gets booth 2 with each planner.
+#
+# With the argument "claim" it also checks the paper's L1 claim where it
+# matters: car 1 on L1 gets booth 2 in at least 3 more of the 12 seeds than car
+# 1 on L0. The robust model does not meet it (README "The robust model"), so
+# ctest runs the script without the argument.
+source "$(dirname "$0")/lib.sh"
+SEEDS=12
+[ $# -le 1 ] && { [ $# -eq 0 ] || [ "$1" = claim ]; } || fail "usage: $0 [claim]"
+
+# sweep TAG FILE: SEEDS seeds of FILE into $WORK/TAG
+sweep() {
+  "$SIM" --scenario "$2" --seeds "$SEEDS" --jobs 2 --out "$WORK/$1" >"$WORK/$1.txt" 2>&1 ||
+    { cat "$WORK/$1.txt"; fail "sweep of $1 failed"; }
+  local rows=$(($(wc -l <"$WORK/$1/sweep.csv") - 1))
+  [ "$rows" -eq "$SEEDS" ] || fail "$1: $rows seeds in sweep.csv, expected $SEEDS"
+}
+# seeds TAG COLUMN TEST: how many seeds of sweep TAG have COLUMN TEST (awk)
+seeds() {
+  local csv="$WORK/$1/sweep.csv" c
+  c=$(head -n 1 "$csv" | tr ',' '\n' | grep -nx "$2" | cut -d: -f1)
+  [ -n "$c" ] || fail "$1: no column $2 in sweep.csv"
+  awk -F, -v c="$c" "NR > 1 && \$c $3" "$csv" | wc -l
+}
+
+l1="$SCEN/contested_robust.yaml"
+l0="$WORK/contested_robust_l0.yaml"
+[ "$(grep -c '^    policy: L1$' "$l1")" -eq 1 ] || fail "contested_robust.yaml: car 1 is not the one L1 car"
+sed 's/^    policy: L1$/    policy: L0/' "$l1" >"$l0"
+grep -q '^    policy: L1$' "$l0" && fail "the L0 copy still has an L1 car"
+
+declare -A got
+for tag in L1 L0; do
+  f=$l1
+  [ "$tag" = L0 ] && f=$l0
+  sweep "$tag" "$f"
+  for flag in collision obstacle_entered road_departure; do
+    hits=$(seeds "$tag" "$flag" "!= 0")
+    [ "$hits" -eq 0 ] || { tail -n 20 "$WORK/$tag.txt"; fail "car 1 on $tag: $flag in $hits of $SEEDS seeds"; }
+  done
+  stalled=$(seeds "$tag" passed_all "!= 1")
+  [ "$stalled" -eq 0 ] || { tail -n 20 "$WORK/$tag.txt"; fail "car 1 on $tag: stalled in $stalled of $SEEDS seeds"; }
+  got[$tag]=$(seeds "$tag" booth_1 "== 2")
+  echo "car 1 on $tag: safe and live in $SEEDS seeds; car 1 took booth 2 in ${got[$tag]}"
+  grep -A 8 "over $SEEDS seeds" "$WORK/$tag.txt" | grep -E '^  (booths|collisions)'
+done
+[ "${got[L0]}" -le $((SEEDS / 2)) ] ||
+  fail "not contested: car 1 on L0 took booth 2 in ${got[L0]} of $SEEDS seeds (more than half)"
+if [ "${1:-}" = claim ]; then
+  [ "${got[L1]}" -ge $((got[L0] + 3)) ] ||
+    fail "the L1 claim does not hold: booth 2 for car 1 in ${got[L1]} seeds on L1, ${got[L0]} on L0"
+  echo "the L1 claim holds: booth 2 for car 1 in ${got[L1]} seeds on L1, ${got[L0]} on L0"
+fi
