@@ -32,7 +32,7 @@ Scalar3 ExpBarrierTerm::eval(double s) const {
 }
 
 Scalar3 ControlBoxBarrierTerm::eval(double s) const {
-  return term_math::control_box(s, lo_, hi_, q1_, q2_);
+  return term_math::control_box(s, hi_, q1_, q2_, span_);
 }
 
 Scalar3 LaneRewardTerm::eval(double s) const {

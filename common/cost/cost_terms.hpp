@@ -131,7 +131,8 @@ class ExpBarrierTerm : public ScalarTerm {
 class ControlBoxBarrierTerm : public ScalarTerm {
  public:
   ControlBoxBarrierTerm(std::string name, int index, double lo, double hi, double q1, double q2)
-      : ScalarTerm(std::move(name), Source::Control, index), lo_(lo), hi_(hi), q1_(q1), q2_(q2) {}
+      : ScalarTerm(std::move(name), Source::Control, index), lo_(lo), hi_(hi), q1_(q1), q2_(q2),
+        span_(term_math::box_span(lo, hi, q2)) {}
   Scalar3 eval(double s) const override;
   bool spec(TermSpec& t) const override {
     t = scalar_spec(TermSpec::Kind::ControlBox);
@@ -140,7 +141,7 @@ class ControlBoxBarrierTerm : public ScalarTerm {
   }
 
  private:
-  double lo_, hi_, q1_, q2_;
+  double lo_, hi_, q1_, q2_, span_;
 };
 
 // -exp(-((py - ref) / width)^2) once px >= gate: a smooth form of the

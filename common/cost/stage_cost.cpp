@@ -21,12 +21,14 @@ StageCost::StageCost(const PlayerCost& pc) {
     } else if (s.kind == K::ExpBarrier && s.from_state) {
       barrier_state_.push_back({pos, s.index, s.a, s.gate_px, s.below});
     } else if (s.kind == K::ControlBox && !s.from_state) {
-      box_control_.push_back({pos, s.index, s.a, s.b, s.c, s.d, s.gate_px});
+      box_control_.push_back(
+          {pos, s.index, s.b, s.c, s.d, term_math::box_span(s.a, s.b, s.d), s.gate_px});
     } else {
       other_.push_back(pos);
     }
     weights_.push_back(w);
-    Term t{s.kind, w, s.from_state, s.index, s.gate_px, s.a, s.b, s.c, s.d, s.below, -1};
+    const double e = s.kind == K::ControlBox ? term_math::box_span(s.a, s.b, s.d) : 0.0;
+    Term t{s.kind, w, s.from_state, s.index, s.gate_px, s.a, s.b, s.c, s.d, e, s.below, -1};
     if (s.kind == TermSpec::Kind::Obstacles) {
       Obstacles o;
       o.circles = *s.circles;

@@ -55,6 +55,7 @@ class StageCost {
     int index;
     double gate_px;
     double a, b, c, d;
+    double e;  // ControlBox: box_span(a, b, d)
     bool below;
     int obstacles;  // index into obstacles_
   };
@@ -69,7 +70,7 @@ class StageCost {
     switch (t.kind) {
       case TermSpec::Kind::Square: return term_math::square(s, t.a);
       case TermSpec::Kind::ExpBarrier: return term_math::exp_barrier(s, t.a, t.below);
-      case TermSpec::Kind::ControlBox: return term_math::control_box(s, t.a, t.b, t.c, t.d);
+      case TermSpec::Kind::ControlBox: return term_math::control_box(s, t.b, t.c, t.d, t.e);
       default: return term_math::lane_reward(s, t.a, t.b);
     }
   }
@@ -125,7 +126,7 @@ class StageCost {
   };
   struct BoxOnControl {
     int pos, index;
-    double lo, hi, q1, q2, gate_px;
+    double hi, q1, q2, span, gate_px;
   };
   std::vector<SquareOnState> square_state_;
   std::vector<SquareOnControl> square_control_;
@@ -238,7 +239,7 @@ double StageCost::value(const X& x, const VehControl& u, int self) const {
   }
   for (const BoxOnControl& t : box_control_) {
     vals[t.pos] = x(a + PX) >= t.gate_px
-                      ? term_math::control_box(u(t.index), t.lo, t.hi, t.q1, t.q2).f
+                      ? term_math::control_box(u(t.index), t.hi, t.q1, t.q2, t.span).f
                       : 0.0;
   }
   for (int pos : other_) {

@@ -29,10 +29,17 @@ inline Scalar3 exp_barrier(double s, double limit, bool below) {
   return {f, 2.0 * r * f, (2.0 + 4.0 * r * r) * f};
 }
 
-// q1 (exp(q2 (s - hi)) - 1) + q1 (exp(q2 (lo - s)) - 1)
-inline Scalar3 control_box(double s, double lo, double hi, double q1, double q2) {
+// exp(q2 (lo - hi)): the constant that turns one exponential of the control
+// box into the other (control_box's `span`)
+inline double box_span(double lo, double hi, double q2) { return std::exp(q2 * (lo - hi)); }
+
+// q1 (exp(q2 (s - hi)) - 1) + q1 (exp(q2 (lo - s)) - 1), with span =
+// box_span(lo, hi, q2): exp(q2 (lo - s)) = span / exp(q2 (s - hi)), one
+// exponential instead of two (accurate to rounding while q2 |s - hi| < 700,
+// far beyond any control the box lets through)
+inline Scalar3 control_box(double s, double hi, double q1, double q2, double span) {
   const double eh = std::exp(q2 * (s - hi));
-  const double el = std::exp(q2 * (lo - s));
+  const double el = span / eh;
   return {q1 * (eh - 1.0) + q1 * (el - 1.0), q1 * q2 * (eh - el), q1 * q2 * q2 * (eh + el)};
 }
 
