@@ -26,7 +26,7 @@ struct NoBlockLqGame {
   struct Workspace {};
 };
 
-// NP players with fixed-size Eigen types for NP <= 4 (Eigen::Dynamic beyond).
+// NP players with fixed-size Eigen types for NP <= 5 (Eigen::Dynamic beyond).
 // All buffers are sized in the constructor; solve() allocates nothing.
 template <int NP>
 class Engine final : public IlqSolver::Engine {
@@ -249,6 +249,7 @@ std::unique_ptr<IlqSolver::Engine> make_engine(const IlqSettings& s, std::vector
     case 2: return std::make_unique<Engine<2>>(s, std::move(c));
     case 3: return std::make_unique<Engine<3>>(s, std::move(c));
     case 4: return std::make_unique<Engine<4>>(s, std::move(c));
+    case 5: return std::make_unique<Engine<5>>(s, std::move(c));
     default: return std::make_unique<Engine<Eigen::Dynamic>>(s, std::move(c));
   }
 }

@@ -145,17 +145,17 @@ struct LqGame {
 
   static void resize_stage(Stage& s, int nx, int np) {
     s.A.resize(nx, nx);
-    s.B.assign(np, MatB(nx, NU));
-    s.Q.assign(np, MatX(nx, nx));
-    s.l.assign(np, VecX(nx));
+    s.B.assign(np, MatB::Zero(nx, NU));
+    s.Q.assign(np, MatX::Zero(nx, nx));
+    s.l.assign(np, VecX::Zero(nx));
     s.R.assign(np, MatU::Zero());
     s.r.assign(np, VecU::Zero());
   }
   static void resize_solution(Solution& s, int nx, int np) {
-    s.P.assign(np, MatP(NU, nx));
+    s.P.assign(np, MatP::Zero(NU, nx));
     s.alpha.assign(np, VecU::Zero());
-    s.Z.assign(np, MatX(nx, nx));
-    s.zeta.assign(np, VecX(nx));
+    s.Z.assign(np, MatX::Zero(nx, nx));
+    s.zeta.assign(np, VecX::Zero(nx));
   }
 
   // Solves the game backwards over stages[0..K-1] into sol[0..K-1]. Fails

@@ -505,6 +505,7 @@ TEST(BlockLqGame, AgreesWithTheDenseRecursion) {
         expect_block_equals_dense<2>(vehicle_like, keep, seed);
         expect_block_equals_dense<3>(vehicle_like, keep, seed);
         expect_block_equals_dense<4>(vehicle_like, keep, seed);
+        expect_block_equals_dense<5>(vehicle_like, keep, seed);
       }
     }
   }
