@@ -143,19 +143,30 @@ struct LqGame {
           RP(NU, nx), Sinv(NU * np, NU * np), LU(NU * np, NU * np) {}
   };
 
+  // (each buffer set to zeros in place: no uninitialised temporaries copied)
   static void resize_stage(Stage& s, int nx, int np) {
-    s.A.resize(nx, nx);
-    s.B.assign(np, MatB::Zero(nx, NU));
-    s.Q.assign(np, MatX::Zero(nx, nx));
-    s.l.assign(np, VecX::Zero(nx));
+    s.A.setZero(nx, nx);
+    s.B.resize(np);
+    s.Q.resize(np);
+    s.l.resize(np);
     s.R.assign(np, MatU::Zero());
     s.r.assign(np, VecU::Zero());
+    for (int i = 0; i < np; ++i) {
+      s.B[i].setZero(nx, NU);
+      s.Q[i].setZero(nx, nx);
+      s.l[i].setZero(nx);
+    }
   }
   static void resize_solution(Solution& s, int nx, int np) {
-    s.P.assign(np, MatP::Zero(NU, nx));
+    s.P.resize(np);
     s.alpha.assign(np, VecU::Zero());
-    s.Z.assign(np, MatX::Zero(nx, nx));
-    s.zeta.assign(np, VecX::Zero(nx));
+    s.Z.resize(np);
+    s.zeta.resize(np);
+    for (int i = 0; i < np; ++i) {
+      s.P[i].setZero(NU, nx);
+      s.Z[i].setZero(nx, nx);
+      s.zeta[i].setZero(nx);
+    }
   }
 
   // Solves the game backwards over stages[0..K-1] into sol[0..K-1]. Fails
