@@ -119,6 +119,10 @@ int main(int argc, char** argv) {
                  "fallbacks {}, step time median {:.2f} ms",
                  r.summary.min_distance, r.summary.collision, r.summary.road_departure,
                  r.summary.obstacle_entered, r.fallbacks, r.summary.step_ms_median);
+    for (const std::string& why : r.fallback_reasons) spdlog::warn("fallback at {}", why);
+    if (r.fallbacks > static_cast<int>(r.fallback_reasons.size())) {
+      spdlog::warn("{} more fallbacks, not listed", r.fallbacks - r.fallback_reasons.size());
+    }
     spdlog::info("record: {}/trajectory.csv, {}/summary.json, {}/episode.png", out_dir, out_dir,
                  out_dir);
   } catch (const std::exception& e) {

@@ -146,11 +146,15 @@ class Engine final : public IlqSolver::Engine {
   struct Trajectory {
     std::vector<VecX> x;   // K + 1
     std::vector<VecUJ> u;  // K joint controls
+    // per step, per vehicle: cos(phi), sin(phi), tan(delta) of the step
+    // (vehicle_trig), reused by the linearisation about this trajectory
+    std::vector<Eigen::Matrix<double, 3, NP>> trig;
     Eigen::VectorXd cost;
     double social = 0.0;
     void init(int nx, int np, int K) {
       x.assign(K + 1, VecX::Zero(nx));
       u.assign(K, VecUJ::Zero(kNu * np));
+      trig.assign(K, Eigen::Matrix<double, 3, NP>::Zero(3, np));
       cost = Eigen::VectorXd::Zero(np);
     }
   };
@@ -176,7 +180,14 @@ class Engine final : public IlqSolver::Engine {
       for (int i = 0; i < np_; ++i) {
         t.cost(i) += flat_[i].value(t.x[k], VehControl(t.u[k].template segment<kNu>(kNu * i)), i);
       }
-      joint_step(set_.vehicles, t.x[k], t.u[k], set_.dt, t.x[k + 1]);
+      for (int i = 0; i < np_; ++i) {  // the joint step, keeping its trigonometry
+        const VehState xi = t.x[k].template segment<kNx>(kNx * i);
+        const VehControl ui = t.u[k].template segment<kNu>(kNu * i);
+        const VehTrig g = vehicle_trig(xi, ui);
+        t.trig[k].col(i) << g.c, g.s, g.t;
+        t.x[k + 1].template segment<kNx>(kNx * i) =
+            vehicle_step(set_.vehicles[i], xi, ui, set_.dt, g);
+      }
     }
     t.social = t.cost.sum();
     if (!std::isfinite(t.social) || !t.x[K_].allFinite()) {
@@ -191,8 +202,9 @@ class Engine final : public IlqSolver::Engine {
         auto& st = bstages_[k];
         for (int i = 0; i < np_; ++i) {
           const VehControl ui = op_.u[k].template segment<kNu>(kNu * i);
+          const VehTrig g{op_.trig[k](0, i), op_.trig[k](1, i), op_.trig[k](2, i)};
           vehicle_step_jacobians(set_.vehicles[i], op_.x[k].template segment<kNx>(kNx * i), ui,
-                                 set_.dt, st.A[i], st.B[i]);
+                                 set_.dt, g, st.A[i], st.B[i]);
           flat_[i].quadratise(op_.x[k], ui, i, st.l[i], st.Q[i], st.r[i], st.R[i]);
         }
       }
@@ -202,8 +214,9 @@ class Engine final : public IlqSolver::Engine {
         st.A.setZero();
         for (int i = 0; i < np_; ++i) {
           const VehControl ui = op_.u[k].template segment<kNu>(kNu * i);
+          const VehTrig g{op_.trig[k](0, i), op_.trig[k](1, i), op_.trig[k](2, i)};
           vehicle_step_jacobians(set_.vehicles[i], op_.x[k].template segment<kNx>(kNx * i), ui,
-                                 set_.dt, Ablk_, Bblk_);
+                                 set_.dt, g, Ablk_, Bblk_);
           st.A.template block<kNx, kNx>(kNx * i, kNx * i) = Ablk_;
           st.B[i].setZero();
           st.B[i].template block<kNx, kNu>(kNx * i, 0) = Bblk_;

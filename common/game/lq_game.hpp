@@ -17,7 +17,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace og {
@@ -33,18 +35,26 @@ struct LqStatus {
   explicit operator bool() const { return ok; }
 };
 
-// Below this reciprocal condition number the stage's Nash system counts as
-// singular: its solution would be mostly rounding.
-inline constexpr double kMinNashRcond = 1e-12;
+// Below this reciprocal condition number (of the row-equilibrated system,
+// invert_nash_system) the stage's Nash system counts as singular to working
+// precision, LAPACK's convention: its solution would be rounding. Above it
+// LU with partial pivoting still solves it with a small backward error, as
+// when a barrier's Hessian, 1e16 after a car left the road, makes a
+// player's block nearly rank one (rcond 1e-14) beside its control weight.
+inline constexpr double kMinNashRcond = std::numeric_limits<double>::epsilon();
 
 // The coupled Nash system S of one stage is small (2N x 2N for N players)
 // and solved for 4N + 1 right-hand sides, so its explicit inverse is formed:
 // LU with partial pivoting (the first largest entry of the column below the
 // diagonal is the pivot), carried out on [S | I], then the triangular
 // substitutions on I's columns. Returns the exact reciprocal condition number
-// in the 1-norm, 1 / (|S|_1 |S^-1|_1), or 0 when S is singular or not finite
-// (then `inv` is not a valid inverse). `lu` is scratch of S's size; nothing
-// is allocated when both are sized already.
+// in the 1-norm of the row-equilibrated system D S (D scales each row to a
+// largest entry of 1): 1 / (|D S|_1 |S^-1 D^-1|_1). Equilibrated, because one
+// player's rows can be on a scale far from another's (a barrier's Hessian
+// against a control weight) without the solve losing accuracy: LU with
+// partial pivoting is as accurate as the row-scaled system is conditioned.
+// 0 when S is singular or not finite (then `inv` is not a valid inverse).
+// `lu` is scratch of S's size; nothing is allocated when both are sized.
 template <class MatS>
 double invert_nash_system(const MatS& S, MatS& lu, MatS& inv) {
   constexpr int N = MatS::RowsAtCompileTime;  // fixed: the loops unroll
@@ -78,9 +88,26 @@ double invert_nash_system(const MatS& S, MatS& lu, MatS& inv) {
     for (int j = i + 1; j < n; ++j) inv.row(i) -= lu(i, j) * inv.row(j);
     inv.row(i) /= lu(i, i);
   }
-  const double norm_s = S.cwiseAbs().colwise().sum().maxCoeff();
-  const double norm_inv = inv.cwiseAbs().colwise().sum().maxCoeff();
-  const double rcond = 1.0 / (norm_s * norm_inv);
+  // |D S|_1: column sums of |S(i, j)| / rowmax_i; |S^-1 D^-1|_1: column j
+  // of |S^-1| times rowmax_j
+  // (the row maxima in a local array; a dynamic size past it recomputes them)
+  constexpr int kRowsKept = N == Eigen::Dynamic ? 64 : N;
+  double rowmax[kRowsKept];
+  const auto row_max = [&](int i) {
+    return i < kRowsKept ? rowmax[i] : S.row(i).cwiseAbs().maxCoeff();
+  };
+  for (int i = 0; i < std::min(n, kRowsKept); ++i) rowmax[i] = S.row(i).cwiseAbs().maxCoeff();
+  double norm_ds = 0.0, norm_inv = 0.0;
+  for (int j = 0; j < n; ++j) {
+    double col = 0.0, icol = 0.0;
+    for (int i = 0; i < n; ++i) {
+      col += std::abs(S(i, j)) / row_max(i);
+      icol += std::abs(inv(i, j));
+    }
+    norm_ds = std::max(norm_ds, col);
+    norm_inv = std::max(norm_inv, icol * row_max(j));
+  }
+  const double rcond = 1.0 / (norm_ds * norm_inv);
   return std::isfinite(rcond) ? rcond : 0.0;
 }
 

@@ -59,22 +59,37 @@ struct VehicleParams {
   }
 };
 
-// One Euler step x+ = x + dt f(x, u).
+// The step's trigonometric values, cos(phi), sin(phi) and tan(delta): the
+// step and its Jacobians at the same (x, u) share them (the iLQ solver
+// keeps them from the rollout for the linearisation).
+struct VehTrig {
+  double c, s, t;
+};
+inline VehTrig vehicle_trig(const VehState& x, const VehControl& u) {
+  return {std::cos(x(PHI)), std::sin(x(PHI)), std::tan(u(STEER))};
+}
+
+// One Euler step x+ = x + dt f(x, u), with g = vehicle_trig(x, u).
 inline VehState vehicle_step(const VehicleParams& p, const VehState& x, const VehControl& u,
-                             double dt) {
+                             double dt, const VehTrig& g) {
   VehState n;
-  n(PX) = x(PX) + dt * x(V) * std::cos(x(PHI));
-  n(PY) = x(PY) + dt * x(V) * std::sin(x(PHI));
-  n(PHI) = x(PHI) + dt * x(V) * std::tan(u(STEER)) / p.wheelbase;
+  n(PX) = x(PX) + dt * x(V) * g.c;
+  n(PY) = x(PY) + dt * x(V) * g.s;
+  n(PHI) = x(PHI) + dt * x(V) * g.t / p.wheelbase;
   n(V) = x(V) + dt * u(ACC);
   return n;
 }
+inline VehState vehicle_step(const VehicleParams& p, const VehState& x, const VehControl& u,
+                             double dt) {
+  return vehicle_step(p, x, u, dt, vehicle_trig(x, u));
+}
 
-// Jacobians of the Euler step: A = d x+ / d x, B = d x+ / d u.
+// Jacobians of the Euler step: A = d x+ / d x, B = d x+ / d u, with
+// g = vehicle_trig(x, u).
 inline void vehicle_step_jacobians(const VehicleParams& p, const VehState& x,
-                                   const VehControl& u, double dt, VehA& A, VehB& B) {
-  const double c = std::cos(x(PHI)), s = std::sin(x(PHI));
-  const double t = std::tan(u(STEER));
+                                   const VehControl& /*u: through g*/, double dt,
+                                   const VehTrig& g, VehA& A, VehB& B) {
+  const double c = g.c, s = g.s, t = g.t;
   A.setIdentity();
   A(PX, PHI) = -dt * x(V) * s;
   A(PX, V) = dt * c;
@@ -84,6 +99,10 @@ inline void vehicle_step_jacobians(const VehicleParams& p, const VehState& x,
   B.setZero();
   B(V, ACC) = dt;
   B(PHI, STEER) = dt * x(V) * (1.0 + t * t) / p.wheelbase;
+}
+inline void vehicle_step_jacobians(const VehicleParams& p, const VehState& x,
+                                   const VehControl& u, double dt, VehA& A, VehB& B) {
+  vehicle_step_jacobians(p, x, u, dt, vehicle_trig(x, u), A, B);
 }
 
 }  // namespace og

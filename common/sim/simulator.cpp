@@ -21,6 +21,11 @@ EpisodeResult Simulator::run(const std::function<void(const StepRecord&)>& on_st
     for (int i = 0; i < n; ++i) {
       const PlanResult p = planner_.control(i, s.vehicles[i].policy);
       res.solver_errors += p.solver_errors;
+      if (p.fallback &&
+          static_cast<int>(res.fallback_reasons.size()) < EpisodeResult::kFallbackReasons) {
+        res.fallback_reasons.push_back("step " + std::to_string(episode_.step()) + ", car " +
+                                       std::to_string(i + 1) + ": " + p.error);
+      }
       const OpinionUpdate up = planner_.opinion(i);
       in[i] = VehicleInput{p.u, p.fallback, OpinionSample{up.z_next, up.lambda_next, up.poi}};
     }

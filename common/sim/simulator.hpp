@@ -7,6 +7,8 @@
 #pragma once
 
 #include <functional>
+#include <string>
+#include <vector>
 
 #include "episode/stepper.hpp"
 
@@ -17,6 +19,9 @@ struct EpisodeResult {
   EpisodeSummary summary;
   int fallbacks = 0;      // controls that fell back to the safe control
   int solver_errors = 0;  // NLopt runs that failed (their best point still counted)
+  // why the first kFallbackReasons fallbacks happened ("step k, car i: ...")
+  std::vector<std::string> fallback_reasons;
+  static constexpr int kFallbackReasons = 10;
 };
 
 class Simulator {

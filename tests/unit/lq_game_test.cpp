@@ -342,9 +342,10 @@ TEST(LqGameFailure, SingularGameReturnsFalse) {
 }
 
 TEST(LqGameFailure, IllConditionedStageIsReportedWithItsIndex) {
-  // Nash systems that are singular only up to rounding (det 1e-20, not 0):
-  // inverting them would hand out numbers made of rounding. The solve fails
-  // at the stage and says which, with its condition estimate.
+  // Nash systems that are singular only up to rounding (two rows equal but
+  // for the last bit, even after scaling): inverting them would hand out
+  // numbers made of rounding. The solve fails at the stage and says which,
+  // with its condition number.
   using Lq = LqGameDyn<2>;
   const int nx = 2, np = 1, K = 3;
   std::vector<Lq::Stage> stages(K);
@@ -358,7 +359,7 @@ TEST(LqGameFailure, IllConditionedStageIsReportedWithItsIndex) {
     st.R[0].setIdentity();
     st.r[0].setZero();
   }
-  stages[1].R[0] << 1e-20, 0.0, 0.0, 1.0;  // the middle stage only
+  stages[1].R[0] << 1.0, 1.0, 1.0, 1.0 + 2.3e-16;  // the middle stage only (1 + eps)
   std::vector<Lq::Solution> sol(K);
   for (auto& so : sol) Lq::resize_solution(so, nx, np);
   Lq::Workspace ws(nx, np);
@@ -386,9 +387,19 @@ TEST(NashSystemInverse, MatchesEigenWithPivotingAndGivesTheExactCondition) {
     const M6 ref = S.inverse();
     EXPECT_LT((inv - ref).cwiseAbs().maxCoeff(), 1e-9 * ref.cwiseAbs().maxCoeff()) << trial;
     EXPECT_LT((S * inv - M6::Identity()).cwiseAbs().maxCoeff(), 1e-10) << trial;
-    const double exact = 1.0 / (S.cwiseAbs().colwise().sum().maxCoeff() *
-                                ref.cwiseAbs().colwise().sum().maxCoeff());
+    // the row-equilibrated condition: D S with each row's largest entry 1
+    const Eigen::Matrix<double, 6, 1> rmax = S.cwiseAbs().rowwise().maxCoeff();
+    const M6 DS = rmax.cwiseInverse().asDiagonal() * S;
+    const M6 DSinv = DS.inverse();
+    const double exact = 1.0 / (DS.cwiseAbs().colwise().sum().maxCoeff() *
+                                DSinv.cwiseAbs().colwise().sum().maxCoeff());
     EXPECT_NEAR(rcond, exact, 1e-9 * exact) << trial;
+    // rows on very different scales are not ill-conditioned for that
+    M6 scaled = S;
+    scaled.row(2) *= 1e12;
+    scaled.row(4) *= 1e-9;
+    M6 lu2, inv2;
+    EXPECT_NEAR(invert_nash_system(scaled, lu2, inv2), exact, 1e-6 * exact) << trial;
   }
   // dynamic size, the same as fixed
   Eigen::MatrixXd D = Eigen::MatrixXd::Random(4, 4) + 4.0 * Eigen::MatrixXd::Identity(4, 4);
