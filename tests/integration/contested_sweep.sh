@@ -12,23 +12,9 @@
 # 1 on L0. The robust model does not meet it (README "The robust model"), so
 # ctest runs the script without the argument.
 source "$(dirname "$0")/lib.sh"
+source "$(dirname "$0")/sweep_lib.sh"
 SEEDS=12
 [ $# -le 1 ] && { [ $# -eq 0 ] || [ "$1" = claim ]; } || fail "usage: $0 [claim]"
-
-# sweep TAG FILE: SEEDS seeds of FILE into $WORK/TAG
-sweep() {
-  "$SIM" --scenario "$2" --seeds "$SEEDS" --jobs 2 --out "$WORK/$1" >"$WORK/$1.txt" 2>&1 ||
-    { cat "$WORK/$1.txt"; fail "sweep of $1 failed"; }
-  local rows=$(($(wc -l <"$WORK/$1/sweep.csv") - 1))
-  [ "$rows" -eq "$SEEDS" ] || fail "$1: $rows seeds in sweep.csv, expected $SEEDS"
-}
-# seeds TAG COLUMN TEST: how many seeds of sweep TAG have COLUMN TEST (awk)
-seeds() {
-  local csv="$WORK/$1/sweep.csv" c
-  c=$(head -n 1 "$csv" | tr ',' '\n' | grep -nx "$2" | cut -d: -f1)
-  [ -n "$c" ] || fail "$1: no column $2 in sweep.csv"
-  awk -F, -v c="$c" "NR > 1 && \$c $3" "$csv" | wc -l
-}
 
 l1="$SCEN/contested_robust.yaml"
 l0="$WORK/contested_robust_l0.yaml"
@@ -40,14 +26,9 @@ declare -A got
 for tag in L1 L0; do
   f=$l1
   [ "$tag" = L0 ] && f=$l0
-  sweep "$tag" "$f"
-  for flag in collision obstacle_entered road_departure; do
-    hits=$(seeds "$tag" "$flag" "!= 0")
-    [ "$hits" -eq 0 ] || { tail -n 20 "$WORK/$tag.txt"; fail "car 1 on $tag: $flag in $hits of $SEEDS seeds"; }
-  done
-  stalled=$(seeds "$tag" passed_all "!= 1")
-  [ "$stalled" -eq 0 ] || { tail -n 20 "$WORK/$tag.txt"; fail "car 1 on $tag: stalled in $stalled of $SEEDS seeds"; }
-  got[$tag]=$(seeds "$tag" booth_1 "== 2")
+  og_sweep "$tag" "$f" "$SEEDS" --jobs 2
+  sweep_safe_and_live "$tag" "car 1 on $tag"
+  got[$tag]=$(sweep_count "$tag" booth_1 "== 2")
   echo "car 1 on $tag: safe and live in $SEEDS seeds; car 1 took booth 2 in ${got[$tag]}"
   grep -A 8 "over $SEEDS seeds" "$WORK/$tag.txt" | grep -E '^  (booths|collisions)'
 done

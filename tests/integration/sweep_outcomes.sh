@@ -6,20 +6,8 @@
 # road departure) and live (both cars past the station) in every seed, and
 # E3's outcome kept.
 source "$(dirname "$0")/lib.sh"
+source "$(dirname "$0")/sweep_lib.sh"
 
-# sweep NAME: 20 seeds of scenario NAME into $WORK/NAME
-sweep() {
-  "$SIM" --scenario "$SCEN/$1.yaml" --seeds 20 --out "$WORK/$1" >"$WORK/$1.txt" 2>&1 ||
-    { cat "$WORK/$1.txt"; fail "sweep of $1 failed"; }
-  local rows=$(($(wc -l <"$WORK/$1/sweep.csv") - 1))
-  [ "$rows" -eq 20 ] || fail "$1: $rows seeds in sweep.csv, expected 20"
-}
-# seeds NAME COLUMN TEST: how many seeds of sweep NAME have COLUMN TEST (awk)
-seeds() {
-  local csv="$WORK/$1/sweep.csv" c
-  c=$(head -n 1 "$csv" | tr ',' '\n' | grep -nx "$2" | cut -d: -f1)
-  awk -F, -v c="$c" "NR > 1 && \$c $3" "$csv" | wc -l
-}
 # published NAME: seeds of sweep NAME with the paper's E3 booths (2, 1)
 published() {
   local csv="$WORK/$1/sweep.csv" b1 b2
@@ -29,8 +17,8 @@ published() {
 }
 
 for e in e2_heterogeneous e3_l1_vs_l0; do
-  sweep "$e"
-  hits=$(seeds "$e" collision "!= 0")
+  og_sweep "$e" "$SCEN/$e.yaml" 20
+  hits=$(sweep_count "$e" collision "!= 0")
   [ "$hits" -eq 0 ] || fail "$e: $hits of 20 seeds collided"
   echo "$e: no collision in 20 seeds"
 done
@@ -40,13 +28,8 @@ echo "E3: the published booths (2, 1) in $n of 20 seeds"
 tail -n 8 "$WORK/e3_l1_vs_l0.txt"
 
 for e in e2_heterogeneous_robust e3_l1_vs_l0_robust; do
-  sweep "$e"
-  for flag in collision obstacle_entered road_departure; do
-    hits=$(seeds "$e" "$flag" "!= 0")
-    [ "$hits" -eq 0 ] || { tail -n 25 "$WORK/$e.txt"; fail "$e: $flag in $hits of 20 seeds"; }
-  done
-  stalled=$(seeds "$e" passed_all "!= 1")
-  [ "$stalled" -eq 0 ] || { tail -n 25 "$WORK/$e.txt"; fail "$e: stalled in $stalled of 20 seeds"; }
+  og_sweep "$e" "$SCEN/$e.yaml" 20
+  sweep_safe_and_live "$e" "$e"
   echo "$e: safe and live in 20 seeds"
 done
 n=$(published e3_l1_vs_l0_robust)
