@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# The world's memory stays flat under floods: four lockstep E1 episodes
+# The world's memory stays flat under floods: eight lockstep E1 episodes
 # back to back while probes publish, every 2 ms each, opinions for steps far
 # ahead (signed as car 2's agent), and opinions and controls under a new
 # made-up agent id every sample (which, keyed by vehicle, cannot use up the
-# readers' instances). The world's RSS, sampled every 0.2 s, may not grow by more than
+# readers' instances). The world's RSS, sampled every 0.05 s, may not grow by more than
 # 2 MB from the first episode's second half to the end; every episode
 # completes without a fallback, and the rejections are counted. (With the
 # readers' 8-sample history, the flood pushed real opinions out and an
@@ -20,7 +20,7 @@ start_probe ahead "${common[@]}" --impersonate --forge opinion --step-ahead 1000
 start_probe made_up "${common[@]}" --vary-id --forge opinion,control
 wait_probe_up ahead
 wait_probe_up made_up
-"$ROOT/deploy/launch.sh" --scenario "$scenario" --out "$out" --domain "$domain" --episodes 4 \
+"$ROOT/deploy/launch.sh" --scenario "$scenario" --out "$out" --domain "$domain" --episodes 8 \
   --pidfile "$WORK/pids" >"$WORK/launch.log" 2>&1 &
 launch=$!
 started+=($launch)
@@ -30,7 +30,7 @@ world=$(awk '$1 == "world" { print $2 }' "$WORK/pids")
 : >"$WORK/rss"
 while kill -0 "$world" 2>/dev/null; do
   awk '/^VmRSS/ { print $2 }' "/proc/$world/status" 2>/dev/null >>"$WORK/rss" || true
-  sleep 0.2
+  sleep 0.05
 done
 set +e
 wait $launch
@@ -47,10 +47,11 @@ for e in "$out"/episode-*; do
   chk json "$e/summary.json" fallbacks == 0   # nor does the flood cost a step
 done
 n=$(wc -l <"$WORK/rss")
-[ "$n" -ge 20 ] || fail "only $n RSS samples"
+# eight episodes take about 7 s on a quiet machine: some 130 samples
+[ "$n" -ge 60 ] || fail "only $n RSS samples"
 # KB: the median of the samples in the first episode's second half, and the
 # largest of the last tenth
-start=$(sed -n "$((n / 8)),$((n / 4))p" "$WORK/rss" | sort -n | awk '{ a[NR] = $1 } END { print a[int((NR + 1) / 2)] }')
+start=$(sed -n "$((n / 16)),$((n / 8))p" "$WORK/rss" | sort -n | awk '{ a[NR] = $1 } END { print a[int((NR + 1) / 2)] }')
 end=$(tail -n $((n / 10 + 1)) "$WORK/rss" | sort -n | tail -n 1)
 growth=$((end - start))
 grep -h "episode .*: waiting\|record:" "$out"/logs/world.log | cut -c1-60
