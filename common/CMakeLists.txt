@@ -27,7 +27,8 @@ add_library(og_opinion opinion/ginod.cpp)
 target_link_libraries(og_opinion PUBLIC og_game)
 
 # planning/: L0- and L1-QMDP and one agent's planning step
-add_library(og_planning planning/qmdp.cpp planning/agent_planner.cpp planning/safety_filter.cpp)
+add_library(og_planning planning/qmdp.cpp planning/agent_planner.cpp planning/safety_filter.cpp
+            planning/reachability.cpp)
 target_link_libraries(og_planning PUBLIC og_opinion PRIVATE NLopt::nlopt)
 
 # scenario/: the YAML scenario (an aggregate of the concepts' configs), its

@@ -25,6 +25,12 @@ GameSpec game_spec(const Scenario& s) {
 }
 
 QmdpSettings qmdp_settings(const Scenario& s) {
+  std::vector<std::vector<double>> lanes;
+  for (const VehicleSpec& v : s.vehicles) {
+    std::vector<double> y;
+    for (const OptionSpec& o : v.options) y.push_back(s.geometry.booth_y.at(o.booth));
+    lanes.push_back(std::move(y));
+  }
   return QmdpSettings{s.planner,
                       s.options,
                       s.ginod,
@@ -33,7 +39,8 @@ QmdpSettings qmdp_settings(const Scenario& s) {
                       s.geometry.all_circles(),
                       s.geometry.road_y_min,
                       s.geometry.road_y_max,
-                      s.geometry.station_x_min};
+                      s.geometry.station_x_min,
+                      std::move(lanes)};
 }
 
 PlanningProblem planning_problem(const Scenario& s) {

@@ -27,6 +27,7 @@ bool AgentPlanner::finish(const JointState& x, const OpinionState& o) {
   probs_zbar_.evaluate(o.zbar, true);
   input_.probs_z = &probs_z_;
   input_.probs_zbar = &probs_zbar_;
+  input_.reachable = qmdp_.reachable(x);
   if (ok_) {
     values_ = subgame_values(games_, x, s_.ginod.lookahead, s_.options.value_half);
     ok_ = values_.allFinite();

@@ -64,6 +64,14 @@ struct SafetyConfig {
   int grid = 11;                   // candidates per control axis when the plan fails the check
 };
 
+// The robust model's booth reachability (planning/reachability.hpp).
+struct ReachConfig {
+  bool enabled = true;      // false: every option counts, reachable or not (the authors')
+  double margin = 6.0;      // m of slack: the circles as if they began this much earlier
+  double clearance = -0.2;  // m beyond each circle's radius (as safety_circle_clearance)
+  double speed = 2.0;       // m/s of the rollout (the path hardly depends on it)
+};
+
 struct PlannerConfig {
   double w_a = 5.0;  // W = diag(w_a, w_delta)
   double w_delta = 5.0;
@@ -78,6 +86,7 @@ struct PlannerConfig {
   // the opinion-weighted mixture, whose minimum lies between the booths
   bool commit = true;
   double commit_distance = 15.0;
+  ReachConfig reach;
 
   template <class Self, class V>
   static void fields(Self& s, V& v) {
@@ -123,6 +132,22 @@ struct PlannerConfig {
     v({"commit_distance", "commit: how far before geometry.station_x_min (m)",
        non_negative(1e4)},
       s.commit_distance);
+    v({"reachable_only",
+       "robust: the planners weigh only combinations of booths each car can still reach before "
+       "the station (a full-lock lane change clears the circles); false = every booth counts "
+       "(the authors')"},
+      s.reach.enabled);
+    v({"reach_margin",
+       "reachability: metres of slack (the station as if it began this much earlier; a car with "
+       "no booth reachable so gets those reachable without it)",
+       non_negative(100.0)},
+      s.reach.margin);
+    v({"reach_clearance",
+       "reachability: metres to keep beyond a station circle's radius (negative: overlap allowed)",
+       magnitude(10.0)},
+      s.reach.clearance);
+    v({"reach_speed", "reachability: speed of the lane-change rollout (m/s)", positive(50.0)},
+      s.reach.speed);
   }
 };
 

@@ -45,6 +45,15 @@ QmdpPlanner::QmdpPlanner(const QmdpSettings& s, const OptionLayout& layout)
                                 " players but " + std::to_string(s_.vehicles.size()) +
                                 " vehicle models");
   }
+  if (!s_.option_lanes.empty()) {
+    bool shape = static_cast<int>(s_.option_lanes.size()) == layout_.num_players();
+    for (int i = 0; shape && i < layout_.num_players(); ++i) {
+      shape = static_cast<int>(s_.option_lanes[i].size()) == layout_.num_options(i);
+    }
+    if (!shape) {
+      throw std::invalid_argument("QmdpPlanner: option_lanes does not list one lane per option");
+    }
+  }
   // options defined for one shape of the game only: refused, never replaced
   const int n = layout_.num_players();
   if (s_.options.swap_nominal_index &&
@@ -68,14 +77,57 @@ VehControl QmdpPlanner::safe_control(int ego, const VehState& x) const {
   return og::safe_control(s_.vehicles[ego], s_.planner.fallback, x, s_.dt);
 }
 
-int QmdpPlanner::nominal_combo(int ego, const Eigen::VectorXd& z) const {
+int QmdpPlanner::nominal_combo(int ego, const Eigen::VectorXd& z,
+                               const OptionMask& reachable) const {
   std::vector<int> l(layout_.num_players());
   for (int j = 0; j < layout_.num_players(); ++j) {
-    l[j] = argmax_lowest(z.segment(layout_.offset(j), layout_.num_options(j)));
+    const int o = layout_.offset(j);
+    int best = -1;
+    for (int k = 0; k < layout_.num_options(j); ++k) {
+      if (reachable.size() != 0 && !reachable(o + k)) continue;
+      if (best < 0 || z(o + k) > z(o + best)) best = k;  // ties: the lowest index
+    }
+    l[j] = best < 0 ? argmax_lowest(z.segment(o, layout_.num_options(j))) : best;
   }
   // (the loader refuses the option for any other shape of the game)
   if (s_.options.swap_nominal_index && ego == 1) std::swap(l[0], l[1]);
   return layout_.combo_index(l);
+}
+
+OptionMask QmdpPlanner::reachable(const JointState& x) const {
+  // (no lanes given: a planner set up by hand, outside a scenario)
+  if (!s_.planner.reach.enabled || s_.option_lanes.empty() || !x.allFinite()) {
+    return OptionMask();
+  }
+  return reachable_options(layout_, x, s_.option_lanes, s_.vehicles, s_.circles,
+                           s_.planner.reach, s_.dt);
+}
+
+void QmdpPlanner::restrict_mixture(const OptionMask& reachable, Eigen::VectorXd& P,
+                                   Eigen::MatrixXd* G) const {
+  if (reachable.size() == 0 || reachable.all()) return;
+  const int nc = layout_.num_combos();
+  Eigen::VectorXd m(nc);
+  for (int c = 0; c < nc; ++c) {
+    bool ok = true;
+    for (int j = 0; j < layout_.num_players(); ++j) {
+      ok = ok && reachable(layout_.offset(j) + layout_.combo(c)[j]);
+    }
+    m(c) = ok ? 1.0 : 0.0;
+  }
+  const double S = m.dot(P);
+  // every car keeps at least one option, so some combination is allowed; only
+  // its weight can underflow, and then the mixture is left as it is
+  if (!(S > std::numeric_limits<double>::min())) return;
+  const Eigen::VectorXd Pm = m.cwiseProduct(P) / S;
+  if (G) {
+    // d(m_c P_c / S) = m_c dP_c / S - Pm_c (sum_k m_k dP_k) / S
+    const Eigen::VectorXd dS = *G * m;
+    Eigen::MatrixXd Gm = (*G * m.asDiagonal()) / S;
+    Gm.noalias() -= (dS / S) * Pm.transpose();
+    *G = std::move(Gm);
+  }
+  P = Pm;
 }
 
 QmdpPlanner::L0Model QmdpPlanner::l0_model(int ego, const PlanningInput& in) const {
@@ -85,11 +137,14 @@ QmdpPlanner::L0Model QmdpPlanner::l0_model(int ego, const PlanningInput& in) con
   const int e = kNx * ego;
   m.xe = in.x.segment<kNx>(e);
   m.ego = ego;
-  m.ubar = ego_control(games.solution(nominal_combo(ego, in.z)), 0, ego);
+  const int nominal = nominal_combo(ego, in.z, in.reachable);
+  m.ubar = ego_control(games.solution(nominal), 0, ego);
   Eigen::VectorXd P = in.probs_z->p();
   if (committed(ego, in.x)) {
     P.setZero();
-    P(nominal_combo(ego, in.z)) = 1.0;
+    P(nominal) = 1.0;
+  } else {
+    restrict_mixture(in.reachable, P, nullptr);
   }
   for (int c = 0; c < games.num_combos(); ++c) {
     const SubgameSolution& g = games.solution(c);
@@ -171,7 +226,7 @@ double QmdpPlanner::l1_objective(int ego, const PlanningInput& in, const L1Decis
   const int e = kNx * ego, L = s_.ginod.lookahead;
   const VehControl W(s_.planner.w_a, s_.planner.w_delta);
   const VehControl u0 = u01.head<kNu>(), u1 = u01.tail<kNu>();
-  const SubgameSolution& gn = games.solution(nominal_combo(ego, in.z));
+  const SubgameSolution& gn = games.solution(nominal_combo(ego, in.z, in.reachable));
   const VehControl du0 = u0 - ego_control(gn, 0, ego), du1 = u1 - ego_control(gn, 1, ego);
   const VehState xe = in.x.segment<kNx>(e);
 
@@ -183,9 +238,12 @@ double QmdpPlanner::l1_objective(int ego, const PlanningInput& in, const L1Decis
   const Eigen::VectorXd z1 = predict_opinions(ego, in, x1, grad ? &dz1 : nullptr);
   CombinationProbabilities p1(layout_);
   p1.evaluate(z1, false);
+  Eigen::VectorXd P1 = p1.p();
+  Eigen::MatrixXd G1 = grad ? p1.gradient() : Eigen::MatrixXd();
+  restrict_mixture(in.reachable, P1, grad ? &G1 : nullptr);
   // committed: the nominal subgame alone, whatever the opinions do
   const bool commit = committed(ego, in.x);
-  const int nominal = commit ? nominal_combo(ego, in.z) : -1;
+  const int nominal = commit ? nominal_combo(ego, in.z, in.reachable) : -1;
 
   double J = du0.dot(W.cwiseProduct(du0)) + du1.dot(W.cwiseProduct(du1));
   VehState dJdy = VehState::Zero();
@@ -200,7 +258,7 @@ double QmdpPlanner::l1_objective(int ego, const PlanningInput& in, const L1Decis
     const Eigen::VectorXd err = x2 - g.xs[L + 1];
     Eigen::VectorXd Ze;
     const double Wc = quadratic_value(g.Z1[ego], g.zeta1[ego], q_, err, Ze);
-    const double Pc = commit ? (c == nominal ? 1.0 : 0.0) : p1.p()(c);
+    const double Pc = commit ? (c == nominal ? 1.0 : 0.0) : P1(c);
     J += Pc * Wc;
     if (!grad) continue;
     const VehState w = value_gradient(q_, Ze.segment<kNx>(e), g.zeta1[ego].segment<kNx>(e));
@@ -208,7 +266,7 @@ double QmdpPlanner::l1_objective(int ego, const PlanningInput& in, const L1Decis
     if (commit) {
       dJdy += Pc * A2.transpose() * w;
     } else {
-      dJdy += Pc * A2.transpose() * w + Wc * (dz1.transpose() * p1.gradient().col(c));
+      dJdy += Pc * A2.transpose() * w + Wc * (dz1.transpose() * G1.col(c));
     }
   }
   if (grad) {
@@ -301,7 +359,7 @@ PlanResult QmdpPlanner::plan_l0(int ego, const PlanningInput& in) const {
 }
 
 PlanResult QmdpPlanner::plan_l1(int ego, const PlanningInput& in) const {
-  const SubgameSolution& gn = in.games->solution(nominal_combo(ego, in.z));
+  const SubgameSolution& gn = in.games->solution(nominal_combo(ego, in.z, in.reachable));
   auto f = [&](const L1Decision& u, L1Decision* g) { return l1_objective(ego, in, u, g); };
   const PlanResult l0 = plan_l0(ego, in);
   L1Decision nominal, from_l0;

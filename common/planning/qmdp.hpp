@@ -20,6 +20,7 @@
 #include "model/road.hpp"
 #include "opinion/ginod.hpp"
 #include "planning/planner_config.hpp"
+#include "planning/reachability.hpp"
 #include "planning/safety_filter.hpp"
 
 namespace og {
@@ -35,6 +36,8 @@ struct QmdpSettings {
   std::vector<Circle> circles;
   double road_y_min = -1.5, road_y_max = 8.5;
   double station_x_min = 50.0;
+  // for the reachability check: each option's booth lane y, [player][option]
+  std::vector<std::vector<double>> option_lanes;
 };
 
 // What an agent knows when it plans step k.
@@ -46,6 +49,8 @@ struct PlanningInput {
   Eigen::VectorXd lambda;                          // lambda_k per agent
   const CombinationProbabilities* probs_z = nullptr;     // at z
   const CombinationProbabilities* probs_zbar = nullptr;  // at zbar, with Hessians
+  // the options each car can still reach (QmdpPlanner::reachable); empty: all
+  OptionMask reachable;
 };
 
 // The L1 planner's decision: the ego's controls u0 and u1, stacked.
@@ -81,9 +86,21 @@ class QmdpPlanner {
   bool committed(int ego, const JointState& x) const;
 
   // The subgame whose controls are the ego's nominal ubar: everyone's most
-  // likely option (ties to the lowest index); with options.swap_nominal_index,
-  // two players with equal option counts and ego = player 2, the indices swapped.
-  int nominal_combo(int ego, const Eigen::VectorXd& z) const;
+  // likely option (ties to the lowest index) among the options `reachable`
+  // allows (empty: all); with options.swap_nominal_index, two players with
+  // equal option counts and ego = player 2, the indices swapped.
+  int nominal_combo(int ego, const Eigen::VectorXd& z,
+                    const OptionMask& reachable = OptionMask()) const;
+
+  // With planner.reachable_only, the options each car can still reach from x
+  // (planning/reachability.hpp); otherwise empty (all of them).
+  OptionMask reachable(const JointState& x) const;
+
+  // The mixture weights P restricted to the combinations of options that
+  // `reachable` allows and renormalised, with their gradient G (total x
+  // combos) if given; unchanged when it allows every combination.
+  void restrict_mixture(const OptionMask& reachable, Eigen::VectorXd& P,
+                        Eigen::MatrixXd* G) const;
 
   // The objectives, exposed for tests; grad may be null.
   double l0_objective(int ego, const PlanningInput& in, const VehControl& u,

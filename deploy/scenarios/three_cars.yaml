@@ -166,3 +166,4 @@ planner:
   # the robust model's planning mechanisms, off: the authors' behaviour
   safety_filter: false    # the planned control as it is
   commit: false           # the opinion-weighted mixture up to the station
+  reachable_only: false   # every booth counts, reachable or not

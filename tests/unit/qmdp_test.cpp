@@ -238,22 +238,29 @@ TEST(L1Objective, GradientMatchesFiniteDifferences) {
     for (const JointState& x : {initial_state(s), e3_past_px_lb()}) {
       for (const Opinions& o : {small_opinions(), near_uniform_opinions()}) {
         const auto p = prepare(s, x, o);
-        for (const Eigen::Vector4d& u :
-             {Eigen::Vector4d(0.0, 0.0, 0.0, 0.0), Eigen::Vector4d(0.6, -0.07, -1.2, 0.04),
-              Eigen::Vector4d(-1.8, 0.09, 0.9, -0.095)}) {
-          Eigen::Vector4d g;
-          const double J = p->q().l1_objective(0, p->in, u, &g);
-          EXPECT_DOUBLE_EQ(J, p->q().l1_objective(0, p->in, u, nullptr));
-          const double h = 1e-4;
-          for (int c = 0; c < 4; ++c) {
-            Eigen::Vector4d up = u, um = u;
-            up(c) += h;
-            um(c) -= h;
-            const double fd = (p->q().l1_objective(0, p->in, up, nullptr) -
-                               p->q().l1_objective(0, p->in, um, nullptr)) /
-                              (2 * h);
-            EXPECT_NEAR(g(c), fd, 1e-6 * (1.0 + std::abs(fd)) + 1e-10 * std::abs(J))
-                << v.name << " px=" << x(0) << " z=" << o.z.transpose() << " component " << c;
+        // all booths reachable, and car 2's booth 1 closed (planner.reachable_only)
+        OptionMask closed = OptionMask::Constant(4, true);
+        closed(2) = false;
+        for (const OptionMask& mask : {OptionMask(), closed}) {
+          p->in.reachable = mask;
+          for (const Eigen::Vector4d& u :
+               {Eigen::Vector4d(0.0, 0.0, 0.0, 0.0), Eigen::Vector4d(0.6, -0.07, -1.2, 0.04),
+                Eigen::Vector4d(-1.8, 0.09, 0.9, -0.095)}) {
+            Eigen::Vector4d g;
+            const double J = p->q().l1_objective(0, p->in, u, &g);
+            EXPECT_DOUBLE_EQ(J, p->q().l1_objective(0, p->in, u, nullptr));
+            const double h = 1e-4;
+            for (int c = 0; c < 4; ++c) {
+              Eigen::Vector4d up = u, um = u;
+              up(c) += h;
+              um(c) -= h;
+              const double fd = (p->q().l1_objective(0, p->in, up, nullptr) -
+                                 p->q().l1_objective(0, p->in, um, nullptr)) /
+                                (2 * h);
+              EXPECT_NEAR(g(c), fd, 1e-6 * (1.0 + std::abs(fd)) + 1e-10 * std::abs(J))
+                  << v.name << " px=" << x(0) << " z=" << o.z.transpose() << " component " << c
+                  << " mask " << mask.size();
+            }
           }
         }
       }

@@ -2,14 +2,17 @@
 // collision, no station entry, no road departure) and live (every car past
 // the station) over 200 steps, from the published starts, from exactly
 // neutral opinions and from random starts; the steering does not chatter;
-// three cars take three booths (ginod.value_bias_form best_rival).
+// three cars take three booths (ginod.value_bias_form best_rival); a car
+// gives up a booth it can no longer reach (planner.reachable_only).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 #include <string>
 
+#include "episode/problem.hpp"
 #include "opinion/ginod.hpp"
+#include "planning/reachability.hpp"
 #include "sim/simulator.hpp"
 
 namespace og {
@@ -190,6 +193,133 @@ TEST(RobustThreeCars, ExactlyNeutralOpinionsStillGiveEachCarItsOwnBooth) {
   const EpisodeResult r = Simulator(s).run();
   expect_safe_and_live(r.summary, "three cars robust, neutral");
   for (int i = 0; i < 3; ++i) EXPECT_EQ(r.summary.vehicles[i].booth, i + 1) << outcome(r.summary);
+}
+
+// ------------------------------------------------------------ reachability
+
+// The last x (on a 0.25 m grid) from which a car at y0, heading along the
+// road, can still reach the lane at lane_y past E1's station.
+double last_reachable_x(double y0, double lane_y, double margin) {
+  const Scenario s = load("e1_homogeneous_robust.yaml");
+  const std::vector<Circle> circles = s.geometry.all_circles();
+  double last = -1.0;
+  for (double x = 0.0; x < 60.0; x += 0.25) {
+    if (lane_reachable(s.vehicle, VehState(x, y0, 0.0, 3.0), lane_y, circles, s.planner.reach,
+                       margin, s.dt)) {
+      last = x;
+    }
+  }
+  return last;
+}
+
+TEST(RobustReach, AnUpperLaneCarCannotReachTheLowerBoothLateInTheApproach) {
+  // the first circle begins at x = 46.5; full lock bends the path no tighter
+  // than L / tan(0.1) = 30 m, so the 7 m lane change takes about 28 m
+  const double down = last_reachable_x(7.0, 0.0, 0.0);
+  EXPECT_GT(down, 46.5 - 30.0);
+  EXPECT_LT(down, 46.5 - 15.0);
+  // its own lane stays open all the way through the station
+  EXPECT_GE(last_reachable_x(7.0, 7.0, 0.0), 59.0);
+  // the margin moves the station that much toward the car
+  EXPECT_NEAR(last_reachable_x(7.0, 0.0, 6.0), down - 6.0, 0.25);
+  // from the station's centre line both lanes close at the same point
+  EXPECT_NEAR(last_reachable_x(3.5, 7.0, 0.0), last_reachable_x(3.5, 0.0, 0.0), 0.25);
+  EXPECT_LT(last_reachable_x(3.5, 0.0, 0.0), 46.5);
+}
+
+TEST(RobustReach, ACarKeepsTheBoothsItCanReachAndAllWhenItCanReachNone) {
+  const Scenario s = load("e1_homogeneous_robust.yaml");
+  const PlanningProblem p = planning_problem(s);
+  const OptionLayout lay = option_layout(s);
+  JointState x(2 * kNx);
+  x << 30.0, 7.0, 0.0, 3.0,  // car 1 in the upper lane, 16.5 m before the station
+      45.0, 3.5, 0.0, 3.0;   // car 2 on the centre line, 1.5 m before it
+  const OptionMask m = reachable_options(lay, x, p.qmdp.option_lanes, p.qmdp.vehicles,
+                                         p.qmdp.circles, s.planner.reach, s.dt);
+  ASSERT_EQ(m.size(), 4);
+  EXPECT_TRUE(m(0));   // car 1, booth 1 (its lane)
+  EXPECT_FALSE(m(1));  // car 1, booth 2
+  EXPECT_TRUE(m(2) && m(3));  // car 2 reaches neither: the check says nothing
+  // a booth reachable only without the margin still counts when it is the
+  // car's only one: car 1 at y = 5, between the two limits for booth 1
+  const double open = last_reachable_x(5.0, 7.0, 0.0);
+  x.segment<kNx>(0) = VehState(open - 2.0, 5.0, 0.0, 3.0);
+  ASSERT_FALSE(lane_reachable(s.vehicle, x.segment<kNx>(0), 7.0, p.qmdp.circles,
+                              s.planner.reach, s.planner.reach.margin, s.dt));
+  const OptionMask m2 = reachable_options(lay, x, p.qmdp.option_lanes, p.qmdp.vehicles,
+                                          p.qmdp.circles, s.planner.reach, s.dt);
+  EXPECT_TRUE(m2(0));
+  EXPECT_FALSE(m2(1));
+}
+
+TEST(RobustReach, TheMixtureAndTheNominalSubgameSkipUnreachableBooths) {
+  const Scenario s = load("e1_homogeneous_robust.yaml");
+  const PlanningProblem p = planning_problem(s);
+  const OptionLayout lay = option_layout(s);
+  const QmdpPlanner q(p.qmdp, lay);
+  OptionMask m = OptionMask::Constant(4, true);
+  m(1) = false;  // car 1 cannot reach booth 2
+  Eigen::VectorXd z(4);
+  z << -0.3, 0.8, 0.2, -0.1;  // car 1 leans to booth 2, car 2 to booth 1
+  EXPECT_EQ(q.nominal_combo(0, z), lay.combo_index({1, 0}));
+  EXPECT_EQ(q.nominal_combo(0, z, m), lay.combo_index({0, 0}));
+  CombinationProbabilities probs(lay);
+  probs.evaluate(z, false);
+  Eigen::VectorXd P = probs.p();
+  Eigen::MatrixXd G = probs.gradient();
+  q.restrict_mixture(m, P, &G);
+  EXPECT_NEAR(P.sum(), 1.0, 1e-15);
+  for (int c = 0; c < lay.num_combos(); ++c) {
+    if (lay.combo(c)[0] == 1) EXPECT_EQ(P(c), 0.0) << c;
+    else EXPECT_GT(P(c), 0.0) << c;
+  }
+  // the restricted weights' gradient against central differences in z
+  const double h = 1e-6;
+  for (int k = 0; k < 4; ++k) {
+    Eigen::VectorXd zp = z, zm = z;
+    zp(k) += h;
+    zm(k) -= h;
+    probs.evaluate(zp, false);
+    Eigen::VectorXd Pp = probs.p();
+    probs.evaluate(zm, false);
+    Eigen::VectorXd Pm = probs.p();
+    q.restrict_mixture(m, Pp, nullptr);
+    q.restrict_mixture(m, Pm, nullptr);
+    EXPECT_LT(((Pp - Pm) / (2 * h) - G.row(k).transpose()).cwiseAbs().maxCoeff(), 1e-8) << k;
+  }
+  // a mask that allows everything leaves the mixture alone
+  probs.evaluate(z, false);
+  Eigen::VectorXd P0 = probs.p();
+  q.restrict_mixture(OptionMask::Constant(4, true), P0, nullptr);
+  EXPECT_EQ(P0, probs.p());
+}
+
+TEST(RobustReach, ASymmetricContestIsLiveOnlyWithReachability) {
+  // both cars prefer booth 2 from either lane (weights 30, 50), level, 6.5 m
+  // apart across the road: both pick booth 2 at the same step; without the
+  // check the upper car holds to it until it has to stop in front of the
+  // circles (11 of 12 seeds stall), with it the car turns to booth 1
+  Scenario base = load("contested_robust.yaml");
+  base.vehicles[0].x0 = VehState(0.0, 6.75, 0.0, 3.0);
+  base.vehicles[1].x0 = VehState(0.0, 0.25, 0.0, 3.0);
+  for (VehicleSpec& v : base.vehicles) {
+    v.options[0].weight = 30.0;
+    v.options[1].weight = 50.0;
+    v.policy = Policy::L0;
+  }
+  ASSERT_TRUE(base.planner.reach.enabled);
+  int stalled_without = 0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    Scenario s = base;
+    s.symmetry.seed = seed;
+    const EpisodeResult with = Simulator(s).run();
+    expect_safe_and_live(with.summary, "seed " + std::to_string(seed));
+    EXPECT_EQ(with.summary.vehicles[0].booth, 1) << outcome(with.summary);
+    EXPECT_EQ(with.summary.vehicles[1].booth, 2) << outcome(with.summary);
+    s.planner.reach.enabled = false;
+    stalled_without += !Simulator(s).run().summary.passed_all;
+  }
+  EXPECT_GE(stalled_without, 2);
 }
 
 }  // namespace

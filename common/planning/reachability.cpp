@@ -1,0 +1,74 @@
+#include "planning/reachability.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace og {
+
+namespace {
+
+// The steering that drives the quickest lane change: e is the lane's offset
+// from the car, phi its heading. Turning back from phi at full lock moves the
+// car (1 - cos phi) / kappa further along its heading's side; once that
+// covers the offset the car steers back, so it arrives level with the lane.
+double lane_change_steer(const VehicleParams& p, double e, double phi, double v, double dt) {
+  const double k_up = std::tan(p.delta_max) / p.wheelbase;     // curvature at delta_max
+  const double k_down = -std::tan(p.delta_min) / p.wheelbase;  // at delta_min, > 0
+  const double back = phi > 0.0 ? (1.0 - std::cos(phi)) / k_down
+                                : -(1.0 - std::cos(phi)) / k_up;
+  const double left = e - back;  // offset still to cover once level again
+  constexpr double kLevel = 0.05;  // m: close enough to straighten proportionally
+  if (left > kLevel) return p.delta_max;
+  if (left < -kLevel) return p.delta_min;
+  // on the switching curve: take out this step's heading
+  const double delta = std::atan(-phi * p.wheelbase / std::max(v * dt, 1e-9));
+  return std::clamp(delta, p.delta_min, p.delta_max);
+}
+
+}  // namespace
+
+bool lane_reachable(const VehicleParams& p, const VehState& x, double lane_y,
+                    const std::vector<Circle>& circles, const ReachConfig& cfg, double margin,
+                    double dt) {
+  double x_end = -std::numeric_limits<double>::infinity();
+  for (const Circle& c : circles) x_end = std::max(x_end, c.cx + c.radius);
+  VehState s = x;
+  s(PX) += margin;  // as if the station began `margin` metres earlier
+  s(V) = cfg.speed;
+  // bounded: the path advances at least speed * dt * cos(phi) per step, and
+  // the lane change keeps |phi| well below pi / 2
+  const int max_steps = 10000;
+  for (int k = 0; k < max_steps && s(PX) <= x_end; ++k) {
+    for (const Circle& c : circles) {
+      if (std::hypot(s(PX) - c.cx, s(PY) - c.cy) < c.radius + cfg.clearance) return false;
+    }
+    const double delta = lane_change_steer(p, lane_y - s(PY), s(PHI), s(V), dt);
+    s = vehicle_step(p, s, VehControl(0.0, delta), dt);
+    if (std::abs(s(PHI)) > 1.5) return false;  // turned across the road: no lane change
+  }
+  return true;
+}
+
+OptionMask reachable_options(const OptionLayout& layout, const JointState& x,
+                             const std::vector<std::vector<double>>& option_lanes,
+                             const std::vector<VehicleParams>& vehicles,
+                             const std::vector<Circle>& circles, const ReachConfig& cfg,
+                             double dt) {
+  OptionMask m = OptionMask::Constant(layout.total(), true);
+  for (int i = 0; i < layout.num_players(); ++i) {
+    const VehState xi = x.segment<kNx>(kNx * i);
+    const int o = layout.offset(i), mi = layout.num_options(i);
+    // with the margin; failing every option, without it; failing that, all
+    for (const double margin : {cfg.margin, 0.0}) {
+      for (int l = 0; l < mi; ++l) {
+        m(o + l) = lane_reachable(vehicles[i], xi, option_lanes[i][l], circles, cfg, margin, dt);
+      }
+      if (m.segment(o, mi).any()) break;
+    }
+    if (!m.segment(o, mi).any()) m.segment(o, mi) = true;
+  }
+  return m;
+}
+
+}  // namespace og
