@@ -13,16 +13,17 @@ SafetyFilter::SafetyFilter(const SafetyConfig& cfg, std::vector<Circle> circles,
       vehicles_(std::move(vehicles)), dt_(dt) {}
 
 double SafetyFilter::margin(int ego, const JointState& x, const VehControl& u) const {
-  return std::max(margin_with(ego, x, u, true), margin_with(ego, x, u, false));
+  return std::max(margin_with(ego, x, u, true).strict(cfg_.road_margin),
+                  margin_with(ego, x, u, false).strict(cfg_.road_margin));
 }
 
-double SafetyFilter::margin_with(int ego, const JointState& x, const VehControl& u,
-                                 bool brake) const {
+SafetyFilter::Margins SafetyFilter::margin_with(int ego, const JointState& x,
+                                                const VehControl& u, bool brake) const {
   const int n = vehicle_count(x);
   const VehicleParams& p = vehicles_[ego];
   VehState e = x.segment<kNx>(kNx * ego);
   JointState others = x;
-  double worst = std::numeric_limits<double>::infinity();
+  Margins m;
   for (int k = 0; k < cfg_.horizon; ++k) {
     VehControl uk = u;
     if (k > 0) {
@@ -35,40 +36,49 @@ double SafetyFilter::margin_with(int ego, const JointState& x, const VehControl&
       others.segment<kNx>(kNx * j) =
           vehicle_step(vehicles_[j], others.segment<kNx>(kNx * j), VehControl::Zero(), dt_);
     }
-    worst = std::min(worst, e(PY) - (y_min_ + cfg_.road_margin));
-    worst = std::min(worst, (y_max_ - cfg_.road_margin) - e(PY));
+    m.road = std::min({m.road, e(PY) - y_min_, y_max_ - e(PY)});
     for (const Circle& c : circles_) {
-      worst = std::min(worst, std::hypot(e(PX) - c.cx, e(PY) - c.cy) -
-                                  (c.radius + cfg_.circle_clearance));
+      m.other = std::min(m.other, std::hypot(e(PX) - c.cx, e(PY) - c.cy) -
+                                      (c.radius + cfg_.circle_clearance));
     }
     for (int j = 0; j < n; ++j) {
       if (j == ego) continue;
       const double d = std::hypot(e(PX) - others(kNx * j + PX), e(PY) - others(kNx * j + PY));
-      worst = std::min(worst, d - cfg_.car_distance);
+      m.other = std::min(m.other, d - cfg_.car_distance);
     }
   }
-  return worst;
+  return m;
 }
 
 SafetyFilter::Result SafetyFilter::filter(int ego, const JointState& x,
                                           const VehControl& u_desired,
                                           const VehControl& w) const {
-  // Two tiers: a control after which the car can keep its speed and turn
-  // back along the road keeps it moving; one after which only braking is
-  // safe comes second (it may stop the car); none safe: the largest margin.
-  const double turn = margin_with(ego, x, u_desired, false);
-  if (turn >= 0.0) return Result{u_desired, false, turn};
+  // Three tiers: a control after which the car can keep its speed and turn
+  // back along the road keeps it moving; failing that, one that does so using
+  // the road margin (up to the soft edge itself: a car stopped close to the
+  // edge and turned toward it could otherwise only ever brake); one after
+  // which only braking is safe comes third (it may stop the car); none safe:
+  // the largest margin.
+  const double rm = cfg_.road_margin;
+  const Margins turn = margin_with(ego, x, u_desired, false);
+  if (turn.strict(rm) >= 0.0) return Result{u_desired, false, turn.strict(rm)};
   const VehicleParams& p = vehicles_[ego];
+  const double v0 = x(kNx * ego + V);
   const int na = std::max(cfg_.grid, 2), nd = std::max(cfg_.grid, 2);
   double best_turn = std::numeric_limits<double>::infinity();
-  double best_brake = std::numeric_limits<double>::infinity();
-  Result by_turn{u_desired, true, turn}, by_brake = by_turn, by_margin = by_turn;
-  const double brake = margin_with(ego, x, u_desired, true);
+  double best_edge = best_turn, best_brake = best_turn;
+  Result by_turn{u_desired, true, turn.strict(rm)}, by_edge = by_turn, by_brake = by_turn,
+      by_margin = by_turn;
+  if (turn.strict(0.0) >= 0.0) {
+    by_edge = Result{u_desired, true, turn.strict(0.0)};
+    best_edge = 0.0;
+  }
+  const double brake = margin_with(ego, x, u_desired, true).strict(rm);
   if (brake >= 0.0) {
     by_brake = Result{u_desired, false, brake};
     best_brake = 0.0;
   }
-  by_margin.margin = std::max(turn, brake);
+  by_margin.margin = std::max(turn.strict(rm), brake);
   // the grid over the box, and the desired control's own values on each axis
   for (int ia = 0; ia <= na; ++ia) {
     for (int id = 0; id <= nd; ++id) {
@@ -77,20 +87,31 @@ SafetyFilter::Result SafetyFilter::filter(int ego, const JointState& x,
           id < nd ? p.delta_min + (p.delta_max - p.delta_min) * id / (nd - 1) : u_desired(STEER));
       const VehControl du = u - u_desired;
       const double dist = du.dot(w.cwiseProduct(du));
-      const double mt = margin_with(ego, x, u, false);
+      const Margins t = margin_with(ego, x, u, false);
+      // a control that would set the car rolling backwards (or faster
+      // backwards) does not keep it moving: creeping back from an edge is
+      // safe but never gets past the station
+      const bool forward = v0 + u(ACC) * dt_ >= std::min(v0, 0.0);
+      const double mt = forward ? t.strict(rm) : -1.0, me = forward ? t.strict(0.0) : -1.0;
       if (mt >= 0.0 && dist < best_turn) {
         best_turn = dist;
         by_turn = Result{u, true, mt};
       }
-      const double mb = margin_with(ego, x, u, true);
+      if (me >= 0.0 && dist < best_edge) {
+        best_edge = dist;
+        by_edge = Result{u, true, me};
+      }
+      const double mb = margin_with(ego, x, u, true).strict(rm);
       if (mb >= 0.0 && dist < best_brake) {
         best_brake = dist;
         by_brake = Result{u, true, mb};
       }
-      if (std::max(mt, mb) > by_margin.margin) by_margin = Result{u, true, std::max(mt, mb)};
+      const double mx = std::max(t.strict(rm), mb);
+      if (mx > by_margin.margin) by_margin = Result{u, true, mx};
     }
   }
   if (std::isfinite(best_turn)) return by_turn;
+  if (std::isfinite(best_edge)) return by_edge;
   if (std::isfinite(best_brake)) return by_brake;
   return by_margin;
 }

@@ -4,12 +4,17 @@
 // turning back along the road, whichever keeps more room), the car stays out
 // of the station's circles, on the road and away from the other cars
 // (predicted at constant speed and heading). Otherwise the nearest control of a grid over the box
-// (in the planner's W metric) that passes is used, and where none passes the
-// one whose worst margin is largest. Braking is always among the candidates,
+// (in the planner's W metric) that passes is used; failing that, the nearest
+// that passes with the road margin used up (to the soft edges themselves: a
+// car stopped near an edge and turned toward it could otherwise only brake,
+// for good); failing that, one after which braking passes; and where none
+// passes, the one whose worst margin is largest. Braking is always among the candidates,
 // so a control always exists. Off, the QMDP control is applied as planned
 // (the authors' behaviour).
 #pragma once
 
+#include <algorithm>
+#include <limits>
 #include <vector>
 
 #include "model/joint.hpp"
@@ -37,7 +42,15 @@ class SafetyFilter {
                 const VehControl& w) const;
 
  private:
-  double margin_with(int ego, const JointState& x, const VehControl& u, bool brake) const;
+  // The worst margins over the horizon: to the soft road edges themselves,
+  // and to the circles and the other cars (with their clearances).
+  struct Margins {
+    double road = std::numeric_limits<double>::infinity();
+    double other = std::numeric_limits<double>::infinity();
+    // the worst of both, with road_margin metres kept inside the edges
+    double strict(double road_margin) const { return std::min(road - road_margin, other); }
+  };
+  Margins margin_with(int ego, const JointState& x, const VehControl& u, bool brake) const;
 
   SafetyConfig cfg_;
   std::vector<Circle> circles_;

@@ -583,6 +583,29 @@ TEST(SafetyFilter, KeepsTheRoadAndTheOtherCar) {
   EXPECT_LT(r.u(ACC), 1.0);
 }
 
+TEST(SafetyFilter, ACarStoppedAtTheEdgeTurnedTowardItDrivesOn) {
+  // stopped 0.01 m inside the road margin, heading 0.13 rad toward the upper
+  // edge: any forward motion first takes the car another 0.25 m up (full
+  // lock bends no tighter than 30 m), into the margin, so the only control
+  // passing with the margin is braking; the filter uses up the margin
+  // instead (never the edge itself) and the car drives on, back along the road
+  const std::vector<VehicleParams> vp(1);
+  SafetyConfig cfg;
+  const SafetyFilter f(cfg, {}, -1.5, 8.5, vp, 0.2);
+  JointState x(4);
+  x << 42.1, 8.19, 0.13, 0.0;
+  const VehControl w(5.0, 5.0);
+  double highest = x(PY);
+  for (int k = 0; k < 100; ++k) {
+    // the planner wants to go, and to steer back toward its lane
+    x = joint_step(vp, x, f.filter(0, x, VehControl(0.5, -0.1), w).u, 0.2);
+    highest = std::max(highest, x(PY));
+  }
+  EXPECT_GT(x(PX), 52.0);          // it moved on
+  EXPECT_LT(highest, 8.5);         // without leaving the road
+  EXPECT_LT(std::abs(x(PHI)), 0.05);  // and turned back along it
+}
+
 TEST(Commit, NearTheStationTheNominalSubgameAlone) {
   Scenario s = load("e1_homogeneous.yaml");
   s.planner.commit = true;

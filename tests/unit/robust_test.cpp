@@ -66,28 +66,68 @@ TEST(RobustE1, ExactlyNeutralOpinionsKeepEachCarOnItsSide) {
   EXPECT_EQ(r.summary.vehicles[1].booth, 2);
 }
 
+// A random start: car 1 anywhere in the upper half of the approach (y in
+// [3.6, 8]), car 2 anywhere in the lower half ([-1, 3.4]), x in [0, 15],
+// speeds in [2, 4], at least 4 m apart (the safety filter's car distance).
+void random_start(Scenario& s, std::mt19937_64& gen) {
+  std::uniform_real_distribution<double> x(0.0, 15.0), upper(3.6, 8.0), lower(-1.0, 3.4),
+      v(2.0, 4.0);
+  do {
+    s.vehicles[0].x0 = VehState(x(gen), upper(gen), 0.0, v(gen));
+    s.vehicles[1].x0 = VehState(x(gen), lower(gen), 0.0, v(gen));
+  } while (std::hypot(s.vehicles[0].x0(PX) - s.vehicles[1].x0(PX),
+                      s.vehicles[0].x0(PY) - s.vehicles[1].x0(PY)) < 4.0);
+}
+
+std::string describe_start(const Scenario& s) {
+  std::string d;
+  for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
+    const VehState& x0 = s.vehicles[i].x0;
+    d += "car " + std::to_string(i + 1) + " at (" + std::to_string(x0(PX)) + ", " +
+         std::to_string(x0(PY)) + ") v " + std::to_string(x0(V)) + ", z0 (";
+    for (double z : s.vehicles[i].z0) d += std::to_string(z) + " ";
+    d += "); ";
+  }
+  return d;
+}
+
 TEST(RobustE1, RandomStartsOnEitherSideAreSafeLiveAndUncrossed) {
-  // car 1 anywhere in the upper half of the approach, car 2 in the lower,
   // both neutral: every start ends with each car through the booth on its
   // side, without a collision, a station entry or a road departure
   const Scenario base = load("e1_homogeneous_robust.yaml");
   std::mt19937_64 gen(20261215);
-  std::uniform_real_distribution<double> x(0.0, 10.0), upper(4.0, 7.5), lower(-0.5, 3.0);
-  for (int k = 0; k < 6; ++k) {
+  for (int k = 0; k < 16; ++k) {
     Scenario s = base;
-    s.vehicles[0].x0 = VehState(x(gen), upper(gen), 0.0, 3.0);
-    s.vehicles[1].x0 = VehState(x(gen), lower(gen), 0.0, 3.0);
+    random_start(s, gen);
     for (VehicleSpec& v : s.vehicles) v.z0 = {0.0, 0.0};
     s.symmetry = SymmetryBreaking{static_cast<std::uint64_t>(k + 1), 1e-6};
     const EpisodeResult r = Simulator(s).run();
-    const std::string what = "start " + std::to_string(k) + ": car 1 at (" +
-                             std::to_string(s.vehicles[0].x0(PX)) + ", " +
-                             std::to_string(s.vehicles[0].x0(PY)) + "), car 2 at (" +
-                             std::to_string(s.vehicles[1].x0(PX)) + ", " +
-                             std::to_string(s.vehicles[1].x0(PY)) + ")";
+    const std::string what = "start " + std::to_string(k) + ": " + describe_start(s);
     expect_safe_and_live(r.summary, what);
     EXPECT_EQ(r.summary.vehicles[0].booth, 1) << what;
     EXPECT_EQ(r.summary.vehicles[1].booth, 2) << what;
+  }
+}
+
+TEST(RobustE2, RandomStartsWithRandomWeightsAndOpinionsAreSafeAndLive) {
+  // E2's robust file with each booth weight drawn from [30, 60] and formed
+  // initial opinions drawn from [-2, 2] (often asking the cars to cross)
+  const Scenario base = load("e2_heterogeneous_robust.yaml");
+  std::mt19937_64 gen(20261216);
+  std::uniform_real_distribution<double> weight(30.0, 60.0), opinion(-2.0, 2.0);
+  for (int k = 0; k < 10; ++k) {
+    Scenario s = base;
+    random_start(s, gen);
+    for (VehicleSpec& v : s.vehicles) {
+      for (OptionSpec& o : v.options) o.weight = weight(gen);
+      for (double& z : v.z0) z = opinion(gen);
+    }
+    const EpisodeResult r = Simulator(s).run();
+    std::string what = "start " + std::to_string(k) + ": " + describe_start(s) + "weights";
+    for (const VehicleSpec& v : s.vehicles) {
+      for (const OptionSpec& o : v.options) what += " " + std::to_string(o.weight);
+    }
+    expect_safe_and_live(r.summary, what);
   }
 }
 
