@@ -52,7 +52,18 @@ make_hosts() {
   done
 }
 delete_hosts() {
-  local h
+  local h p
+  # first every process still in a namespace: a wrapper killed by pid (such
+  # as the fastdds tool, which starts fast-discovery-server as its child)
+  # can leave its children running there, and deleting the namespace does
+  # not stop them
+  for h in "${HOSTS[@]}" sw; do
+    for p in $(ip netns pids "$1$h" 2>/dev/null); do kill "$p" 2>/dev/null || true; done
+  done
+  sleep 0.2
+  for h in "${HOSTS[@]}" sw; do
+    for p in $(ip netns pids "$1$h" 2>/dev/null); do kill -9 "$p" 2>/dev/null || true; done
+  done
   for h in "${HOSTS[@]}"; do ip netns del "$1$h" 2>/dev/null || true; done
   ip netns del "$1sw" 2>/dev/null || true
 }
