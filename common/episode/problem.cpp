@@ -50,6 +50,15 @@ PlanningProblem planning_problem(const Scenario& s) {
 JointState initial_state(const Scenario& s) {
   JointState x(kNx * s.num_vehicles());
   for (int i = 0; i < s.num_vehicles(); ++i) x.segment<kNx>(kNx * i) = s.vehicles[i].x0;
+  if (s.symmetry.start_sigma > 0.0) {
+    // a stream of its own (the golden-ratio increment of splitmix64 apart from
+    // the opinions' one), so the z0 draws do not depend on start_sigma
+    PortableNormal normal(s.symmetry.seed + 0x9E3779B97F4A7C15ull);
+    for (int i = 0; i < s.num_vehicles(); ++i) {
+      x(kNx * i + PX) += s.symmetry.start_sigma * normal();
+      x(kNx * i + PY) += s.symmetry.start_sigma * normal();
+    }
+  }
   return x;
 }
 

@@ -105,14 +105,25 @@ struct GinodConfig {
 
 // Explicit symmetry breaking (model.md section 9.2): z0 += sigma * n, n a
 // standard-normal vector drawn from a portable generator seeded with `seed`.
+// start_sigma (m) also moves every car's start position (px, py) by
+// start_sigma * n, from a second generator seeded from `seed` (the z0 draws
+// stay as they are): a seeded sweep then samples the start too. From a tie
+// in the physics (two cars level) the opinions' 1e-6 noise alone does not
+// sample who goes first; see README "The robust model".
 struct SymmetryBreaking {
   std::uint64_t seed = 0;
-  double sigma = 0.0;  // 0 disables it
+  double sigma = 0.0;        // 0 disables it
+  double start_sigma = 0.0;  // m; 0: the starts as written
 
   template <class Self, class V>
   static void fields(Self& s, V& v) {
     v({"seed", "seed of the portable normal generator"}, s.seed);
     v({"sigma", "size of the perturbation of z0 (0: none)", non_negative(1.0)}, s.sigma);
+    v({"start_sigma",
+       "size (m) of a seeded perturbation of every car's start position px, py (0: none), so "
+       "that a sweep samples the start as well as the opinions",
+       non_negative(5.0)},
+      s.start_sigma);
   }
 };
 

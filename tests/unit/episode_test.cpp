@@ -176,6 +176,35 @@ TEST(Problem, EveryVehicleKeepsItsOwnDynamics) {
   }
 }
 
+TEST(Problem, StartSigmaMovesEachStartPositionBySeedAndLeavesTheOpinionsAlone) {
+  Scenario s = load("e1_homogeneous.yaml");
+  const JointState written = initial_state(s);
+  for (int i = 0; i < s.num_vehicles(); ++i) {
+    EXPECT_EQ(VehState(written.segment<kNx>(kNx * i)), s.vehicles[i].x0);  // 0: as written
+  }
+  const Eigen::VectorXd z_before = initial_opinions(s);
+  s.symmetry.start_sigma = 0.3;
+  const JointState a = initial_state(s);
+  EXPECT_EQ(a, initial_state(s));  // the same seed, the same start
+  EXPECT_EQ(initial_opinions(s), z_before);
+  Scenario t = s;
+  t.symmetry.seed += 1;
+  const JointState b = initial_state(t);
+  for (int i = 0; i < s.num_vehicles(); ++i) {
+    const int o = kNx * i;
+    EXPECT_NE(a(o + PX), b(o + PX)) << i;
+    EXPECT_NE(a(o + PY), b(o + PY)) << i;
+    // heading and speed as written, positions within a few sigma of them
+    EXPECT_EQ(a(o + PHI), written(o + PHI));
+    EXPECT_EQ(a(o + V), written(o + V));
+    EXPECT_LT(std::abs(a(o + PX) - written(o + PX)), 5 * 0.3);
+    EXPECT_LT(std::abs(a(o + PY) - written(o + PY)), 5 * 0.3);
+    EXPECT_NE(a(o + PX), written(o + PX));
+  }
+  // the stepper, and so og_sim and og_world, start from it
+  EXPECT_EQ(EpisodeStepper(s).x(), a);
+}
+
 // ------------------------------------------------------------ opinion book
 
 TEST(OpinionBook, StepKUsesPublishedOpinionsElseTheModel) {
