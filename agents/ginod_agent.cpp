@@ -7,6 +7,7 @@
 
 #include "dds/convert.hpp"
 #include "dds/participant.hpp"
+#include "episode/pending_states.hpp"
 #include "episode/problem.hpp"
 
 namespace og::agent {
@@ -32,6 +33,11 @@ struct GinodAgent::Dds {
   // confines to that vehicle's identity)
   std::vector<dds::fdds::DataReader*> opinion_r, announce_r, solution_r;
   og_msgs::WorldState state;  // the state being answered
+  // states taken but not yet answered: the newest per world (at most 8
+  // worlds, so made-up world ids cannot grow it; episode/pending_states.hpp)
+  static std::string world_of(const og_msgs::WorldState& m) { return dds::str(m.world_id()); }
+  PendingStates<og_msgs::WorldState, std::string (*)(const og_msgs::WorldState&)> pending{
+      8, &world_of};
 };
 
 GinodAgent::GinodAgent(const Scenario& s, const AgentOptions& o, dds::Participant& p)
@@ -525,10 +531,13 @@ int GinodAgent::run(const std::atomic<bool>& stop) {
     bool fresh = false;
     og_msgs::WorldState st;
     d.wake.wait_until(Clock::now() + std::chrono::milliseconds(200), [&] {
+      // every world's newest state is kept until answered: keeping only the
+      // last sample of a take lost world-a's step when world-b's state came
+      // in the same take
       for (auto& m : dds::take_all<og_msgs::WorldState>(d.state_r)) {
-        st = m;
-        fresh = true;
+        d.pending.keep(std::move(m), world_id_);
       }
+      fresh = d.pending.next(world_id_, st);
       return fresh || bool(stop);
     });
     if (stop) continue;  // a signal wins over whatever state came with it (exit 130 above)

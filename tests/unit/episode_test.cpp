@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "episode/opinion_book.hpp"
+#include "episode/pending_states.hpp"
 #include "episode/problem.hpp"
 #include "episode/stepper.hpp"
 #include "sim/simulator.hpp"
@@ -203,6 +204,53 @@ TEST(Problem, StartSigmaMovesEachStartPositionBySeedAndLeavesTheOpinionsAlone) {
   }
   // the stepper, and so og_sim and og_world, start from it
   EXPECT_EQ(EpisodeStepper(s).x(), a);
+}
+
+// ------------------------------------------------------------ pending states
+
+struct FakeState {
+  std::string world;
+  int step = 0;
+};
+std::string world_of(const FakeState& m) { return m.world; }
+using Pending = PendingStates<FakeState, std::string (*)(const FakeState&)>;
+
+TEST(PendingStates, TheFollowedWorldsStateIsNotLostToAnotherTakenWithIt) {
+  Pending p(8, &world_of);
+  FakeState out;
+  EXPECT_FALSE(p.next("world-a", out));
+  // one take: world-a's step 1, then world-b's state (the order that lost
+  // world-a's step when only a take's last sample was answered)
+  p.keep({"world-a", 1}, "world-a");
+  p.keep({"world-b", 0}, "world-a");
+  ASSERT_TRUE(p.next("world-a", out));
+  EXPECT_EQ(out.world, "world-a");
+  EXPECT_EQ(out.step, 1);
+  ASSERT_TRUE(p.next("world-a", out));  // world-b's comes after it, to be ignored
+  EXPECT_EQ(out.world, "world-b");
+  EXPECT_FALSE(p.next("world-a", out));
+  // following world-b, which leaves: world-a's state taken with it is still
+  // there for the agent to follow next
+  p.keep({"world-b", 0}, "world-b");
+  p.keep({"world-a", 5}, "world-b");
+  ASSERT_TRUE(p.next("world-b", out));
+  EXPECT_EQ(out.world, "world-b");
+  ASSERT_TRUE(p.next("", out));
+  EXPECT_EQ(out.world, "world-a");
+  EXPECT_EQ(out.step, 5);
+}
+
+TEST(PendingStates, KeepsTheNewestPerWorldAndIsBoundedWithoutDroppingTheFollowed) {
+  Pending p(3, &world_of);
+  FakeState out;
+  p.keep({"world-a", 1}, "world-a");
+  p.keep({"world-a", 2}, "world-a");  // the newer replaces the older
+  EXPECT_EQ(p.size(), 1u);
+  for (int k = 0; k < 100; ++k) p.keep({"made-up-" + std::to_string(k), k}, "world-a");
+  EXPECT_EQ(p.size(), 3u);  // bounded
+  ASSERT_TRUE(p.next("world-a", out));
+  EXPECT_EQ(out.world, "world-a");
+  EXPECT_EQ(out.step, 2);
 }
 
 // ------------------------------------------------------------ opinion book
