@@ -147,7 +147,7 @@ class Engine final : public IlqSolver::Engine {
     std::vector<VecX> x;   // K + 1
     std::vector<VecUJ> u;  // K joint controls
     // per step, per vehicle: cos(phi), sin(phi), tan(delta) of the step
-    // (vehicle_trig), reused by the linearisation about this trajectory
+    // (joint_step keeps them), reused by the linearisation about it
     std::vector<Eigen::Matrix<double, 3, NP>> trig;
     Eigen::VectorXd cost;
     double social = 0.0;
@@ -180,14 +180,7 @@ class Engine final : public IlqSolver::Engine {
       for (int i = 0; i < np_; ++i) {
         t.cost(i) += flat_[i].value(t.x[k], VehControl(t.u[k].template segment<kNu>(kNu * i)), i);
       }
-      for (int i = 0; i < np_; ++i) {  // the joint step, keeping its trigonometry
-        const VehState xi = t.x[k].template segment<kNx>(kNx * i);
-        const VehControl ui = t.u[k].template segment<kNu>(kNu * i);
-        const VehTrig g = vehicle_trig(xi, ui);
-        t.trig[k].col(i) << g.c, g.s, g.t;
-        t.x[k + 1].template segment<kNx>(kNx * i) =
-            vehicle_step(set_.vehicles[i], xi, ui, set_.dt, g);
-      }
+      joint_step(set_.vehicles, t.x[k], t.u[k], set_.dt, t.x[k + 1], t.trig[k]);
     }
     t.social = t.cost.sum();
     if (!std::isfinite(t.social) || !t.x[K_].allFinite()) {
@@ -202,9 +195,8 @@ class Engine final : public IlqSolver::Engine {
         auto& st = bstages_[k];
         for (int i = 0; i < np_; ++i) {
           const VehControl ui = op_.u[k].template segment<kNu>(kNu * i);
-          const VehTrig g{op_.trig[k](0, i), op_.trig[k](1, i), op_.trig[k](2, i)};
           vehicle_step_jacobians(set_.vehicles[i], op_.x[k].template segment<kNx>(kNx * i), ui,
-                                 set_.dt, g, st.A[i], st.B[i]);
+                                 set_.dt, trig_column(op_.trig[k], i), st.A[i], st.B[i]);
           flat_[i].quadratise(op_.x[k], ui, i, st.l[i], st.Q[i], st.r[i], st.R[i]);
         }
       }
@@ -214,9 +206,8 @@ class Engine final : public IlqSolver::Engine {
         st.A.setZero();
         for (int i = 0; i < np_; ++i) {
           const VehControl ui = op_.u[k].template segment<kNu>(kNu * i);
-          const VehTrig g{op_.trig[k](0, i), op_.trig[k](1, i), op_.trig[k](2, i)};
           vehicle_step_jacobians(set_.vehicles[i], op_.x[k].template segment<kNx>(kNx * i), ui,
-                                 set_.dt, g, Ablk_, Bblk_);
+                                 set_.dt, trig_column(op_.trig[k], i), Ablk_, Bblk_);
           st.A.template block<kNx, kNx>(kNx * i, kNx * i) = Ablk_;
           st.B[i].setZero();
           st.B[i].template block<kNx, kNu>(kNx * i, 0) = Bblk_;

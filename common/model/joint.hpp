@@ -32,6 +32,26 @@ void joint_step(const std::vector<VehicleParams>& params, const XIn& x, const UI
   }
 }
 
+// The same, keeping each vehicle's vehicle_trig(x^i, u^i) as column i of
+// `trig` (3 x N: cos(phi), sin(phi), tan(delta)) for the Jacobians at (x, u).
+template <class XIn, class UIn, class XOut, class Trig>
+void joint_step(const std::vector<VehicleParams>& params, const XIn& x, const UIn& u, double dt,
+                XOut&& out, Trig&& trig) {
+  const int n = static_cast<int>(x.size()) / kNx;
+  for (int i = 0; i < n; ++i) {
+    const VehState xi = x.template segment<kNx>(kNx * i);
+    const VehControl ui = u.template segment<kNu>(kNu * i);
+    const VehTrig g = vehicle_trig(xi, ui);
+    trig.col(i) << g.c, g.s, g.t;
+    out.template segment<kNx>(kNx * i) = vehicle_step(params[i], xi, ui, dt, g);
+  }
+}
+// Column i of such a `trig` as a VehTrig.
+template <class Trig>
+VehTrig trig_column(const Trig& trig, int i) {
+  return {trig(0, i), trig(1, i), trig(2, i)};
+}
+
 inline JointState joint_step(const std::vector<VehicleParams>& params, const JointState& x,
                              const JointControl& u, double dt) {
   JointState out(x.size());

@@ -4,7 +4,9 @@
 // and the referee see.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -67,6 +69,18 @@ struct ObstacleRow {
     }
   }
 };
+
+// min over the circles of (distance from (px, py) to the centre) - (radius
+// + clearance): negative inside some circle grown by `clearance`; +infinity
+// without circles.
+inline double circles_margin(const std::vector<Circle>& circles, double px, double py,
+                             double clearance) {
+  double m = std::numeric_limits<double>::infinity();
+  for (const Circle& c : circles) {
+    m = std::min(m, std::hypot(px - c.cx, py - c.cy) - (c.radius + clearance));
+  }
+  return m;
+}
 
 struct Geometry {
   double road_y_min = -1.5;        // soft lower road edge

@@ -40,9 +40,7 @@ bool lane_reachable(const VehicleParams& p, const VehState& x, double lane_y,
   // the lane change keeps |phi| well below pi / 2
   const int max_steps = 10000;
   for (int k = 0; k < max_steps && s(PX) <= x_end; ++k) {
-    for (const Circle& c : circles) {
-      if (std::hypot(s(PX) - c.cx, s(PY) - c.cy) < c.radius + cfg.clearance) return false;
-    }
+    if (circles_margin(circles, s(PX), s(PY), cfg.clearance) < 0.0) return false;
     const double delta = lane_change_steer(p, lane_y - s(PY), s(PHI), s(V), dt);
     s = vehicle_step(p, s, VehControl(0.0, delta), dt);
     if (std::abs(s(PHI)) > 1.5) return false;  // turned across the road: no lane change

@@ -37,10 +37,7 @@ SafetyFilter::Margins SafetyFilter::margin_with(int ego, const JointState& x,
           vehicle_step(vehicles_[j], others.segment<kNx>(kNx * j), VehControl::Zero(), dt_);
     }
     m.road = std::min({m.road, e(PY) - y_min_, y_max_ - e(PY)});
-    for (const Circle& c : circles_) {
-      m.other = std::min(m.other, std::hypot(e(PX) - c.cx, e(PY) - c.cy) -
-                                      (c.radius + cfg_.circle_clearance));
-    }
+    m.other = std::min(m.other, circles_margin(circles_, e(PX), e(PY), cfg_.circle_clearance));
     for (int j = 0; j < n; ++j) {
       if (j == ego) continue;
       const double d = std::hypot(e(PX) - others(kNx * j + PX), e(PY) - others(kNx * j + PY));
