@@ -130,7 +130,7 @@ for _ in $(seq 50); do
   [ $alive -eq 0 ] && break
   sleep 0.1
 done
-if [ $rc -eq 0 ] && [ ${#agent_extra[@]} -gt 0 ]; then
+if [ $rc -eq 0 ] && { [ "$episodes" != "1" ] || [ "$duration" != "0" ]; }; then
   echo "launch: episodes complete: $(ls -d "$out"/episode-* | wc -l) records in $out/episode-*/"
 elif [ $rc -eq 0 ]; then
   echo "launch: episode complete"
