@@ -51,7 +51,7 @@ GinodAgent::GinodAgent(const Scenario& s, const AgentOptions& o, dds::Participan
   owner_participant_.assign(n, EndpointKey{});
   solves_.assign(n, 0);
   early_.resize(layout_.num_combos());
-  if (const auto why = cannot_share(layout_, s_.solver.horizon)) no_sharing_ = *why;
+  if (const auto why = cannot_share(layout_, s_.solver)) no_sharing_ = *why;
   if (!opt_.share_subgames) no_sharing_ = "off (--shared-solving off)";
   if (opt_.agent_id.empty()) opt_.agent_id = dds::process_id("car" + std::to_string(o.vehicle + 1));
   // endpoints first, announcement last: when the world sees us, we can talk

@@ -17,9 +17,9 @@ target_link_libraries(og_model INTERFACE og_util Eigen3::Eigen)
 add_library(og_cost cost/cost_terms.cpp cost/player_cost.cpp cost/stage_cost.cpp)
 target_link_libraries(og_cost PUBLIC og_model)
 
-# game/: LQ game (coupled Riccati), iLQ solver, subgames
+# game/: LQ game (coupled Riccati), iLQ solver, subgames, interaction groups
 find_package(Threads REQUIRED)
-add_library(og_game game/ilq_solver.cpp game/subgames.cpp)
+add_library(og_game game/ilq_solver.cpp game/subgames.cpp game/interaction_groups.cpp)
 target_link_libraries(og_game PUBLIC og_cost PRIVATE Threads::Threads)
 
 # opinion/: softmax, values, GiNOD, Price of Indecision, attention

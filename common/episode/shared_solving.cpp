@@ -47,7 +47,12 @@ bool all_finite(const std::vector<double>& v) {
 
 }  // namespace
 
-std::optional<std::string> cannot_share(const OptionLayout& layout, int horizon) {
+std::optional<std::string> cannot_share(const OptionLayout& layout, const SolverConfig& solver) {
+  if (solver.max_players > 0) {
+    return "the games are those of interaction groups (solver.max_players " +
+           std::to_string(solver.max_players) + "), which every agent solves itself";
+  }
+  const int horizon = solver.horizon;
   const Sizes z = sizes_of(layout, horizon);
   if (z.n > kMaxSharedPlayers) {
     return "the game has " + std::to_string(z.n) + " players; shared solving carries games of "

@@ -27,8 +27,11 @@ namespace og {
 int solver_of(int subgame, const std::vector<int>& sharers);
 std::vector<int> share_of(int vehicle, const std::vector<int>& sharers, int subgames);
 
-// Whether the solutions of this game fit the protocol's bounds; if not, why.
-std::optional<std::string> cannot_share(const OptionLayout& layout, int horizon);
+// Whether this game's subgames can be shared: their solutions fit the
+// protocol's bounds, and they are whole games (not assembled from
+// interaction groups, solver.max_players > 0, whose games change with the
+// step and are small enough for every agent to solve). If not, why.
+std::optional<std::string> cannot_share(const OptionLayout& layout, const SolverConfig& solver);
 
 // Subgame c's solution as the protocol carries it (the envelope: agent,
 // vehicle, episode, step and digest are the caller's).

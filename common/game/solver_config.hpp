@@ -18,6 +18,10 @@ struct SolverConfig {
   double stop_tolerance = 0.0;  // > 0: stop once the relative change of the
                                 //   social cost falls below it; 0: run all iterations
   bool warm_start = false;      // start from the previous step's solution
+  // interaction groups (game/interaction_groups.hpp); 0: every game has every
+  // car (exhaustive enumeration, the paper)
+  int max_players = 0;
+  double group_gap = 20.0;  // m: consecutive cars further apart never share a game
 
   template <class Self, class V>
   static void fields(Self& s, V& v) {
@@ -32,6 +36,18 @@ struct SolverConfig {
        non_negative(1.0)},
       s.stop_tolerance);
     v({"warm_start", "start each step from the previous step's plan, shifted"}, s.warm_start);
+    v({"max_players",
+       "scale: 0 = every subgame has every car (exhaustive enumeration of all cars' options, "
+       "the paper); K > 0 = each step the cars are split into interaction groups of at most K "
+       "cars driving near each other and only each group's option combinations are solved, as "
+       "games of its cars alone (cars of different groups do not see each other in the games)",
+       between(0, 16)},
+      s.max_players);
+    v({"group_gap",
+       "scale, with max_players > 0: cars further apart than this (m), taken in driving order, "
+       "never share a game",
+       positive(1e4)},
+      s.group_gap);
   }
   template <class Report>
   void check(Report& r) const {

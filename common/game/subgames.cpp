@@ -1,5 +1,7 @@
 #include "game/subgames.hpp"
 
+#include "game/interaction_groups.hpp"
+
 #include <algorithm>
 #include <exception>
 #include <stdexcept>
@@ -41,13 +43,15 @@ int OptionLayout::combo_index(const std::vector<int>& l) const {
   return c;
 }
 
-SubgameSet::SubgameSet(const GameSpec& spec) : layout_(spec.layout()) {
-  for (int c = 0; c < layout_.num_combos(); ++c) {
-    std::vector<PlayerCost> costs;
-    for (int i = 0; i < layout_.num_players(); ++i) {
-      costs.push_back(spec.option_costs[i][layout_.combo(c)[i]]);
+SubgameSet::SubgameSet(const GameSpec& spec) : spec_(spec), layout_(spec.layout()) {
+  if (!grouped()) {
+    for (int c = 0; c < layout_.num_combos(); ++c) {
+      std::vector<PlayerCost> costs;
+      for (int i = 0; i < layout_.num_players(); ++i) {
+        costs.push_back(spec.option_costs[i][layout_.combo(c)[i]]);
+      }
+      solvers_.emplace_back(spec.settings, std::move(costs));
     }
-    solvers_.emplace_back(spec.settings, std::move(costs));
   }
   results_.assign(layout_.num_combos(), nullptr);
   installed_.resize(layout_.num_combos());
@@ -56,11 +60,34 @@ SubgameSet::SubgameSet(const GameSpec& spec) : layout_(spec.layout()) {
 
 bool SubgameSet::solve_all(const JointState& x, int threads) {
   begin_step();
-  threads = std::clamp(threads, 1, num_combos());
+  // exhaustive: subgame c on thread c mod threads; grouped: the step's group
+  // games so, then every combination assembled from them
+  std::vector<std::pair<Unit*, const UnitKey*>> work;
+  if (grouped()) {
+    plan_groups(x);
+    for (int g = 0; g < static_cast<int>(groups_.size()); ++g) {
+      for (int c = 0; c < layout_.num_combos(); ++c) {
+        auto it = units_.find(unit_key(g, c));
+        if (it == units_.end()) it = units_.emplace(unit_key(g, c), Unit{}).first;
+        if (std::none_of(work.begin(), work.end(),
+                         [&](const auto& w) { return w.first == &it->second; })) {
+          work.emplace_back(&it->second, &it->first);
+        }
+      }
+    }
+  }
+  const int jobs = grouped() ? static_cast<int>(work.size()) : num_combos();
+  threads = std::clamp(threads, 1, std::max(jobs, 1));
   std::vector<std::exception_ptr> errors(threads);
   auto part = [&](int t) {
     try {
-      for (int c = t; c < num_combos(); c += threads) solve(c, x);
+      for (int j = t; j < jobs; j += threads) {
+        if (grouped()) {
+          solve_unit(*work[j].first, *work[j].second, x);
+        } else {
+          solve(j, x);
+        }
+      }
     } catch (...) {
       errors[t] = std::current_exception();
     }
@@ -68,7 +95,7 @@ bool SubgameSet::solve_all(const JointState& x, int threads) {
   if (threads == 1) {
     part(0);
   } else {
-    // solve(c) touches subgame c's solver and slots only
+    // a job touches its own solver and slots only
     std::vector<std::thread> pool;
     for (int t = 1; t < threads; ++t) pool.emplace_back(part, t);
     part(0);
@@ -77,16 +104,129 @@ bool SubgameSet::solve_all(const JointState& x, int threads) {
   for (const auto& e : errors) {
     if (e) std::rethrow_exception(e);
   }
+  if (grouped()) {
+    for (int c = 0; c < num_combos(); ++c) assemble(c);
+  }
   return all_ok();
 }
 
-void SubgameSet::begin_step() { std::fill(have_.begin(), have_.end(), 0); }
+void SubgameSet::begin_step() {
+  std::fill(have_.begin(), have_.end(), 0);
+  ++step_;
+  groups_planned_ = false;
+  // group games not solved last step are gone with their group
+  for (auto it = units_.begin(); it != units_.end();) {
+    it = it->second.solved_step < step_ - 1 ? units_.erase(it) : std::next(it);
+  }
+}
 
 const SubgameSolution& SubgameSet::solve(int c, const JointState& x) {
+  if (grouped()) {
+    if (!groups_planned_) plan_groups(x);
+    for (int g = 0; g < static_cast<int>(groups_.size()); ++g) {
+      const UnitKey key = unit_key(g, c);
+      Unit& u = unit(key);
+      if (u.solved_step != step_) solve_unit(u, key, x);
+    }
+    assemble(c);
+    return *results_[c];
+  }
   // the warm start is this subgame's last solution, whoever solved it
   results_[c] = &solvers_[c].solve(x, results_[c]);
   have_[c] = 1;
   return *results_[c];
+}
+
+void SubgameSet::plan_groups(const JointState& x) {
+  groups_ = interaction_groups(x, spec_.settings.solver.max_players,
+                               spec_.settings.solver.group_gap);
+  groups_planned_ = true;
+}
+
+SubgameSet::UnitKey SubgameSet::unit_key(int group, int c) const {
+  const std::vector<int>& members = groups_[group];
+  UnitKey key(members);
+  for (const int i : members) key.push_back(layout_.combo(c)[i]);
+  return key;
+}
+
+SubgameSet::Unit& SubgameSet::unit(const UnitKey& key) {
+  auto it = units_.find(key);
+  if (it == units_.end()) it = units_.emplace(key, Unit{}).first;
+  return it->second;
+}
+
+void SubgameSet::solve_unit(Unit& u, const UnitKey& key, const JointState& x) {
+  const int m = static_cast<int>(key.size() / 2);
+  if (!u.solver) {
+    IlqSettings set = spec_.settings;
+    set.vehicles.clear();
+    std::vector<PlayerCost> costs;
+    for (int a = 0; a < m; ++a) {
+      set.vehicles.push_back(spec_.settings.vehicles[key[a]]);
+      costs.push_back(spec_.option_costs[key[a]][key[m + a]]);
+    }
+    u.solver.emplace(set, std::move(costs));
+  }
+  JointState xg(kNx * m);
+  for (int a = 0; a < m; ++a) xg.segment<kNx>(kNx * a) = x.segment<kNx>(kNx * key[a]);
+  u.last = &u.solver->solve(xg, u.last);
+  u.solved_step = step_;
+  ++unit_solves_;
+}
+
+void SubgameSet::assemble(int c) {
+  const int n = layout_.num_players();
+  SubgameSolution& out = installed_[c];
+  out = SubgameSolution{};
+  out.ok = true;
+  const int K = spec_.settings.solver.horizon;
+  out.xs.assign(K + 1, JointState::Zero(kNx * n));
+  out.us.assign(K, JointControl::Zero(kNu * n));
+  out.cost = Eigen::VectorXd::Zero(n);
+  out.Z0.assign(n, Eigen::MatrixXd::Zero(kNx * n, kNx * n));
+  out.Z1 = out.Z0;
+  out.zeta0.assign(n, Eigen::VectorXd::Zero(kNx * n));
+  out.zeta1 = out.zeta0;
+  for (int g = 0; g < static_cast<int>(groups_.size()); ++g) {
+    const UnitKey key = unit_key(g, c);
+    const std::vector<int>& members = groups_[g];
+    const int m = static_cast<int>(members.size());
+    const SubgameSolution& s = *units_.at(key).last;
+    out.iterations = std::max(out.iterations, s.iterations);
+    if (!s.ok || static_cast<int>(s.xs.size()) != K + 1 || static_cast<int>(s.us.size()) != K) {
+      if (out.ok) {
+        std::string who;
+        for (const int i : members) who += (who.empty() ? "" : ",") + std::to_string(i + 1);
+        out.error = "the game of cars " + who + ": " + (s.ok ? "no plan" : s.error);
+      }
+      out.ok = false;
+      continue;
+    }
+    for (int a = 0; a < m; ++a) {
+      const int i = members[a];
+      for (int k = 0; k <= K; ++k) {
+        out.xs[k].segment<kNx>(kNx * i) = s.xs[k].segment<kNx>(kNx * a);
+      }
+      for (int k = 0; k < K; ++k) {
+        out.us[k].segment<kNu>(kNu * i) = s.us[k].segment<kNu>(kNu * a);
+      }
+      out.cost(i) = s.cost(a);
+      // player i's value model lives on its group's states only
+      for (int b = 0; b < m; ++b) {
+        for (int b2 = 0; b2 < m; ++b2) {
+          const int j = members[b], j2 = members[b2];
+          out.Z0[i].block<kNx, kNx>(kNx * j, kNx * j2) = s.Z0[a].block<kNx, kNx>(kNx * b, kNx * b2);
+          out.Z1[i].block<kNx, kNx>(kNx * j, kNx * j2) = s.Z1[a].block<kNx, kNx>(kNx * b, kNx * b2);
+        }
+        out.zeta0[i].segment<kNx>(kNx * members[b]) = s.zeta0[a].segment<kNx>(kNx * b);
+        out.zeta1[i].segment<kNx>(kNx * members[b]) = s.zeta1[a].segment<kNx>(kNx * b);
+      }
+    }
+    out.social_cost += s.social_cost;
+  }
+  results_[c] = &installed_[c];
+  have_[c] = 1;
 }
 
 void SubgameSet::install(int c, SubgameSolution s) {

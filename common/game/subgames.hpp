@@ -1,8 +1,12 @@
 // Subgames: one iLQ game per combination of options (l_1, ..., l_N), player
 // i's cost being c_I + c_D(l_i) (model.md section 4). For N players with M_i
-// options each there are prod_i M_i of them.
+// options each there are prod_i M_i of them. With solver.max_players > 0
+// they are assembled from the games of interaction groups
+// (game/interaction_groups.hpp) instead.
 #pragma once
 
+#include <map>
+#include <optional>
 #include <vector>
 
 #include "game/ilq_solver.hpp"
@@ -73,12 +77,40 @@ class SubgameSet {
   // A readable list of the subgames that failed and why ("" if none).
   std::string failures() const;
 
+  // Interaction groups (solver.max_players > 0): whether they are on, this
+  // step's groups (after the first solve of the step), and how many group
+  // games the step has solved so far.
+  bool grouped() const { return spec_.settings.solver.max_players > 0; }
+  const std::vector<std::vector<int>>& groups() const { return groups_; }
+  int group_games_solved() const { return unit_solves_; }
+
  private:
+  // One game of a group's cars for one combination of their options: its
+  // solver, cached across steps while the group stays (the warm start).
+  struct Unit {
+    std::optional<IlqSolver> solver;        // made at the first solve
+    const SubgameSolution* last = nullptr;  // its last solution
+    int solved_step = -1;                   // the step it was last solved in
+  };
+  using UnitKey = std::vector<int>;  // the group's vehicles, then their options
+  void plan_groups(const JointState& x);
+  Unit& unit(const UnitKey& key);
+  void solve_unit(Unit& u, const UnitKey& key, const JointState& x);
+  UnitKey unit_key(int group, int c) const;
+  void assemble(int c);
+
+  GameSpec spec_;
   OptionLayout layout_;
-  std::vector<IlqSolver> solvers_;
+  std::vector<IlqSolver> solvers_;  // exhaustive: one per combination
   std::vector<const SubgameSolution*> results_;
   std::vector<SubgameSolution> installed_;  // per subgame: the last one received
   std::vector<char> have_;                  // per subgame: solved or received this step
+  // interaction groups
+  std::map<UnitKey, Unit> units_;
+  std::vector<std::vector<int>> groups_;
+  bool groups_planned_ = false;
+  int step_ = 0;  // counts begin_step()
+  int unit_solves_ = 0;
 };
 
 }  // namespace og

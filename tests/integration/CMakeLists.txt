@@ -19,6 +19,9 @@ og_process_test(lockstep_equivalence_e3_robust lockstep_equivalence.sh e3_l1_vs_
 og_process_test(lockstep_equivalence_three_cars lockstep_equivalence.sh three_cars.yaml 39)
 # every agent solving every subgame itself (--shared-solving off)
 og_process_test(lockstep_equivalence_e1_alone lockstep_equivalence.sh e1_homogeneous.yaml 40 alone)
+# five cars in interaction groups of at most three (solver.max_players 3)
+og_process_test(lockstep_equivalence_five_cars_groups lockstep_equivalence.sh
+  five_cars_robust.yaml 61 groups)
 og_process_test(external_agent external_agent.sh 34)
 og_process_test(realtime_e1 realtime.sh 35)
 og_process_test(separate_hosts_netns netns_hosts.sh 36)

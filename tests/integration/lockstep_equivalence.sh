@@ -3,8 +3,10 @@
 # host) reproduce the single-process simulator's trajectory.csv to 1e-9:
 # with shared subgame solving (the default: the GiNOD agents split every
 # step's subgames and use each other's solutions) or, with "alone", every
-# agent solving every subgame itself.
-#   lockstep_equivalence.sh SCENARIO.yaml DOMAIN [alone]
+# agent solving every subgame itself. With "groups" the scenario's games are
+# those of interaction groups (solver.max_players): shared solving is asked
+# for, and every agent says it solves the groups' games itself.
+#   lockstep_equivalence.sh SCENARIO.yaml DOMAIN [alone|groups]
 source "$(dirname "$0")/lib.sh"
 scenario="$SCEN/$1"
 domain="$2"
@@ -19,7 +21,10 @@ shared=on
 "$CHECK" json "$WORK/dist/summary.json" fallbacks == 0
 "$CHECK" json "$WORK/dist/summary.json" rejected_samples == 0
 for log in "$WORK"/dist/logs/car*.log; do
-  if [ "$shared" = on ]; then
+  if [ "$mode" = groups ]; then
+    grep -q "shared solving: the games are those of interaction groups" "$log" ||
+      fail "$(basename "$log"): the interaction groups' games not reported"
+  elif [ "$shared" = on ]; then
     # every agent solved a share and used the others' solutions
     grep -q "shared solving: solved [1-9][0-9]* subgames of my shares, received [1-9]" "$log" ||
       fail "$(basename "$log"): no shared solving reported"

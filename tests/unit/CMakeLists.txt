@@ -40,3 +40,7 @@ target_link_libraries(test_robust PRIVATE og_sim_core)
 # steps equal to solving alone
 og_unit_test(test_shared_solving shared_solving_test.cpp)
 target_link_libraries(test_shared_solving PRIVATE og_episode)
+
+# game/interaction_groups and the subgames assembled from them
+og_unit_test(test_groups groups_test.cpp)
+target_link_libraries(test_groups PRIVATE og_sim_core)

@@ -145,10 +145,17 @@ TEST_F(SolutionCodec, AReceivedSolutionIsCheckedAgainstThisGame) {
   EXPECT_EQ(d.solution->error, "diverged");
 }
 
-TEST(SharedSolving, GamesPastTheProtocolsBoundsAreNotShared) {
-  EXPECT_FALSE(cannot_share(OptionLayout({2, 2, 2, 2}), 15));
-  EXPECT_FALSE(cannot_share(OptionLayout(std::vector<int>(kMaxSharedPlayers, 2)), kMaxHorizon));
-  const auto seven = cannot_share(OptionLayout(std::vector<int>(kMaxSharedPlayers + 1, 2)), 15);
+TEST(SharedSolving, GamesPastTheProtocolsBoundsOrOfGroupsAreNotShared) {
+  SolverConfig k15, longest;
+  longest.horizon = kMaxHorizon;
+  EXPECT_FALSE(cannot_share(OptionLayout({2, 2, 2, 2}), k15));
+  EXPECT_FALSE(cannot_share(OptionLayout(std::vector<int>(kMaxSharedPlayers, 2)), longest));
+  SolverConfig grouped;
+  grouped.max_players = 3;
+  const auto groups = cannot_share(OptionLayout({2, 2, 2, 2, 2}), grouped);
+  ASSERT_TRUE(groups);
+  EXPECT_NE(groups->find("interaction groups"), std::string::npos) << *groups;
+  const auto seven = cannot_share(OptionLayout(std::vector<int>(kMaxSharedPlayers + 1, 2)), k15);
   ASSERT_TRUE(seven);
   EXPECT_NE(seven->find("7 players"), std::string::npos) << *seven;
 }
