@@ -339,6 +339,14 @@ bool GinodAgent::solutions_in(const std::vector<int>& sharers) const {
 }
 
 void GinodAgent::log_sharing() const {
+  const SubgameSet& games = planner_.games();
+  if (games.grouped()) {
+    spdlog::info("shared solving: {}; solved {} group games in {} steps ({})", no_sharing_,
+                 games.group_games_solved(), counts_.alone,
+                 own_group_only() ? "the groups of my vehicle and of the vehicles I model"
+                                  : "every group's");
+    return;
+  }
   if (!no_sharing_.empty()) {
     spdlog::info("shared solving: {}; solved all {} subgames {} times", no_sharing_,
                  layout_.num_combos(), counts_.alone);
@@ -384,6 +392,15 @@ void GinodAgent::plan(int k) {
   const auto t0 = Clock::now();
   SubgameSet& games = planner_.subgames();
   games.begin_step();
+  if (games.grouped()) {
+    // interaction groups: the games of the groups that hold my vehicle or a
+    // vehicle whose opinion I model (an L1 planner predicts every agent's
+    // opinion: all of them)
+    std::vector<bool> need(n, !own_group_only());
+    need[opt_.vehicle] = true;
+    for (int j = 0; j < n; ++j) need[j] = need[j] || publishes_[j] != 1;
+    games.set_needed(std::move(need));
+  }
   const std::vector<int> share = x.allFinite() ? sharers() : std::vector<int>{};
   for (int c = 0; c < games.num_combos(); ++c) {
     // solutions for this step that came while the last one was planned

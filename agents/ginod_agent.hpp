@@ -72,6 +72,9 @@ class GinodAgent {
   void plan(int k);
   void update_registry();
   void publish_opinion(int vehicle, int step, const OpinionUpdate& u, bool modelled);
+  // With interaction groups: solve only the groups this agent needs (not
+  // with --shared-solving off, nor for an L1 planner)
+  bool own_group_only() const { return opt_.share_subgames && opt_.policy == Policy::L0; }
   // shared solving
   std::vector<int> sharers() const;
   void publish_solution(int c, int step);

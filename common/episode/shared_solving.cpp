@@ -50,7 +50,7 @@ bool all_finite(const std::vector<double>& v) {
 std::optional<std::string> cannot_share(const OptionLayout& layout, const SolverConfig& solver) {
   if (solver.max_players > 0) {
     return "the games are those of interaction groups (solver.max_players " +
-           std::to_string(solver.max_players) + "), which every agent solves itself";
+           std::to_string(solver.max_players) + "), which each agent solves itself";
   }
   const int horizon = solver.horizon;
   const Sizes z = sizes_of(layout, horizon);

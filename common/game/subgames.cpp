@@ -66,6 +66,7 @@ bool SubgameSet::solve_all(const JointState& x, int threads) {
   if (grouped()) {
     plan_groups(x);
     for (int g = 0; g < static_cast<int>(groups_.size()); ++g) {
+      if (!needed_group(g)) continue;
       for (int c = 0; c < layout_.num_combos(); ++c) {
         auto it = units_.find(unit_key(g, c));
         if (it == units_.end()) it = units_.emplace(unit_key(g, c), Unit{}).first;
@@ -124,6 +125,7 @@ const SubgameSolution& SubgameSet::solve(int c, const JointState& x) {
   if (grouped()) {
     if (!groups_planned_) plan_groups(x);
     for (int g = 0; g < static_cast<int>(groups_.size()); ++g) {
+      if (!needed_group(g)) continue;
       const UnitKey key = unit_key(g, c);
       Unit& u = unit(key);
       if (u.solved_step != step_) solve_unit(u, key, x);
@@ -141,6 +143,15 @@ void SubgameSet::plan_groups(const JointState& x) {
   groups_ = interaction_groups(x, spec_.settings.solver.max_players,
                                spec_.settings.solver.group_gap);
   groups_planned_ = true;
+  x_ = x;
+}
+
+bool SubgameSet::needed_group(int g) const {
+  if (needed_.empty()) return true;
+  for (const int i : groups_[g]) {
+    if (i < static_cast<int>(needed_.size()) && needed_[i]) return true;
+  }
+  return false;
 }
 
 SubgameSet::UnitKey SubgameSet::unit_key(int group, int c) const {
@@ -189,9 +200,16 @@ void SubgameSet::assemble(int c) {
   out.zeta0.assign(n, Eigen::VectorXd::Zero(kNx * n));
   out.zeta1 = out.zeta0;
   for (int g = 0; g < static_cast<int>(groups_.size()); ++g) {
-    const UnitKey key = unit_key(g, c);
     const std::vector<int>& members = groups_[g];
     const int m = static_cast<int>(members.size());
+    if (!needed_group(g)) {
+      // a placeholder: the cars held at x, no controls, zero cost and values
+      for (const int i : members) {
+        for (int k = 0; k <= K; ++k) out.xs[k].segment<kNx>(kNx * i) = x_.segment<kNx>(kNx * i);
+      }
+      continue;
+    }
+    const UnitKey key = unit_key(g, c);
     const SubgameSolution& s = *units_.at(key).last;
     out.iterations = std::max(out.iterations, s.iterations);
     if (!s.ok || static_cast<int>(s.xs.size()) != K + 1 || static_cast<int>(s.us.size()) != K) {

@@ -81,6 +81,15 @@ class SubgameSet {
   // step's groups (after the first solve of the step), and how many group
   // games the step has solved so far.
   bool grouped() const { return spec_.settings.solver.max_players > 0; }
+  // With groups: solve only the games of the groups that hold a vehicle
+  // marked here (empty: all). The other groups' parts of every combination
+  // are left as placeholders: their cars held where they are, no controls,
+  // zero cost and value models. A car's plan and opinion read only its own
+  // group's parts (its value model has no entry for the other groups'
+  // cars), so an agent that needs only its own vehicle's plan and opinion
+  // can leave the other groups out and still decide the same bits.
+  void set_needed(std::vector<bool> vehicles) { needed_ = std::move(vehicles); }
+  bool needed_group(int g) const;
   const std::vector<std::vector<int>>& groups() const { return groups_; }
   int group_games_solved() const { return unit_solves_; }
 
@@ -108,6 +117,8 @@ class SubgameSet {
   // interaction groups
   std::map<UnitKey, Unit> units_;
   std::vector<std::vector<int>> groups_;
+  std::vector<bool> needed_;
+  JointState x_;  // the state this step's groups were planned at
   bool groups_planned_ = false;
   int step_ = 0;  // counts begin_step()
   int unit_solves_ = 0;

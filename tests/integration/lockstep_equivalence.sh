@@ -5,7 +5,7 @@
 # step's subgames and use each other's solutions) or, with "alone", every
 # agent solving every subgame itself. With "groups" the scenario's games are
 # those of interaction groups (solver.max_players): shared solving is asked
-# for, and every agent says it solves the groups' games itself.
+# for, and every agent says it solved the games of its own group.
 #   lockstep_equivalence.sh SCENARIO.yaml DOMAIN [alone|groups]
 source "$(dirname "$0")/lib.sh"
 scenario="$SCEN/$1"
@@ -22,8 +22,9 @@ shared=on
 "$CHECK" json "$WORK/dist/summary.json" rejected_samples == 0
 for log in "$WORK"/dist/logs/car*.log; do
   if [ "$mode" = groups ]; then
-    grep -q "shared solving: the games are those of interaction groups" "$log" ||
-      fail "$(basename "$log"): the interaction groups' games not reported"
+    # each L0 agent solved the games of its own group only
+    grep -Eq "shared solving: the games are those of interaction groups .*; solved [1-9][0-9]* group games in [0-9]+ steps \(the groups of my vehicle" "$log" ||
+      fail "$(basename "$log"): no interaction groups' games of its own reported"
   elif [ "$shared" = on ]; then
     # every agent solved a share and used the others' solutions
     grep -q "shared solving: solved [1-9][0-9]* subgames of my shares, received [1-9]" "$log" ||

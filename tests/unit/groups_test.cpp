@@ -10,6 +10,7 @@
 
 #include "episode/problem.hpp"
 #include "game/interaction_groups.hpp"
+#include "planning/agent_planner.hpp"
 #include "sim/simulator.hpp"
 
 namespace og {
@@ -144,6 +145,38 @@ TEST(GroupedSubgames, OneGroupOfEveryCarIsTheExhaustiveGame) {
   ASSERT_TRUE(all.solve_all(x, 2));
   for (int c = 0; c < one.num_combos(); ++c) {
     EXPECT_EQ(one.solution(c).xs.back(), all.solution(c).xs.back()) << "combination " << c;
+  }
+}
+
+// An L0 agent that solves only its own group's games (SubgameSet::set_needed,
+// what the agents do with shared solving on) plans the same control and
+// steps its opinion to the same bits as one that solves every group's,
+// along an episode of five cars; and it solves fewer games.
+TEST(GroupedSubgames, AnAgentNeedsOnlyItsOwnGroupsGames) {
+  const Scenario s = load("five_cars_robust.yaml");
+  const EpisodeResult r = Simulator(s).run();
+  OpinionState o = initial_opinion_state(s);
+  for (const int st : {0, 20, 45, 70, 100}) {
+    JointState x = initial_state(s);
+    for (int i = 0; i < 5; ++i) x.segment<kNx>(kNx * i) = r.record.steps[st].x[i];
+    for (int i = 0; i < 5; ++i) {
+      o.z.segment(2 * i, 2) = r.record.steps[st].z[i];
+      o.lambda(i) = r.record.steps[st].lambda[i];
+    }
+    o.zbar = o.z;
+    for (int ego = 0; ego < 5; ++ego) {
+      AgentPlanner all(planning_problem(s)), own(planning_problem(s));
+      std::vector<bool> need(5, false);
+      need[ego] = true;
+      own.subgames().set_needed(need);
+      ASSERT_TRUE(all.prepare(x, o));
+      ASSERT_TRUE(own.prepare(x, o));
+      EXPECT_LT(own.games().group_games_solved(), all.games().group_games_solved());
+      const PlanResult a = all.control(ego, Policy::L0), b = own.control(ego, Policy::L0);
+      EXPECT_EQ(a.u, b.u) << "step " << st << ", car " << ego + 1;
+      EXPECT_EQ(all.opinion(ego).z_next, own.opinion(ego).z_next)
+          << "step " << st << ", car " << ego + 1;
+    }
   }
 }
 
