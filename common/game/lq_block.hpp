@@ -167,6 +167,14 @@ struct BlockLqGame {
     }
   }
 
+  // Z.allFinite() && z.allFinite() without a branch per entry: x - x is +0
+  // for every finite x and NaN for an infinity or a NaN, so the sum of the
+  // differences is 0 exactly when every entry is finite (a sum of zeros
+  // cannot overflow, and one NaN makes it NaN)
+  static bool all_finite(const MatX& Z, const VecX& z) {
+    return (Z.array() - Z.array()).sum() + (z.array() - z.array()).sum() == 0.0;
+  }
+
   static LqStatus solve(const std::vector<Stage>& stages, std::vector<Solution>& sol,
                         bool keep_control_gradient, Workspace& w) {
     const int K = static_cast<int>(stages.size());
@@ -254,7 +262,7 @@ struct BlockLqGame {
         VecU ra = st.R[i] * out.alpha[i];
         if (keep_control_gradient) ra -= st.r[i];
         out.zeta[i].noalias() += out.P[i].transpose().lazyProduct(ra);
-        if (!out.Z[i].allFinite() || !out.zeta[i].allFinite()) {
+        if (!all_finite(out.Z[i], out.zeta[i])) {
           return {false, k, rcond, "value not finite"};
         }
       }
