@@ -15,18 +15,17 @@ StageCost::StageCost(const PlayerCost& pc) {
     const int pos = static_cast<int>(terms_.size());
     using K = TermSpec::Kind;
     if (s.kind == K::Square && s.from_state) {
-      square_state_.push_back({pos, s.index, s.a, s.gate_px});
+      square_state_.push_back({pos, s.index, s.a, s.gate_px, w});
     } else if (s.kind == K::Square) {
-      square_control_.push_back({pos, s.index, s.a, s.gate_px});
+      square_control_.push_back({pos, s.index, s.a, s.gate_px, w});
     } else if (s.kind == K::ExpBarrier && s.from_state) {
-      barrier_state_.push_back({pos, s.index, s.a, s.gate_px, s.below});
+      barrier_state_.push_back({pos, s.index, s.a, s.gate_px, w, s.below});
     } else if (s.kind == K::ControlBox && !s.from_state) {
       box_control_.push_back(
-          {pos, s.index, s.b, s.c, s.d, term_math::box_span(s.a, s.b, s.d), s.gate_px});
+          {pos, s.index, s.b, s.c, s.d, term_math::box_span(s.a, s.b, s.d), s.gate_px, w});
     } else {
       other_.push_back(pos);
     }
-    weights_.push_back(w);
     const double e = s.kind == K::ControlBox ? term_math::box_span(s.a, s.b, s.d) : 0.0;
     Term t{s.kind, w, s.from_state, s.index, s.gate_px, s.a, s.b, s.c, s.d, e, s.below, -1};
     if (s.kind == TermSpec::Kind::Obstacles) {

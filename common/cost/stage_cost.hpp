@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -32,20 +33,28 @@ class StageCost {
   StageCost() = default;
   explicit StageCost(const PlayerCost& pc);
 
-  // PlayerCost::value
+  static constexpr int kMaxFlatTerms = 64;
+  // What value() keeps of its exponentials for a quadratise() at the same
+  // (x, u): per term (by its place), the exponential of a barrier, control
+  // box or lane reward that was active.
+  using Kept = std::array<double, kMaxFlatTerms>;
+
+  // PlayerCost::value. With `keep`, each term's exponential also goes there
+  // (for quadratise at the same x, u and self).
   template <class X>
-  double value(const X& x, const VehControl& u, int self) const;
+  double value(const X& x, const VehControl& u, int self, double* keep = nullptr) const;
 
   // PlayerCost::quadratise: sets lx, lxx, lu, luu to the gradient and
-  // Hessian at (x, u) and returns the value.
+  // Hessian at (x, u) and returns the value. With `kept` from value() at
+  // the same x, u and self, its exponentials are used instead of evaluated
+  // again (the same bits: the same exp of the same argument).
   template <class X, class LX, class LXX>
   double quadratise(const X& x, const VehControl& u, int self, LX& lx, LXX& lxx, VehControl& lu,
-                    Mat2& luu) const;
+                    Mat2& luu, const double* kept = nullptr) const;
 
   // false: some term has no flat form (or there are more than
   // kMaxFlatTerms) and the virtual calls are used
   bool flat() const { return fallback_.terms().empty(); }
-  static constexpr int kMaxFlatTerms = 64;
 
  private:
   struct Term {
@@ -72,6 +81,39 @@ class StageCost {
       case TermSpec::Kind::ExpBarrier: return term_math::exp_barrier(s, t.a, t.below);
       case TermSpec::Kind::ControlBox: return term_math::control_box(s, t.b, t.c, t.d, t.e);
       default: return term_math::lane_reward(s, t.a, t.b);
+    }
+  }
+  // scalar(t, s).f, with the exponential it took (if any) into `e`
+  OG_STAGE_INLINE static double scalar_value(const Term& t, double s, double& e) {
+    switch (t.kind) {
+      case TermSpec::Kind::Square: return term_math::square(s, t.a).f;
+      case TermSpec::Kind::ExpBarrier: {
+        const double r = s - t.a;
+        if (t.below ? r >= 0.0 : r <= 0.0) return 0.0;
+        e = std::exp(r * r);
+        return e;
+      }
+      case TermSpec::Kind::ControlBox:
+        e = std::exp(t.d * (s - t.b));
+        return term_math::control_box_from(e, t.c, t.d, t.e).f;
+      default: {
+        const double r = (s - t.a) / t.b;
+        e = std::exp(-r * r);
+        return term_math::lane_reward_from(r, e, t.b).f;
+      }
+    }
+  }
+  // scalar(t, s) with the exponential `e` that scalar_value(t, s) took
+  OG_STAGE_INLINE static Scalar3 scalar_kept(const Term& t, double s, double e) {
+    switch (t.kind) {
+      case TermSpec::Kind::Square: return term_math::square(s, t.a);
+      case TermSpec::Kind::ExpBarrier: {
+        const double r = s - t.a;
+        if (t.below ? r >= 0.0 : r <= 0.0) return {};
+        return term_math::exp_barrier_from(r, e);
+      }
+      case TermSpec::Kind::ControlBox: return term_math::control_box_from(e, t.c, t.d, t.e);
+      default: return term_math::lane_reward_from((s - t.a) / t.b, e, t.b);
     }
   }
 
@@ -111,22 +153,23 @@ class StageCost {
                               LXX& lxx) const;
 
   // value(): the terms by kind (pos = the term's place in terms_)
+  // (w: the term's weight; value() forms w * value in the kind's loop)
   struct SquareOnState {
     int pos, index;
-    double ref, gate_px;
+    double ref, gate_px, w;
   };
   struct SquareOnControl {
     int pos, index;
-    double ref, gate_px;
+    double ref, gate_px, w;
   };
   struct BarrierOnState {
     int pos, index;
-    double limit, gate_px;
+    double limit, gate_px, w;
     bool below;
   };
   struct BoxOnControl {
     int pos, index;
-    double hi, q1, q2, span, gate_px;
+    double hi, q1, q2, span, gate_px, w;
   };
   std::vector<SquareOnState> square_state_;
   std::vector<SquareOnControl> square_control_;
@@ -135,7 +178,6 @@ class StageCost {
   std::vector<int> other_;  // every other term
 
   std::vector<Term> terms_;
-  std::vector<double> weights_;
   std::vector<Obstacles> obstacles_;
   PlayerCost fallback_;               // the whole cost when a term is not flat
 };
@@ -217,30 +259,38 @@ double StageCost::obstacles_accumulate(const Obstacles& o, const X& x, int self,
 }
 
 template <class X>
-double StageCost::value(const X& x, const VehControl& u, int self) const {
+double StageCost::value(const X& x, const VehControl& u, int self, double* keep) const {
   if (!flat()) return fallback_.value(x, u, self);
-  // Every term's value into vals[] (kind by kind, the commonest in tight
-  // loops), then the weighted sum in the terms' order.
-  double vals[kMaxFlatTerms];
+  // Every term's weighted value w * value into wv[] (kind by kind, the
+  // commonest in tight loops), then their sum in the terms' order.
+  double wv[kMaxFlatTerms];
   const int a = kNx * self;
   for (const SquareOnState& t : square_state_) {
-    vals[t.pos] = x(a + PX) >= t.gate_px ? term_math::square(x(a + t.index), t.ref).f : 0.0;
+    wv[t.pos] =
+        t.w * (x(a + PX) >= t.gate_px ? term_math::square(x(a + t.index), t.ref).f : 0.0);
   }
   for (const SquareOnControl& t : square_control_) {
-    vals[t.pos] = x(a + PX) >= t.gate_px ? term_math::square(u(t.index), t.ref).f : 0.0;
+    wv[t.pos] = t.w * (x(a + PX) >= t.gate_px ? term_math::square(u(t.index), t.ref).f : 0.0);
   }
   for (const BarrierOnState& t : barrier_state_) {
     double v = 0.0;
     if (x(a + PX) >= t.gate_px) {
       const double r = x(a + t.index) - t.limit;
-      if (!(t.below ? r >= 0.0 : r <= 0.0)) v = std::exp(r * r);  // exp_barrier's value
+      if (!(t.below ? r >= 0.0 : r <= 0.0)) {
+        v = std::exp(r * r);  // exp_barrier's value
+        if (keep) keep[t.pos] = v;
+      }
     }
-    vals[t.pos] = v;
+    wv[t.pos] = t.w * v;
   }
   for (const BoxOnControl& t : box_control_) {
-    vals[t.pos] = x(a + PX) >= t.gate_px
-                      ? term_math::control_box(u(t.index), t.hi, t.q1, t.q2, t.span).f
-                      : 0.0;
+    double v = 0.0;
+    if (x(a + PX) >= t.gate_px) {
+      const double eh = std::exp(t.q2 * (u(t.index) - t.hi));  // control_box's exponential
+      if (keep) keep[t.pos] = eh;
+      v = term_math::control_box_from(eh, t.q1, t.q2, t.span).f;
+    }
+    wv[t.pos] = t.w * v;
   }
   for (int pos : other_) {
     const Term& t = terms_[pos];
@@ -259,20 +309,29 @@ double StageCost::value(const X& x, const VehControl& u, int self) const {
       case TermSpec::Kind::Obstacles: v = obstacles_value(obstacles_[t.obstacles], x, self); break;
       default:
         if (x(a + PX) >= t.gate_px) {
-          v = scalar(t, t.from_state ? x(a + t.index) : u(t.index)).f;
+          double e = 0.0;
+          v = scalar_value(t, t.from_state ? x(a + t.index) : u(t.index), e);
+          if (keep) keep[pos] = e;
         }
     }
-    vals[pos] = v;
+    wv[pos] = t.w * v;
   }
   double sum = 0.0;
   const int n = static_cast<int>(terms_.size());
-  for (int t = 0; t < n; ++t) sum += weights_[t] * vals[t];
+  int t = 0;
+  for (; t + 4 <= n; t += 4) {
+    sum += wv[t];
+    sum += wv[t + 1];
+    sum += wv[t + 2];
+    sum += wv[t + 3];
+  }
+  for (; t < n; ++t) sum += wv[t];
   return sum;
 }
 
 template <class X, class LX, class LXX>
 double StageCost::quadratise(const X& x, const VehControl& u, int self, LX& lx, LXX& lxx,
-                             VehControl& lu, Mat2& luu) const {
+                             VehControl& lu, Mat2& luu, const double* kept) const {
   if (!flat()) {
     Eigen::Ref<Eigen::VectorXd> rx(lx);
     Eigen::Ref<Eigen::MatrixXd> rxx(lxx);
@@ -283,7 +342,9 @@ double StageCost::quadratise(const X& x, const VehControl& u, int self, LX& lx, 
   lu.setZero();
   luu.setZero();
   double sum = 0.0;
-  for (const Term& t : terms_) {
+  const int nt = static_cast<int>(terms_.size());
+  for (int pos = 0; pos < nt; ++pos) {
+    const Term& t = terms_[pos];
     const double w = t.w;
     double v = 0.0;
     switch (t.kind) {
@@ -314,7 +375,8 @@ double StageCost::quadratise(const X& x, const VehControl& u, int self, LX& lx, 
         break;
       default: {
         if (!(x(kNx * self + PX) >= t.gate_px)) break;
-        const Scalar3 e = scalar(t, t.from_state ? x(kNx * self + t.index) : u(t.index));
+        const double s = t.from_state ? x(kNx * self + t.index) : u(t.index);
+        const Scalar3 e = kept ? scalar_kept(t, s, kept[pos]) : scalar(t, s);
         if (t.from_state) {
           const int k = kNx * self + t.index;
           lx(k) += w * e.df;

@@ -22,11 +22,15 @@ inline Scalar3 square(double s, double ref) {
 }
 
 // exp((s - limit)^2) while s is beyond `limit` (below it if `below`), else 0
+// (exp_barrier_from: the same from r = s - limit beyond the limit and
+// f = exp(r * r) already at hand)
+inline Scalar3 exp_barrier_from(double r, double f) {
+  return {f, 2.0 * r * f, (2.0 + 4.0 * r * r) * f};
+}
 inline Scalar3 exp_barrier(double s, double limit, bool below) {
   const double r = s - limit;
   if (below ? r >= 0.0 : r <= 0.0) return {};
-  const double f = std::exp(r * r);
-  return {f, 2.0 * r * f, (2.0 + 4.0 * r * r) * f};
+  return exp_barrier_from(r, std::exp(r * r));
 }
 
 // exp(q2 (lo - hi)): the constant that turns one exponential of the control
@@ -37,18 +41,25 @@ inline double box_span(double lo, double hi, double q2) { return std::exp(q2 * (
 // box_span(lo, hi, q2): exp(q2 (lo - s)) = span / exp(q2 (s - hi)), one
 // exponential instead of two (accurate to rounding while q2 |s - hi| < 700,
 // far beyond any control the box lets through)
-inline Scalar3 control_box(double s, double hi, double q1, double q2, double span) {
-  const double eh = std::exp(q2 * (s - hi));
+// (control_box_from: the same from eh = exp(q2 (s - hi)) already at hand)
+inline Scalar3 control_box_from(double eh, double q1, double q2, double span) {
   const double el = span / eh;
   return {q1 * (eh - 1.0) + q1 * (el - 1.0), q1 * q2 * (eh - el), q1 * q2 * q2 * (eh + el)};
 }
+inline Scalar3 control_box(double s, double hi, double q1, double q2, double span) {
+  return control_box_from(std::exp(q2 * (s - hi)), q1, q2, span);
+}
 
 // -exp(-((s - ref) / width)^2)
-inline Scalar3 lane_reward(double s, double ref, double width) {
-  const double r = (s - ref) / width;
-  const double g = std::exp(-r * r);
+// (lane_reward_from: the same from r = (s - ref) / width and g = exp(-r^2)
+// already at hand)
+inline Scalar3 lane_reward_from(double r, double g, double width) {
   // f = -g, f' = 2 r g / width, f'' = (2 - 4 r^2) g / width^2
   return {-g, 2.0 * r * g / width, (2.0 - 4.0 * r * r) * g / (width * width)};
+}
+inline Scalar3 lane_reward(double s, double ref, double width) {
+  const double r = (s - ref) / width;
+  return lane_reward_from(r, std::exp(-r * r), width);
 }
 
 // exp(min(d - r, 0)^2) as a function of the distance d, capped at `cap`

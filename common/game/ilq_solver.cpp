@@ -149,12 +149,17 @@ class Engine final : public IlqSolver::Engine {
     // per step, per vehicle: cos(phi), sin(phi), tan(delta) of the step
     // (joint_step keeps them), reused by the linearisation about it
     std::vector<Eigen::Matrix<double, 3, NP>> trig;
+    // per step k and player i (k * np + i): the exponentials of i's stage
+    // cost at (x_k, u_k) (StageCost::value keeps them), reused by the
+    // quadratisation about it
+    std::vector<StageCost::Kept> kept;
     Eigen::VectorXd cost;
     double social = 0.0;
     void init(int nx, int np, int K) {
       x.assign(K + 1, VecX::Zero(nx));
       u.assign(K, VecUJ::Zero(kNu * np));
       trig.assign(K, Eigen::Matrix<double, 3, NP>::Zero(3, np));
+      kept.assign(static_cast<std::size_t>(K) * np, StageCost::Kept{});
       cost = Eigen::VectorXd::Zero(np);
     }
   };
@@ -178,7 +183,8 @@ class Engine final : public IlqSolver::Engine {
         t.u[k].template segment<kNu>(kNu * i) = set_.vehicles[i].clip(u);
       }
       for (int i = 0; i < np_; ++i) {
-        t.cost(i) += flat_[i].value(t.x[k], VehControl(t.u[k].template segment<kNu>(kNu * i)), i);
+        t.cost(i) += flat_[i].value(t.x[k], VehControl(t.u[k].template segment<kNu>(kNu * i)), i,
+                                    t.kept[k * np_ + i].data());
       }
       joint_step(set_.vehicles, t.x[k], t.u[k], set_.dt, t.x[k + 1], t.trig[k]);
     }
@@ -197,7 +203,8 @@ class Engine final : public IlqSolver::Engine {
           const VehControl ui = op_.u[k].template segment<kNu>(kNu * i);
           vehicle_step_jacobians(set_.vehicles[i], op_.x[k].template segment<kNx>(kNx * i), ui,
                                  set_.dt, trig_column(op_.trig[k], i), st.A[i], st.B[i]);
-          flat_[i].quadratise(op_.x[k], ui, i, st.l[i], st.Q[i], st.r[i], st.R[i]);
+          flat_[i].quadratise(op_.x[k], ui, i, st.l[i], st.Q[i], st.r[i], st.R[i],
+                              op_.kept[k * np_ + i].data());
         }
       }
     } else {
@@ -211,7 +218,8 @@ class Engine final : public IlqSolver::Engine {
           st.A.template block<kNx, kNx>(kNx * i, kNx * i) = Ablk_;
           st.B[i].setZero();
           st.B[i].template block<kNx, kNu>(kNx * i, 0) = Bblk_;
-          flat_[i].quadratise(op_.x[k], ui, i, st.l[i], st.Q[i], st.r[i], st.R[i]);
+          flat_[i].quadratise(op_.x[k], ui, i, st.l[i], st.Q[i], st.r[i], st.R[i],
+                              op_.kept[k * np_ + i].data());
         }
       }
     }

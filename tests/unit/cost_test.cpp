@@ -517,6 +517,18 @@ void expect_stage_cost_equals_player_cost(const Scenario& s, int samples, unsign
         EXPECT_TRUE(lxx == lxx2) << s.name << " sample " << t;
         EXPECT_TRUE(lu == lu2) << s.name << " sample " << t;
         EXPECT_TRUE(luu == luu2) << s.name << " sample " << t;
+        // the same from the exponentials value() kept at this (x, u)
+        {
+          StageCost::Kept kept{};
+          EXPECT_EQ(sc.value(x, u, i, kept.data()), pc.value(x, u, i));
+          VectorXd lx3 = lx;
+          MatrixXd lxx3 = lxx;
+          VehControl lu3 = lu;
+          Mat2 luu3 = luu;
+          EXPECT_EQ(sc.quadratise(x, u, i, lx3, lxx3, lu3, luu3, kept.data()), v1);
+          EXPECT_TRUE(lx3 == lx && lxx3 == lxx && lu3 == lu && luu3 == luu)
+              << s.name << " sample " << t;
+        }
         // the same with the fixed-size types the solver uses
         if (n == 2) {
           const Eigen::Matrix<double, 8, 1> xf = x;
