@@ -9,7 +9,8 @@
 # Run it with nothing else on the machine.
 #
 #   tests/bench/scaling.sh [SCENARIO.yaml ...]   (default: e1_homogeneous,
-#                                                 three_cars, four_cars)
+#                                                 three_cars, four_cars,
+#                                                 five_cars_robust)
 #   BUSY=1 tests/bench/scaling.sh ...            also a busy loop pinned to core 1
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -19,7 +20,7 @@ work="$(mktemp -d "${TMPDIR:-/tmp}/og-scaling.XXXXXX")"
 busy=""
 trap '[ -n "$busy" ] && kill "$busy" 2>/dev/null; rm -rf "$work"' EXIT
 scenarios=("$@")
-[ ${#scenarios[@]} -gt 0 ] || scenarios=(e1_homogeneous.yaml three_cars.yaml four_cars.yaml)
+[ ${#scenarios[@]} -gt 0 ] || scenarios=(e1_homogeneous.yaml three_cars.yaml four_cars.yaml five_cars_robust.yaml)
 field() {  # FILE KEY.SUB: a number from summary.json (no jq on a fresh machine)
   python3 -c 'import json,sys
 d=json.load(open(sys.argv[1]))
