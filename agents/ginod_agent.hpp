@@ -73,8 +73,12 @@ class GinodAgent {
   void update_registry();
   void publish_opinion(int vehicle, int step, const OpinionUpdate& u, bool modelled);
   // With interaction groups: solve only the groups this agent needs (not
-  // with --shared-solving off, nor for an L1 planner)
-  bool own_group_only() const { return opt_.share_subgames && opt_.policy == Policy::L0; }
+  // with --shared-solving off, nor for an L1 planner, nor with warm starts:
+  // a group's game that this agent left out last step would start cold
+  // where og_sim's starts warm)
+  bool own_group_only() const {
+    return opt_.share_subgames && opt_.policy == Policy::L0 && !s_.solver.warm_start;
+  }
   // shared solving
   std::vector<int> sharers() const;
   void publish_solution(int c, int step);
