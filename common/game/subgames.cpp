@@ -60,20 +60,22 @@ SubgameSet::SubgameSet(const GameSpec& spec) : spec_(spec), layout_(spec.layout(
 
 bool SubgameSet::solve_all(const JointState& x, int threads) {
   begin_step();
-  // exhaustive: subgame c on thread c mod threads; grouped: the step's group
-  // games so, then every combination assembled from them
-  std::vector<std::pair<Unit*, const UnitKey*>> work;
+  // exhaustive: subgame c on thread c mod threads; grouped: each needed
+  // group's own option combinations (its games) so, then every full
+  // combination assembled from them
+  std::vector<UnitEntry*> work;
   if (grouped()) {
     plan_groups(x);
     for (int g = 0; g < static_cast<int>(groups_.size()); ++g) {
       if (!needed_group(g)) continue;
-      for (int c = 0; c < layout_.num_combos(); ++c) {
-        auto it = units_.find(unit_key(g, c));
-        if (it == units_.end()) it = units_.emplace(unit_key(g, c), Unit{}).first;
-        if (std::none_of(work.begin(), work.end(),
-                         [&](const auto& w) { return w.first == &it->second; })) {
-          work.emplace_back(&it->second, &it->first);
-        }
+      const std::vector<int>& members = groups_[g];
+      std::vector<int> m;
+      for (const int i : members) m.push_back(layout_.num_options(i));
+      const OptionLayout local(std::move(m));
+      for (int lc = 0; lc < local.num_combos(); ++lc) {
+        UnitKey key(members);
+        key.insert(key.end(), local.combo(lc).begin(), local.combo(lc).end());
+        work.push_back(&unit(key));
       }
     }
   }
@@ -84,7 +86,7 @@ bool SubgameSet::solve_all(const JointState& x, int threads) {
     try {
       for (int j = t; j < jobs; j += threads) {
         if (grouped()) {
-          solve_unit(*work[j].first, *work[j].second, x);
+          solve_unit(*work[j], x);
         } else {
           solve(j, x);
         }
@@ -106,6 +108,7 @@ bool SubgameSet::solve_all(const JointState& x, int threads) {
     if (e) std::rethrow_exception(e);
   }
   if (grouped()) {
+    unit_solves_ += jobs;  // counted here: the jobs ran on several threads
     for (int c = 0; c < num_combos(); ++c) assemble(c);
   }
   return all_ok();
@@ -126,9 +129,11 @@ const SubgameSolution& SubgameSet::solve(int c, const JointState& x) {
     if (!groups_planned_) plan_groups(x);
     for (int g = 0; g < static_cast<int>(groups_.size()); ++g) {
       if (!needed_group(g)) continue;
-      const UnitKey key = unit_key(g, c);
-      Unit& u = unit(key);
-      if (u.solved_step != step_) solve_unit(u, key, x);
+      UnitEntry& u = unit(unit_key(g, c));
+      if (u.second.solved_step != step_) {
+        solve_unit(u, x);
+        ++unit_solves_;
+      }
     }
     assemble(c);
     return *results_[c];
@@ -161,13 +166,13 @@ SubgameSet::UnitKey SubgameSet::unit_key(int group, int c) const {
   return key;
 }
 
-SubgameSet::Unit& SubgameSet::unit(const UnitKey& key) {
-  auto it = units_.find(key);
-  if (it == units_.end()) it = units_.emplace(key, Unit{}).first;
-  return it->second;
+SubgameSet::UnitEntry& SubgameSet::unit(const UnitKey& key) {
+  return *units_.try_emplace(key).first;
 }
 
-void SubgameSet::solve_unit(Unit& u, const UnitKey& key, const JointState& x) {
+void SubgameSet::solve_unit(UnitEntry& entry, const JointState& x) {
+  const UnitKey& key = entry.first;
+  Unit& u = entry.second;
   const int m = static_cast<int>(key.size() / 2);
   if (!u.solver) {
     IlqSettings set = spec_.settings;
@@ -183,7 +188,6 @@ void SubgameSet::solve_unit(Unit& u, const UnitKey& key, const JointState& x) {
   for (int a = 0; a < m; ++a) xg.segment<kNx>(kNx * a) = x.segment<kNx>(kNx * key[a]);
   u.last = &u.solver->solve(xg, u.last);
   u.solved_step = step_;
-  ++unit_solves_;
 }
 
 void SubgameSet::assemble(int c) {

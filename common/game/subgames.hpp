@@ -102,9 +102,11 @@ class SubgameSet {
     int solved_step = -1;                   // the step it was last solved in
   };
   using UnitKey = std::vector<int>;  // the group's vehicles, then their options
+  using UnitEntry = std::map<UnitKey, Unit>::value_type;
   void plan_groups(const JointState& x);
-  Unit& unit(const UnitKey& key);
-  void solve_unit(Unit& u, const UnitKey& key, const JointState& x);
+  UnitEntry& unit(const UnitKey& key);  // made on first use
+  // solves it from x (touches only this entry: safe on a worker thread)
+  void solve_unit(UnitEntry& entry, const JointState& x);
   UnitKey unit_key(int group, int c) const;
   void assemble(int c);
 
