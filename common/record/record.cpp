@@ -180,10 +180,15 @@ EpisodeSummary summarize(const Scenario& s, const EpisodeRecord& r) {
     o.final_state = states.empty() ? s.vehicles[i].x0 : (*states.back())[i];
   }
 
-  for (const auto* xs : states) {
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    const std::vector<VehState>* xs = states[k];
+    // the state's index: a recorded step's own number, or one past the last step
+    const int at = k < r.steps.size() ? r.steps[k].step
+                                      : (r.steps.empty() ? 0 : r.steps.back().step + 1);
     for (int i = 0; i < n; ++i) {
       const VehState& x = (*xs)[i];
       VehicleOutcome& o = sum.vehicles[i];
+      if (!o.passed_step && x(PX) > g.pass_x) o.passed_step = at;
       if (x(PX) >= g.station_x_min && x(PX) <= g.station_x_max && booths > 0) {
         ++booth_votes[i][nearest_booth(g, x(PY))];
       }
@@ -258,6 +263,7 @@ void write_summary_json(const std::string& path, const EpisodeSummary& sum) {
     v["entered_obstacle"] = o.entered_obstacle;
     v["max_penetration"] = o.max_penetration;
     v["left_road"] = o.left_road;
+    v["passed_step"] = o.passed_step ? json(*o.passed_step) : json(nullptr);
     vehicles.push_back(std::move(v));
     formed.push_back(o.opinion_formed_step ? json(*o.opinion_formed_step) : json(nullptr));
   }

@@ -40,6 +40,7 @@ struct VehicleOutcome {
   VehState final_state = VehState::Zero();
   Policy policy = Policy::L0;
   bool passed = false;            // final px > geometry.pass_x
+  std::optional<int> passed_step;  // first state index k (t = k dt) with px > geometry.pass_x
   bool entered_obstacle = false;  // deeper than geometry.obstacle_tolerance into a circle
   double max_penetration = 0.0;   // m, deepest point inside any circle (0: never inside)
   bool left_road = false;         // outside [road_y_min, road_y_max] at some step

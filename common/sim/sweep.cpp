@@ -83,6 +83,7 @@ void write_sweep_csv(const std::string& path, const Scenario& s,
     for (int i = 0; i < n; ++i) out << ",booth_" << i + 1;
     out << ",min_distance,collision,obstacle_entered,road_departure,passed_all";
     for (int i = 0; i < n; ++i) out << ",formed_" << i + 1;
+    for (int i = 0; i < n; ++i) out << ",passed_" << i + 1;
     out << ",fallbacks\n";
     char buf[64];
     for (const SweepRow& r : rows) {
@@ -93,6 +94,9 @@ void write_sweep_csv(const std::string& path, const Scenario& s,
           << r.summary.road_departure << ',' << r.summary.passed_all;
       for (const auto& v : r.summary.vehicles) {
         out << ',' << (v.opinion_formed_step ? std::to_string(*v.opinion_formed_step) : "");
+      }
+      for (const auto& v : r.summary.vehicles) {
+        out << ',' << (v.passed_step ? std::to_string(*v.passed_step) : "");
       }
       out << ',' << r.fallbacks << '\n';
     }

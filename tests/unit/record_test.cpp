@@ -276,6 +276,9 @@ TEST(Summary, CrossingRecord) {
   EXPECT_TRUE(sum.vehicles[0].passed);
   EXPECT_TRUE(sum.vehicles[1].passed);
   EXPECT_TRUE(sum.passed_all);
+  // the first step past x = 85: car 1 at 2k (k = 43), car 2 at 2k - 3 (k = 45)
+  EXPECT_EQ(sum.vehicles[0].passed_step, std::optional<int>(43));
+  EXPECT_EQ(sum.vehicles[1].passed_step, std::optional<int>(45));
   EXPECT_EQ(sum.vehicles[0].final_state, VehState(120.0, 7.2, 0.0, 10.0));
   // opinions
   ASSERT_TRUE(sum.vehicles[0].opinion_formed_step.has_value());
@@ -316,9 +319,19 @@ TEST(Summary, CarThatNeverCrossesHasNoBooth) {
   const EpisodeSummary sum = summarize(s, rec);
   EXPECT_FALSE(sum.vehicles[1].booth.has_value());
   EXPECT_FALSE(sum.vehicles[1].passed);
+  EXPECT_FALSE(sum.vehicles[1].passed_step.has_value());
   EXPECT_TRUE(sum.vehicles[0].passed);
   EXPECT_FALSE(sum.passed_all);
   EXPECT_TRUE(sum.partial);
+}
+
+TEST(Summary, PassingOnlyInTheFinalStateIsTheStepAfterTheLast) {
+  const Scenario s = two_cars();
+  EpisodeRecord rec = crossing_record(s);
+  for (StepRecord& r : rec.steps) r.x[1](PX) = std::min(r.x[1](PX), 80.0);
+  rec.final_state[1](PX) = 86.0;  // past pass_x only after the last recorded step (59)
+  const EpisodeSummary sum = summarize(s, rec);
+  EXPECT_EQ(sum.vehicles[1].passed_step, std::optional<int>(60));
 }
 
 TEST(Summary, BoothIsTheMajorityLane) {
@@ -387,7 +400,8 @@ TEST(SummaryJson, HasEveryKey) {
   ASSERT_EQ(j["vehicles"].size(), 2u);
   for (const auto& v : j["vehicles"]) {
     for (const char* key :
-         {"booth", "final_state", "policy", "passed", "entered_obstacle", "left_road"}) {
+         {"booth", "final_state", "policy", "passed", "passed_step", "entered_obstacle",
+          "left_road"}) {
       EXPECT_TRUE(v.contains(key)) << key;
     }
     EXPECT_EQ(v["final_state"].size(), 4u);
@@ -397,6 +411,8 @@ TEST(SummaryJson, HasEveryKey) {
   EXPECT_EQ(j["vehicles"][0]["policy"], "L1");
   EXPECT_EQ(j["vehicles"][1]["policy"], "L0");
   EXPECT_EQ(j["vehicles"][1]["passed"], false);
+  EXPECT_TRUE(j["vehicles"][1]["passed_step"].is_null());
+  EXPECT_EQ(j["vehicles"][0]["passed_step"], sum.vehicles[0].passed_step.value());
   EXPECT_EQ(j["vehicles"][1]["left_road"], true);
   EXPECT_DOUBLE_EQ(j["vehicles"][0]["final_state"][0].get<double>(), 120.0);
   EXPECT_EQ(j["opinion_formed_step"][0], 22);
