@@ -131,6 +131,37 @@ TEST(RobustE2, RandomStartsWithRandomWeightsAndOpinionsAreSafeAndLive) {
   }
 }
 
+TEST(RobustE2, StartsAnywhereWithAnyHeadingSpeedPolicyAndPreferenceAreSafeAndLive) {
+  // Wider than the tests above: each car anywhere across the road (not on a
+  // side of its own), x in [0, 30], heading within +-0.1 rad, speed in
+  // [1.5, 4.5] m/s, L0 or L1, booth weights in [20, 70], and for each option
+  // a formed initial opinion in [-2, 2] or a neutral one; the cars at least
+  // 4 m apart (the safety filter's car distance).
+  const Scenario base = load("e2_heterogeneous_robust.yaml");
+  const Geometry& g = base.geometry;
+  std::mt19937_64 gen(20261217);
+  std::uniform_real_distribution<double> x(0.0, 30.0), y(g.road_y_min + 0.5, g.road_y_max - 0.5),
+      phi(-0.1, 0.1), v(1.5, 4.5), weight(20.0, 70.0), opinion(-2.0, 2.0), coin(0.0, 1.0);
+  for (int k = 0; k < 10; ++k) {
+    Scenario s = base;
+    do {
+      for (VehicleSpec& c : s.vehicles) c.x0 = VehState(x(gen), y(gen), phi(gen), v(gen));
+    } while (std::hypot(s.vehicles[0].x0(PX) - s.vehicles[1].x0(PX),
+                        s.vehicles[0].x0(PY) - s.vehicles[1].x0(PY)) < 4.0);
+    std::string what = "start " + std::to_string(k) + ":";
+    for (VehicleSpec& c : s.vehicles) {
+      c.policy = coin(gen) < 0.5 ? Policy::L0 : Policy::L1;
+      for (OptionSpec& o : c.options) o.weight = weight(gen);
+      for (double& z : c.z0) z = coin(gen) < 0.5 ? opinion(gen) : 0.0;
+      what += std::string(" ") + (c.policy == Policy::L1 ? "L1" : "L0") + " weights";
+      for (const OptionSpec& o : c.options) what += " " + std::to_string(o.weight);
+    }
+    s.symmetry = SymmetryBreaking{static_cast<std::uint64_t>(k + 1), 1e-6};
+    const EpisodeResult r = Simulator(s).run();
+    expect_safe_and_live(r.summary, what + "; " + describe_start(s));
+  }
+}
+
 TEST(RobustE2, SteeringDoesNotChatterWhereThePaperModelDoes) {
   // the paper model's period-2 opinions drive the steering from bound to
   // bound; the robust model's integrated opinions do not
