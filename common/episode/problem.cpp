@@ -1,5 +1,11 @@
 #include "episode/problem.hpp"
 
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+
 #include "util/rng.hpp"
 
 namespace og {
@@ -47,19 +53,58 @@ PlanningProblem planning_problem(const Scenario& s) {
   return PlanningProblem{game_spec(s), qmdp_settings(s)};
 }
 
+namespace {
+
+// The rules a start keeps: each car on the road, outside every station
+// circle, and each pair at least collision_distance apart (one flag per rule).
+std::vector<bool> start_rules(const Scenario& s, const JointState& x) {
+  const Geometry& g = s.geometry;
+  const std::vector<Circle> circles = g.all_circles();
+  const int n = s.num_vehicles();
+  std::vector<bool> ok;
+  for (int i = 0; i < n; ++i) {
+    const double px = x(kNx * i + PX), py = x(kNx * i + PY);
+    ok.push_back(py >= g.road_y_min && py <= g.road_y_max);
+    bool outside = true;
+    for (const Circle& c : circles) outside = outside && std::hypot(px - c.cx, py - c.cy) >= c.radius;
+    ok.push_back(outside);
+    for (int j = i + 1; j < n; ++j) {
+      ok.push_back(std::hypot(px - x(kNx * j + PX), py - x(kNx * j + PY)) >= s.collision_distance);
+    }
+  }
+  return ok;
+}
+
+}  // namespace
+
 JointState initial_state(const Scenario& s) {
-  JointState x(kNx * s.num_vehicles());
-  for (int i = 0; i < s.num_vehicles(); ++i) x.segment<kNx>(kNx * i) = s.vehicles[i].x0;
-  if (s.symmetry.start_sigma > 0.0) {
-    // a stream of its own (the golden-ratio increment of splitmix64 apart from
-    // the opinions' one), so the z0 draws do not depend on start_sigma
-    PortableNormal normal(s.symmetry.seed + 0x9E3779B97F4A7C15ull);
+  JointState written(kNx * s.num_vehicles());
+  for (int i = 0; i < s.num_vehicles(); ++i) written.segment<kNx>(kNx * i) = s.vehicles[i].x0;
+  if (!(s.symmetry.start_sigma > 0.0)) return written;
+  // a stream of its own (the golden-ratio increment of splitmix64 apart from
+  // the opinions' one), so the z0 draws do not depend on start_sigma. A draw
+  // that breaks a rule the written start keeps (a car off the road or in a
+  // circle, two cars closer than collision_distance) is drawn again from the
+  // same stream, so the sampled starts are legal ones and still one per seed.
+  PortableNormal normal(s.symmetry.seed + 0x9E3779B97F4A7C15ull);
+  const std::vector<bool> kept = start_rules(s, written);
+  constexpr int kMaxDraws = 1000;
+  for (int draw = 0; draw < kMaxDraws; ++draw) {
+    JointState x = written;
     for (int i = 0; i < s.num_vehicles(); ++i) {
       x(kNx * i + PX) += s.symmetry.start_sigma * normal();
       x(kNx * i + PY) += s.symmetry.start_sigma * normal();
     }
+    const std::vector<bool> ok = start_rules(s, x);
+    bool legal = true;
+    for (std::size_t r = 0; r < ok.size(); ++r) legal = legal && (ok[r] || !kept[r]);
+    if (legal) return x;
   }
-  return x;
+  throw std::invalid_argument(
+      "symmetry.start_sigma " + std::to_string(s.symmetry.start_sigma) + ": none of " +
+      std::to_string(kMaxDraws) +
+      " perturbed starts keeps the cars on the road, outside the station and collision_distance "
+      "apart; use a smaller start_sigma");
 }
 
 Eigen::VectorXd initial_opinions(const Scenario& s) {

@@ -18,7 +18,9 @@ GameSpec game_spec(const Scenario& s);
 QmdpSettings qmdp_settings(const Scenario& s);
 PlanningProblem planning_problem(const Scenario& s);
 
-// x_0: every vehicle's x0, stacked.
+// x_0: every vehicle's x0, stacked; with symmetry.start_sigma, moved by a
+// seeded draw that keeps every rule the written start keeps (drawn again
+// otherwise; std::invalid_argument if 1000 draws do not).
 JointState initial_state(const Scenario& s);
 
 // z_0 with the seeded symmetry breaking applied (model.md section 9.2):

@@ -107,7 +107,10 @@ struct GinodConfig {
 // standard-normal vector drawn from a portable generator seeded with `seed`.
 // start_sigma (m) also moves every car's start position (px, py) by
 // start_sigma * n, from a second generator seeded from `seed` (the z0 draws
-// stay as they are): a seeded sweep then samples the start too. From a tie
+// stay as they are): a seeded sweep then samples the start too. A draw that
+// breaks a rule the written start keeps (on the road, outside the station's
+// circles, collision_distance between cars) is drawn again (initial_state in
+// episode/problem.hpp). From a tie
 // in the physics (two cars level) the opinions' 1e-6 noise alone does not
 // sample who goes first; see README "The robust model".
 struct SymmetryBreaking {
@@ -121,7 +124,8 @@ struct SymmetryBreaking {
     v({"sigma", "size of the perturbation of z0 (0: none)", non_negative(1.0)}, s.sigma);
     v({"start_sigma",
        "size (m) of a seeded perturbation of every car's start position px, py (0: none), so "
-       "that a sweep samples the start as well as the opinions",
+       "that a sweep samples the start as well as the opinions; a draw that puts a car off the "
+       "road or in a circle, or two cars within collision_distance, is drawn again",
        non_negative(5.0)},
       s.start_sigma);
   }

@@ -206,6 +206,40 @@ TEST(Problem, StartSigmaMovesEachStartPositionBySeedAndLeavesTheOpinionsAlone) {
   EXPECT_EQ(EpisodeStepper(s).x(), a);
 }
 
+TEST(Problem, StartSigmaDrawsOnlyLegalStarts) {
+  // a sigma as large as the cars' spacing: many first draws put a car off the
+  // road or two cars together; every start drawn keeps the rules
+  Scenario s = load("e1_homogeneous.yaml");
+  s.symmetry.start_sigma = 2.0;
+  const Geometry& g = s.geometry;
+  int moved = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    s.symmetry.seed = seed;
+    const JointState x = initial_state(s);
+    EXPECT_EQ(x, initial_state(s)) << seed;  // still one start per seed
+    for (int i = 0; i < s.num_vehicles(); ++i) {
+      const double py = x(kNx * i + PY);
+      EXPECT_GE(py, g.road_y_min) << seed;
+      EXPECT_LE(py, g.road_y_max) << seed;
+      moved += x(kNx * i + PX) != s.vehicles[i].x0(PX);
+    }
+    EXPECT_GE(std::hypot(x(PX) - x(kNx + PX), x(PY) - x(kNx + PY)), s.collision_distance) << seed;
+  }
+  EXPECT_EQ(moved, 80);
+  // no legal start within reach of the noise: an error that names the option
+  s.vehicles[1].x0 = s.vehicles[0].x0;
+  s.vehicles[1].x0(PX) += 1.0;  // written 1 m apart: that rule is not the sampler's to keep
+  EXPECT_NO_THROW(initial_state(s));
+  s.geometry.road_y_min = s.vehicles[0].x0(PY) - 1e-9;
+  s.geometry.road_y_max = s.vehicles[0].x0(PY) + 1e-9;  // a road no wider than a hair
+  try {
+    initial_state(s);
+    ADD_FAILURE() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("start_sigma"), std::string::npos) << e.what();
+  }
+}
+
 // ------------------------------------------------------------ pending states
 
 struct FakeState {
