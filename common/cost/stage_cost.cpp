@@ -19,10 +19,14 @@ StageCost::StageCost(const PlayerCost& pc) {
     } else if (s.kind == K::Square) {
       square_control_.push_back({pos, s.index, s.a, s.gate_px, w});
     } else if (s.kind == K::ExpBarrier && s.from_state) {
-      barrier_state_.push_back({pos, s.index, s.a, s.gate_px, w, s.below});
+      barrier_state_.push_back({pos, s.index, s.a, s.gate_px, w, s.below ? -1.0 : 1.0});
     } else if (s.kind == K::ControlBox && !s.from_state) {
       box_control_.push_back(
           {pos, s.index, s.b, s.c, s.d, term_math::box_span(s.a, s.b, s.d), s.gate_px, w});
+    } else if (s.kind == K::Proximity) {
+      proximity_.push_back({pos, s.a, s.b, w});
+    } else if (s.kind == K::Obstacles) {
+      obstacle_terms_.push_back({pos, static_cast<int>(obstacles_.size()), w});
     } else {
       other_.push_back(pos);
     }

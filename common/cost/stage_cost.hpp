@@ -165,7 +165,7 @@ class StageCost {
   struct BarrierOnState {
     int pos, index;
     double limit, gate_px, w;
-    bool below;
+    double sign;  // -1 for a limit from below, +1 from above
   };
   struct BoxOnControl {
     int pos, index;
@@ -174,8 +174,18 @@ class StageCost {
   std::vector<SquareOnState> square_state_;
   std::vector<SquareOnControl> square_control_;
   std::vector<BarrierOnState> barrier_state_;
+  struct ProximityOnState {
+    int pos;
+    double d_prox, cap, w;
+  };
+  struct ObstaclesOnState {
+    int pos, obstacles;  // obstacles: index into obstacles_
+    double w;
+  };
   std::vector<BoxOnControl> box_control_;
-  std::vector<int> other_;  // every other term
+  std::vector<ProximityOnState> proximity_;
+  std::vector<ObstaclesOnState> obstacle_terms_;
+  std::vector<int> other_;  // every other term (scalar terms)
 
   std::vector<Term> terms_;
   std::vector<Obstacles> obstacles_;
@@ -262,57 +272,64 @@ template <class X>
 double StageCost::value(const X& x, const VehControl& u, int self, double* keep) const {
   if (!flat()) return fallback_.value(x, u, self);
   // Every term's weighted value w * value into wv[] (kind by kind, the
-  // commonest in tight loops), then their sum in the terms' order.
+  // commonest in tight loops), then their sum in the terms' order. The
+  // loops read the player's own state through a pointer and its px once,
+  // and without `keep` the exponentials go to a scratch array, so that no
+  // loop tests for `keep`.
   double wv[kMaxFlatTerms];
-  const int a = kNx * self;
+  double scratch[kMaxFlatTerms];
+  double* const kept = keep ? keep : scratch;
+  const double* const xs = x.data() + kNx * self;
+  const double px = xs[PX];
   for (const SquareOnState& t : square_state_) {
-    wv[t.pos] =
-        t.w * (x(a + PX) >= t.gate_px ? term_math::square(x(a + t.index), t.ref).f : 0.0);
+    wv[t.pos] = t.w * (px >= t.gate_px ? term_math::square(xs[t.index], t.ref).f : 0.0);
   }
   for (const SquareOnControl& t : square_control_) {
-    wv[t.pos] = t.w * (x(a + PX) >= t.gate_px ? term_math::square(u(t.index), t.ref).f : 0.0);
+    wv[t.pos] = t.w * (px >= t.gate_px ? term_math::square(u(t.index), t.ref).f : 0.0);
   }
   for (const BarrierOnState& t : barrier_state_) {
     double v = 0.0;
-    if (x(a + PX) >= t.gate_px) {
-      const double r = x(a + t.index) - t.limit;
-      if (!(t.below ? r >= 0.0 : r <= 0.0)) {
+    if (px >= t.gate_px) {
+      const double r = xs[t.index] - t.limit;
+      // beyond the limit: !(r >= 0) below it, !(r <= 0) above it, both as
+      // !(sign r <= 0) (the negation is exact; NaN is beyond either way)
+      if (!(t.sign * r <= 0.0)) {
         v = std::exp(r * r);  // exp_barrier's value
-        if (keep) keep[t.pos] = v;
+        kept[t.pos] = v;
       }
     }
     wv[t.pos] = t.w * v;
   }
   for (const BoxOnControl& t : box_control_) {
     double v = 0.0;
-    if (x(a + PX) >= t.gate_px) {
+    if (px >= t.gate_px) {
       const double eh = std::exp(t.q2 * (u(t.index) - t.hi));  // control_box's exponential
-      if (keep) keep[t.pos] = eh;
+      kept[t.pos] = eh;
       v = term_math::control_box_from(eh, t.q1, t.q2, t.span).f;
     }
     wv[t.pos] = t.w * v;
   }
+  for (const ProximityOnState& t : proximity_) {
+    const int n = static_cast<int>(x.size()) / kNx;
+    const Eigen::Vector2d pi(px, xs[PY]);
+    double v = 0.0;
+    for (int j = 0; j < n; ++j) {
+      if (j == self) continue;
+      const Eigen::Vector2d pj(x(kNx * j + PX), x(kNx * j + PY));
+      v += 2.0 * term_math::inside_penalty((pi - pj).norm(), t.d_prox, t.cap).f;
+    }
+    wv[t.pos] = t.w * v;
+  }
+  for (const ObstaclesOnState& t : obstacle_terms_) {
+    wv[t.pos] = t.w * obstacles_value(obstacles_[t.obstacles], x, self);
+  }
   for (int pos : other_) {
     const Term& t = terms_[pos];
     double v = 0.0;
-    switch (t.kind) {
-      case TermSpec::Kind::Proximity: {
-        const int n = static_cast<int>(x.size()) / kNx;
-        const Eigen::Vector2d pi(x(a + PX), x(a + PY));
-        for (int j = 0; j < n; ++j) {
-          if (j == self) continue;
-          const Eigen::Vector2d pj(x(kNx * j + PX), x(kNx * j + PY));
-          v += 2.0 * term_math::inside_penalty((pi - pj).norm(), t.a, t.b).f;
-        }
-        break;
-      }
-      case TermSpec::Kind::Obstacles: v = obstacles_value(obstacles_[t.obstacles], x, self); break;
-      default:
-        if (x(a + PX) >= t.gate_px) {
-          double e = 0.0;
-          v = scalar_value(t, t.from_state ? x(a + t.index) : u(t.index), e);
-          if (keep) keep[pos] = e;
-        }
+    if (px >= t.gate_px) {
+      double e = 0.0;
+      v = scalar_value(t, t.from_state ? xs[t.index] : u(t.index), e);
+      kept[pos] = e;
     }
     wv[pos] = t.w * v;
   }
