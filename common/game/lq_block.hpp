@@ -10,6 +10,11 @@
 //    zero outside vehicle j's columns; the products skip those zeros;
 //  - Z_i is symmetric: only its block upper triangle is formed, the rest is
 //    its mirror.
+//  - the kinematic model's B_j has one nonzero per column (acceleration
+//    moves v, steering moves phi): where every B_j has (solve checks each
+//    stage), the products with B_j take that entry alone. The entries left
+//    out add exact zeros to each sum, so every nonzero result has the same
+//    bits (only a zero's sign may differ, and no Z or zeta entry is ever -0).
 // The result agrees with LqGame on the dense matrices to rounding (the sums
 // are formed in another order); tests/unit/lq_game_test.cpp compares them.
 #pragma once
@@ -80,6 +85,20 @@ struct BlockLqGame {
   template <class VA, class VB>
   static double sum4(const VA& a, const VB& b) {
     return (a(0) * b(0) + a(2) * b(2)) + (a(1) * b(1) + a(3) * b(3));
+  }
+
+  // The row of the only nonzero of column c of every B_j under the
+  // kinematic model (acceleration: v, steering: phi).
+  static constexpr int kBRow[kNu] = {V, PHI};
+  // Whether every B_j of the stage is zero outside the kBRow entries.
+  static bool single_entry_b(const Stage& st) {
+    bool ok = true;
+    for (int j = 0; j < NP; ++j) {
+      for (int c = 0; c < kNu; ++c) {
+        for (int q = 0; q < kNx; ++q) ok = ok && (q == kBRow[c] || st.B[j](q, c) == 0.0);
+      }
+    }
+    return ok;
   }
 
   // (every column of a fixed-size matrix with an even row count starts
@@ -182,14 +201,19 @@ struct BlockLqGame {
       const Stage& st = stages[k];
       Solution& out = sol[k];
       const bool last = (k == K - 1);
+      const bool single = single_entry_b(st);
       for (int i = 0; i < NP; ++i) {
         const MatX& Zn = last ? w.Zero : sol[k + 1].Z[i];
         const VecX& zn = last ? w.zero : sol[k + 1].zeta[i];
         const int a = kNx * i;
         // Z_i' B_i: only vehicle i's columns of Z_i' meet B_i
         for (int c = 0; c < kNu; ++c) {
-          w.ZB.col(c) = Zn.col(a) * st.B[i](0, c) + Zn.col(a + 1) * st.B[i](1, c) +
-                        Zn.col(a + 2) * st.B[i](2, c) + Zn.col(a + 3) * st.B[i](3, c);
+          if (single) {
+            w.ZB.col(c) = Zn.col(a + kBRow[c]) * st.B[i](kBRow[c], c);
+          } else {
+            w.ZB.col(c) = Zn.col(a) * st.B[i](0, c) + Zn.col(a + 1) * st.B[i](1, c) +
+                          Zn.col(a + 2) * st.B[i](2, c) + Zn.col(a + 3) * st.B[i](3, c);
+          }
         }
         // row block i of the coupled system: B_i'Z_i'B_j, B_i'Z_i'A, B_i'zeta_i'
         for (int j = 0; j < NP; ++j) {
@@ -197,7 +221,8 @@ struct BlockLqGame {
           for (int r = 0; r < kNu; ++r) {
             for (int c = 0; c < kNu; ++c) {
               w.S(kNu * i + r, kNu * j + c) =
-                  sum4(w.ZB.col(r).template segment<kNx>(b), st.B[j].col(c));
+                  single ? w.ZB(b + kBRow[c], r) * st.B[j](kBRow[c], c)
+                         : sum4(w.ZB.col(r).template segment<kNx>(b), st.B[j].col(c));
             }
             for (int c = 0; c < kNx; ++c) {
               w.rhs(kNu * i + r, b + c) =
@@ -207,7 +232,9 @@ struct BlockLqGame {
         }
         w.S.template block<kNu, kNu>(kNu * i, kNu * i) += st.R[i];
         for (int r = 0; r < kNu; ++r) {
-          w.rhs(kNu * i + r, NX) = sum4(st.B[i].col(r), zn.template segment<kNx>(a));
+          w.rhs(kNu * i + r, NX) =
+              single ? st.B[i](kBRow[r], r) * zn(a + kBRow[r])
+                     : sum4(st.B[i].col(r), zn.template segment<kNx>(a));
         }
         if (keep_control_gradient) {
           w.rhs.col(NX).template segment<kNu>(kNu * i) += st.r[i];
@@ -224,10 +251,18 @@ struct BlockLqGame {
         auto Fj = w.F.template middleRows<kNx>(kNx * j);
         Fj.setZero();
         Fj.template middleCols<kNx>(kNx * j) = st.A[j];
-        Fj.noalias() -= st.B[j].lazyProduct(out.P[j]);
         auto bj = w.beta.template segment<kNx>(kNx * j);
         bj.setZero();
-        bj.noalias() -= st.B[j] * out.alpha[j];
+        if (single) {
+          for (int c = 0; c < kNu; ++c) {
+            const double bq = st.B[j](kBRow[c], c);
+            Fj.row(kBRow[c]) -= bq * out.P[j].row(c);
+            bj(kBRow[c]) -= bq * out.alpha[j](c);
+          }
+        } else {
+          Fj.noalias() -= st.B[j].lazyProduct(out.P[j]);
+          bj.noalias() -= st.B[j] * out.alpha[j];
+        }
       }
       bool pattern = false;
       if (!last) {
