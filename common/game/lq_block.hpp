@@ -11,10 +11,14 @@
 //  - Z_i is symmetric: only its block upper triangle is formed, the rest is
 //    its mirror.
 //  - the kinematic model's B_j has one nonzero per column (acceleration
-//    moves v, steering moves phi): where every B_j has (solve checks each
-//    stage), the products with B_j take that entry alone. The entries left
-//    out add exact zeros to each sum, so every nonzero result has the same
-//    bits (only a zero's sign may differ, and no Z or zeta entry is ever -0).
+//    moves v, steering moves phi), and its A_j is the identity in the
+//    (px, py) columns (the position does not enter the motion) and in the
+//    (phi, v) rows of the phi column: where every vehicle's are so (solve
+//    checks each stage), the products with B_j and those columns of A_j
+//    leave out the known zeros and ones. The products left out are exact
+//    zeros added to a sum (and x * 1 = x), so every nonzero result has the
+//    same bits (only a zero's sign may differ, and no Z or zeta entry is
+//    ever -0).
 // The result agrees with LqGame on the dense matrices to rounding (the sums
 // are formed in another order); tests/unit/lq_game_test.cpp compares them.
 #pragma once
@@ -99,6 +103,26 @@ struct BlockLqGame {
       }
     }
     return ok;
+  }
+  // Whether every A_j of the stage is the identity in its px and py columns
+  // and in the (phi, v) rows of its phi column.
+  static bool kinematic_a(const Stage& st) {
+    bool ok = true;
+    for (int j = 0; j < NP; ++j) {
+      const VehA& A = st.A[j];
+      ok = ok && (A.template leftCols<2>().array() == VehA::Identity().template leftCols<2>().array()).all() &&
+           A(PHI, PHI) == 1.0 && A(V, PHI) == 0.0;
+    }
+    return ok;
+  }
+  // y(c) = sum4(z, A.col(c)) for every c, leaving out the known entries of
+  // a kinematic A (z: vehicle j's entries of a row of B_i'Z_i')
+  template <class VZ, class VY>
+  static void za_kinematic(const VZ& z, const VehA& A, VY& y) {
+    y(PX) = z(PX);
+    y(PY) = z(PY);
+    y(PHI) = (z(PX) * A(PX, PHI) + z(PHI)) + z(PY) * A(PY, PHI);
+    y(V) = sum4(z, A.col(V));
   }
 
   // (every column of a fixed-size matrix with an even row count starts
@@ -202,6 +226,7 @@ struct BlockLqGame {
       Solution& out = sol[k];
       const bool last = (k == K - 1);
       const bool single = single_entry_b(st);
+      const bool kin_a = kinematic_a(st);
       for (int i = 0; i < NP; ++i) {
         const MatX& Zn = last ? w.Zero : sol[k + 1].Z[i];
         const VecX& zn = last ? w.zero : sol[k + 1].zeta[i];
@@ -224,9 +249,12 @@ struct BlockLqGame {
                   single ? w.ZB(b + kBRow[c], r) * st.B[j](kBRow[c], c)
                          : sum4(w.ZB.col(r).template segment<kNx>(b), st.B[j].col(c));
             }
-            for (int c = 0; c < kNx; ++c) {
-              w.rhs(kNu * i + r, b + c) =
-                  sum4(w.ZB.col(r).template segment<kNx>(b), st.A[j].col(c));
+            const auto z = w.ZB.col(r).template segment<kNx>(b);
+            auto y = w.rhs.row(kNu * i + r).template segment<kNx>(b);
+            if (kin_a) {
+              za_kinematic(z, st.A[j], y);
+            } else {
+              for (int c = 0; c < kNx; ++c) y(c) = sum4(z, st.A[j].col(c));
             }
           }
         }
