@@ -14,8 +14,9 @@
 //    moves v, steering moves phi), and its A_j is the identity in the
 //    (px, py) columns (the position does not enter the motion) and in the
 //    (phi, v) rows of the phi column: where every vehicle's are so (solve
-//    checks each stage), the products with B_j and those columns of A_j
-//    leave out the known zeros and ones. The products left out are exact
+//    checks each stage), the products with B_j and those columns of A_j,
+//    and Zn F with the (px, py), (py, px) zeros F then has, leave out the
+//    known zeros and ones. The products left out are exact
 //    zeros added to a sum (and x * 1 = x), so every nonzero result has the
 //    same bits (only a zero's sign may differ, and no Z or zeta entry is
 //    ever -0).
@@ -151,12 +152,18 @@ struct BlockLqGame {
   }
   static constexpr RowTable kNear = make_rows();
 
+  // zf += Zn.col(Row) F(Row, c), unless Row is the row Skip known to hold a
+  // zero of F (that product would add exact zeros to sums that are never -0)
+  template <int Row, int Skip>
+  static void add_zf_row(VecX& zf, const double* zn, const double* f) {
+    if constexpr (Row != Skip) zf += MapCV<NX>(zn + NX * Row) * f[Row];
+  }
   // Column c of Zn F over the rows of F that may be nonzero in vehicle M's
-  // columns (compile-time rows: the offsets are constants)
-  template <int M, std::size_t... T>
+  // columns (compile-time rows: the offsets are constants), but the row Skip
+  template <int M, int Skip, std::size_t... T>
   static VecX zf_column(const double* zn, const double* f, std::index_sequence<T...>) {
     VecX zf = VecX::Zero();
-    ((zf += MapCV<NX>(zn + NX * kNear.row[M][T]) * f[kNear.row[M][T]]), ...);
+    (add_zf_row<kNear.row[M][T], Skip>(zf, zn, f), ...);
     return zf;
   }
   // Vehicle B's rows of column c of F'(Zn F), from w.Ft = F' and ZF's column
@@ -179,24 +186,30 @@ struct BlockLqGame {
     }
     if constexpr (B < M) upper_blocks<M, B + 1>(Q, w, Z);
   }
-  template <int M>
+  // (Kin: every A_j is kinematic, so F is zero in each vehicle's (py, px)
+  // and (px, py) entries)
+  template <bool Kin, int M>
   static void value_columns(const MatX& Zn, const MatX& Q, Workspace& w, MatX& Z) {
-    for (int cc = 0; cc < kNx; ++cc) {
-      const int c = kNx * M + cc;
-      // (summed in a local: stores into w.ZF could alias the reads of w.F)
-      w.ZF.col(c) = zf_column<M>(Zn.data(), w.F.data() + NX * c, std::make_index_sequence<kRows>{});
-    }
+    constexpr auto rows = std::make_index_sequence<kRows>{};
+    constexpr int a = kNx * M;
+    // (summed in a local: stores into w.ZF could alias the reads of w.F)
+    const double* f = w.F.data() + NX * a;
+    w.ZF.col(a + PX) = zf_column<M, Kin ? a + PY : -1>(Zn.data(), f + NX * PX, rows);
+    w.ZF.col(a + PY) = zf_column<M, Kin ? a + PX : -1>(Zn.data(), f + NX * PY, rows);
+    w.ZF.col(a + PHI) = zf_column<M, -1>(Zn.data(), f + NX * PHI, rows);
+    w.ZF.col(a + V) = zf_column<M, -1>(Zn.data(), f + NX * V, rows);
     upper_blocks<M>(Q, w, Z);
-    if constexpr (M + 1 < NP) value_columns<M + 1>(Zn, Q, w, Z);
+    if constexpr (M + 1 < NP) value_columns<Kin, M + 1>(Zn, Q, w, Z);
   }
 
   // Z = F'(Zn F) + Q + P'(R P) under the vehicle pattern, with w.Ft = F'
-  // and w.Pt = P', w.RP = R P set.
+  // and w.Pt = P', w.RP = R P set (Kin: every A_j is kinematic).
+  template <bool Kin>
 #if defined(__GNUC__)
   __attribute__((flatten))  // the folds above are one unrolled loop nest
 #endif
   static void value_update(const MatX& Zn, const MatX& Q, Workspace& w, MatX& Z) {
-    value_columns<0>(Zn, Q, w, Z);
+    value_columns<Kin, 0>(Zn, Q, w, Z);
     // the mirror: the blocks below the diagonal, and the lower half of each
     // diagonal block (formed, but its own sums round differently)
     for (int m = 0; m < NP; ++m) {
@@ -314,7 +327,11 @@ struct BlockLqGame {
           out.zeta[i].noalias() = w.F.transpose().lazyProduct(w.zn);
           out.zeta[i] += st.l[i];
           if (pattern) {
-            value_update(Zn, st.Q[i], w, out.Z[i]);
+            if (kin_a) {
+              value_update<true>(Zn, st.Q[i], w, out.Z[i]);
+            } else {
+              value_update<false>(Zn, st.Q[i], w, out.Z[i]);
+            }
           } else {  // the dense products themselves
             w.ZF.noalias() = Zn.lazyProduct(w.F);
             out.Z[i].noalias() = w.F.transpose().lazyProduct(w.ZF);
