@@ -230,6 +230,21 @@ struct BlockLqGame {
   static bool all_finite(const MatX& Z, const VecX& z) {
     return (Z.array() - Z.array()).sum() + (z.array() - z.array()).sum() == 0.0;
   }
+  // The same for a Z whose blocks below the diagonal are copies of those
+  // above (value_update's): the upper blocks alone, column block by block.
+  template <int M = 0>
+  static double upper_differences(const MatX& Z) {
+    const auto blk = Z.template block<kNx * (M + 1), kNx>(0, kNx * M);
+    const double d = (blk.array() - blk.array()).sum();
+    if constexpr (M + 1 < NP) {
+      return d + upper_differences<M + 1>(Z);
+    } else {
+      return d;
+    }
+  }
+  static bool all_finite_mirrored(const MatX& Z, const VecX& z) {
+    return upper_differences(Z) + (z.array() - z.array()).sum() == 0.0;
+  }
 
   static LqStatus solve(const std::vector<Stage>& stages, std::vector<Solution>& sol,
                         bool keep_control_gradient, Workspace& w) {
@@ -342,7 +357,9 @@ struct BlockLqGame {
         VecU ra = st.R[i] * out.alpha[i];
         if (keep_control_gradient) ra -= st.r[i];
         out.zeta[i].noalias() += out.P[i].transpose().lazyProduct(ra);
-        if (!all_finite(out.Z[i], out.zeta[i])) {
+        const bool mirrored = !last && pattern;
+        if (!(mirrored ? all_finite_mirrored(out.Z[i], out.zeta[i])
+                       : all_finite(out.Z[i], out.zeta[i]))) {
           return {false, k, rcond, "value not finite"};
         }
       }
