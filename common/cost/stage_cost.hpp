@@ -75,15 +75,8 @@ class StageCost {
     double reach = 0.0;      // largest radius plus a margin
   };
 
-  OG_STAGE_INLINE static Scalar3 scalar(const Term& t, double s) {
-    switch (t.kind) {
-      case TermSpec::Kind::Square: return term_math::square(s, t.a);
-      case TermSpec::Kind::ExpBarrier: return term_math::exp_barrier(s, t.a, t.below);
-      case TermSpec::Kind::ControlBox: return term_math::control_box(s, t.b, t.c, t.d, t.e);
-      default: return term_math::lane_reward(s, t.a, t.b);
-    }
-  }
-  // scalar(t, s).f, with the exponential it took (if any) into `e`
+  // the value of scalar term t at s, with the exponential it took (if any)
+  // into `e`
   OG_STAGE_INLINE static double scalar_value(const Term& t, double s, double& e) {
     switch (t.kind) {
       case TermSpec::Kind::Square: return term_math::square(s, t.a).f;
@@ -103,20 +96,6 @@ class StageCost {
       }
     }
   }
-  // scalar(t, s) with the exponential `e` that scalar_value(t, s) took
-  OG_STAGE_INLINE static Scalar3 scalar_kept(const Term& t, double s, double e) {
-    switch (t.kind) {
-      case TermSpec::Kind::Square: return term_math::square(s, t.a);
-      case TermSpec::Kind::ExpBarrier: {
-        const double r = s - t.a;
-        if (t.below ? r >= 0.0 : r <= 0.0) return {};
-        return term_math::exp_barrier_from(r, e);
-      }
-      case TermSpec::Kind::ControlBox: return term_math::control_box_from(e, t.c, t.d, t.e);
-      default: return term_math::lane_reward_from((s - t.a) / t.b, e, t.b);
-    }
-  }
-
   // Calls f(i) for the circles that may hold px, in ascending i; every other
   // circle has |px - cx| > radius (by a margin far above rounding), so the
   // car is outside it. Visits them all if px is not a number or too many
@@ -359,6 +338,20 @@ double StageCost::quadratise(const X& x, const VehControl& u, int self, LX& lx, 
   lu.setZero();
   luu.setZero();
   double sum = 0.0;
+  const int a = kNx * self;
+  const double* const xs = x.data() + a;
+  const double px = xs[PX];
+  // a scalar term's derivatives into its state or control entry
+  const auto add = [&](const Term& t, const Scalar3& e) {
+    const double w = t.w;
+    if (t.from_state) {
+      lx(a + t.index) += w * e.df;
+      lxx(a + t.index, a + t.index) += w * e.ddf;
+    } else {
+      lu(t.index) += w * e.df;
+      luu(t.index, t.index) += w * e.ddf;
+    }
+  };
   const int nt = static_cast<int>(terms_.size());
   for (int pos = 0; pos < nt; ++pos) {
     const Term& t = terms_[pos];
@@ -367,8 +360,7 @@ double StageCost::quadratise(const X& x, const VehControl& u, int self, LX& lx, 
     switch (t.kind) {
       case TermSpec::Kind::Proximity: {
         const int n = static_cast<int>(x.size()) / kNx;
-        const Eigen::Vector2d pi(x(kNx * self + PX), x(kNx * self + PY));
-        const int a = kNx * self;
+        const Eigen::Vector2d pi(px, xs[PY]);
         for (int j = 0; j < n; ++j) {
           if (j == self) continue;
           const Eigen::Vector2d diff = pi - Eigen::Vector2d(x(kNx * j + PX), x(kNx * j + PY));
@@ -391,17 +383,28 @@ double StageCost::quadratise(const X& x, const VehControl& u, int self, LX& lx, 
         v = obstacles_accumulate(obstacles_[t.obstacles], x, self, w, lx, lxx);
         break;
       default: {
-        if (!(x(kNx * self + PX) >= t.gate_px)) break;
-        const double s = t.from_state ? x(kNx * self + t.index) : u(t.index);
-        const Scalar3 e = kept ? scalar_kept(t, s, kept[pos]) : scalar(t, s);
-        if (t.from_state) {
-          const int k = kNx * self + t.index;
-          lx(k) += w * e.df;
-          lxx(k, k) += w * e.ddf;
-        } else {
-          lu(t.index) += w * e.df;
-          luu(t.index, t.index) += w * e.ddf;
+        if (!(px >= t.gate_px)) break;
+        const double s = t.from_state ? xs[t.index] : u(t.index);
+        // (each kind on its own: the exponential kept or taken here)
+        Scalar3 e;
+        switch (t.kind) {
+          case TermSpec::Kind::Square: e = term_math::square(s, t.a); break;
+          case TermSpec::Kind::ExpBarrier: {
+            const double r = s - t.a;
+            if (t.below ? r >= 0.0 : r <= 0.0) break;
+            e = term_math::exp_barrier_from(r, kept ? kept[pos] : std::exp(r * r));
+            break;
+          }
+          case TermSpec::Kind::ControlBox:
+            e = term_math::control_box_from(kept ? kept[pos] : std::exp(t.d * (s - t.b)), t.c,
+                                            t.d, t.e);
+            break;
+          default: {
+            const double r = (s - t.a) / t.b;
+            e = term_math::lane_reward_from(r, kept ? kept[pos] : std::exp(-r * r), t.b);
+          }
         }
+        add(t, e);
         v = e.f;
       }
     }
