@@ -246,15 +246,18 @@ struct BlockLqGame {
     return upper_differences(Z) + (z.array() - z.array()).sum() == 0.0;
   }
 
+  // shortcuts = false: the general products at every stage, whatever the
+  // Jacobians' shape (tests/unit/lq_game_test.cpp checks that the kinematic
+  // shortcuts give the same values).
   static LqStatus solve(const std::vector<Stage>& stages, std::vector<Solution>& sol,
-                        bool keep_control_gradient, Workspace& w) {
+                        bool keep_control_gradient, Workspace& w, bool shortcuts = true) {
     const int K = static_cast<int>(stages.size());
     for (int k = K - 1; k >= 0; --k) {
       const Stage& st = stages[k];
       Solution& out = sol[k];
       const bool last = (k == K - 1);
-      const bool single = single_entry_b(st);
-      const bool kin_a = kinematic_a(st);
+      const bool single = shortcuts && single_entry_b(st);
+      const bool kin_a = shortcuts && kinematic_a(st);
       for (int i = 0; i < NP; ++i) {
         const MatX& Zn = last ? w.Zero : sol[k + 1].Z[i];
         const VecX& zn = last ? w.zero : sol[k + 1].zeta[i];

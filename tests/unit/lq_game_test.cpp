@@ -522,6 +522,49 @@ TEST(BlockLqGame, AgreesWithTheDenseRecursion) {
   }
 }
 
+// The kinematic shortcuts leave out products with exact zeros and ones only,
+// so they must give the general products' values exactly (== also equates
+// +0 and -0, the one difference they may make).
+template <int NP>
+void expect_shortcuts_exact(bool keep, unsigned seed) {
+  using G = BlockLqGame<NP>;
+  const int K = 15;
+  const auto st = random_block_stages<NP>(K, true, seed);
+  ASSERT_TRUE(G::single_entry_b(st[0]) && G::kinematic_a(st[0]));  // the shortcuts apply
+  using D = typename G::Dense;
+  std::vector<typename D::Solution> fast(K), general(K);
+  for (int k = 0; k < K; ++k) {
+    D::resize_solution(fast[k], G::NX, NP);
+    D::resize_solution(general[k], G::NX, NP);
+  }
+  typename G::Workspace w;
+  ASSERT_TRUE(G::solve(st, fast, keep, w));
+  ASSERT_TRUE(G::solve(st, general, keep, w, false));
+  const std::string what = std::to_string(NP) + " players, seed " + std::to_string(seed) +
+                           (keep ? ", r kept" : ", r dropped");
+  for (int k = 0; k < K; ++k) {
+    for (int i = 0; i < NP; ++i) {
+      EXPECT_TRUE((fast[k].P[i].array() == general[k].P[i].array()).all()) << what << ": P " << k;
+      EXPECT_TRUE((fast[k].alpha[i].array() == general[k].alpha[i].array()).all())
+          << what << ": alpha " << k;
+      EXPECT_TRUE((fast[k].Z[i].array() == general[k].Z[i].array()).all()) << what << ": Z " << k;
+      EXPECT_TRUE((fast[k].zeta[i].array() == general[k].zeta[i].array()).all())
+          << what << ": zeta " << k;
+    }
+  }
+}
+
+TEST(BlockLqGame, KinematicShortcutsGiveTheGeneralProductsExactly) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    for (bool keep : {true, false}) {
+      expect_shortcuts_exact<1>(keep, seed);
+      expect_shortcuts_exact<2>(keep, seed);
+      expect_shortcuts_exact<3>(keep, seed);
+      expect_shortcuts_exact<5>(keep, seed);
+    }
+  }
+}
+
 TEST(BlockLqGame, SingularSystemIsReportedLikeTheDenseOne) {
   using G = BlockLqGame<2>;
   auto st = random_block_stages<2>(3, true, 4);
