@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-
+#include "model/road.hpp"
 #include "util/rng.hpp"
 
 namespace og {
@@ -56,18 +56,17 @@ PlanningProblem planning_problem(const Scenario& s) {
 namespace {
 
 // The rules a start keeps: each car on the road, outside every station
-// circle, and each pair at least collision_distance apart (one flag per rule).
-std::vector<bool> start_rules(const Scenario& s, const JointState& x) {
+// circle (`circles`: the geometry's), and each pair at least
+// collision_distance apart (one flag per rule).
+std::vector<bool> start_rules(const Scenario& s, const std::vector<Circle>& circles,
+                              const JointState& x) {
   const Geometry& g = s.geometry;
-  const std::vector<Circle> circles = g.all_circles();
   const int n = s.num_vehicles();
   std::vector<bool> ok;
   for (int i = 0; i < n; ++i) {
     const double px = x(kNx * i + PX), py = x(kNx * i + PY);
     ok.push_back(py >= g.road_y_min && py <= g.road_y_max);
-    bool outside = true;
-    for (const Circle& c : circles) outside = outside && std::hypot(px - c.cx, py - c.cy) >= c.radius;
-    ok.push_back(outside);
+    ok.push_back(circles_margin(circles, px, py, 0.0) >= 0.0);
     for (int j = i + 1; j < n; ++j) {
       ok.push_back(std::hypot(px - x(kNx * j + PX), py - x(kNx * j + PY)) >= s.collision_distance);
     }
@@ -87,7 +86,8 @@ JointState initial_state(const Scenario& s) {
   // circle, two cars closer than collision_distance) is drawn again from the
   // same stream, so the sampled starts are legal ones and still one per seed.
   PortableNormal normal(s.symmetry.seed + 0x9E3779B97F4A7C15ull);
-  const std::vector<bool> kept = start_rules(s, written);
+  const std::vector<Circle> circles = s.geometry.all_circles();
+  const std::vector<bool> kept = start_rules(s, circles, written);
   constexpr int kMaxDraws = 1000;
   for (int draw = 0; draw < kMaxDraws; ++draw) {
     JointState x = written;
@@ -95,7 +95,7 @@ JointState initial_state(const Scenario& s) {
       x(kNx * i + PX) += s.symmetry.start_sigma * normal();
       x(kNx * i + PY) += s.symmetry.start_sigma * normal();
     }
-    const std::vector<bool> ok = start_rules(s, x);
+    const std::vector<bool> ok = start_rules(s, circles, x);
     bool legal = true;
     for (std::size_t r = 0; r < ok.size(); ++r) legal = legal && (ok[r] || !kept[r]);
     if (legal) return x;

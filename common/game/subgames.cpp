@@ -73,9 +73,7 @@ bool SubgameSet::solve_all(const JointState& x, int threads) {
       for (const int i : members) m.push_back(layout_.num_options(i));
       const OptionLayout local(std::move(m));
       for (int lc = 0; lc < local.num_combos(); ++lc) {
-        UnitKey key(members);
-        key.insert(key.end(), local.combo(lc).begin(), local.combo(lc).end());
-        work.push_back(&unit(key));
+        work.push_back(&unit(key_of(members, local.combo(lc))));
       }
     }
   }
@@ -159,11 +157,18 @@ bool SubgameSet::needed_group(int g) const {
   return false;
 }
 
+SubgameSet::UnitKey SubgameSet::key_of(const std::vector<int>& members,
+                                       const std::vector<int>& options) {
+  UnitKey key(members);
+  key.insert(key.end(), options.begin(), options.end());
+  return key;
+}
+
 SubgameSet::UnitKey SubgameSet::unit_key(int group, int c) const {
   const std::vector<int>& members = groups_[group];
-  UnitKey key(members);
-  for (const int i : members) key.push_back(layout_.combo(c)[i]);
-  return key;
+  std::vector<int> options;
+  for (const int i : members) options.push_back(layout_.combo(c)[i]);
+  return key_of(members, options);
 }
 
 SubgameSet::UnitEntry& SubgameSet::unit(const UnitKey& key) {

@@ -107,7 +107,9 @@ class SubgameSet {
   UnitEntry& unit(const UnitKey& key);  // made on first use
   // solves it from x (touches only this entry: safe on a worker thread)
   void solve_unit(UnitEntry& entry, const JointState& x);
-  UnitKey unit_key(int group, int c) const;
+  // the key of the game of `members` choosing `options` (one per member)
+  static UnitKey key_of(const std::vector<int>& members, const std::vector<int>& options);
+  UnitKey unit_key(int group, int c) const;  // group's part of combination c
   void assemble(int c);
 
   GameSpec spec_;
