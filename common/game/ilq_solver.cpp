@@ -180,7 +180,8 @@ class Engine final : public IlqSolver::Engine {
         VehControl u = ref.u[k].template segment<kNu>(kNu * i);
         u.noalias() -= sols_[k].P[i] * dx_;
         u -= s * sols_[k].alpha[i];
-        t.u[k].template segment<kNu>(kNu * i) = set_.vehicles[i].clip(u);
+        t.u[k].template segment<kNu>(kNu * i) =
+            set_.vehicles[i].clip(u, t.x[k].template segment<kNx>(kNx * i), set_.dt);
       }
       for (int i = 0; i < np_; ++i) {
         t.cost(i) += flat_[i].value(t.x[k], VehControl(t.u[k].template segment<kNu>(kNu * i)), i,

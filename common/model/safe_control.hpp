@@ -19,7 +19,7 @@ inline VehControl safe_control(const VehicleParams& p, const SafeControlConfig& 
                                const VehState& x, double dt) {
   const double a = std::max(c.accel, -std::max(x(V), 0.0) / dt);
   const double d = -c.heading_gain * x(PHI);
-  return p.clip(VehControl(a, d));
+  return p.clip(VehControl(a, d), x, dt);
 }
 
 }  // namespace og

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -31,11 +32,28 @@ struct VehicleParams {
   double a_max = 1.0;
   double delta_min = -0.1;
   double delta_max = 0.1;
+  // Robust option (off = the authors' model, whose Euler step takes v below
+  // zero when a car brakes at a standstill): braking stops the car and never
+  // sets it rolling backwards. At a state with speed v the acceleration box
+  // starts at max(a_min, -v / dt), so that v + a dt >= 0 (and at a_max when
+  // even that is below -v / dt, a car given a negative speed).
+  bool no_reverse = true;
 
+  // The static box: what a control must lie in to be a control at all.
   VehControl lower() const { return {a_min, delta_min}; }
   VehControl upper() const { return {a_max, delta_max}; }
   VehControl clip(const VehControl& u) const {
     return u.cwiseMax(lower()).cwiseMin(upper());
+  }
+  // The box at state x for a step of dt: the static box, with no_reverse
+  // its lower acceleration raised as above. What the world applies and
+  // what the planners choose from.
+  VehControl lower(const VehState& x, double dt) const {
+    if (!no_reverse) return lower();
+    return {std::min(std::max(a_min, -x(V) / dt), a_max), delta_min};
+  }
+  VehControl clip(const VehControl& u, const VehState& x, double dt) const {
+    return u.cwiseMax(lower(x, dt)).cwiseMin(upper());
   }
 
   template <class Self, class V>
@@ -45,6 +63,10 @@ struct VehicleParams {
     v({"a_max", "control box: highest acceleration (m/s^2)", magnitude(50.0)}, s.a_max);
     v({"delta_min", "control box: lowest steering angle (rad)", magnitude(1.5)}, s.delta_min);
     v({"delta_max", "control box: highest steering angle (rad)", magnitude(1.5)}, s.delta_max);
+    v({"no_reverse",
+       "robust: braking stops the car (a >= -v / dt), it never rolls backwards; false = the "
+       "authors' Euler step, which reverses a car braking at a standstill"},
+      s.no_reverse);
   }
   template <class Report>
   void check(Report& r) const {

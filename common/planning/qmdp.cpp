@@ -279,10 +279,10 @@ double QmdpPlanner::l1_objective(int ego, const PlanningInput& in, const L1Decis
   return J;
 }
 
-// Minimises f over the box (repeated N / 2 times) from each start with
+// Minimises f over the box at the ego's state xe (repeated N / 2 times) from each start with
 // NLopt's SLSQP and keeps the best point evaluated.
 template <int N, class F>
-PlanResult QmdpPlanner::minimise(int ego, const F& f,
+PlanResult QmdpPlanner::minimise(int ego, const VehState& xe, const F& f,
                                  const std::vector<Eigen::Matrix<double, N, 1>>& starts) const {
   using Vec = Eigen::Matrix<double, N, 1>;
   struct Ctx {
@@ -293,11 +293,13 @@ PlanResult QmdpPlanner::minimise(int ego, const F& f,
   } ctx{&f};
   int solver_errors = 0;
   std::string solver_error;
-  // the ego's control box, once per control of the decision
+  // the ego's control box, once per control of the decision: at the ego's
+  // state for the first (vehicle.no_reverse), the static box for the later
+  // ones (L1's u1, whose state depends on u0)
   const VehicleParams& p = s_.vehicles[ego];
   std::vector<double> lo(N), hi(N);
   for (int k = 0; k < N; k += kNu) {
-    Eigen::Map<VehControl>{&lo[k]} = p.lower();
+    Eigen::Map<VehControl>{&lo[k]} = k == 0 ? p.lower(xe, s_.dt) : p.lower();
     Eigen::Map<VehControl>{&hi[k]} = p.upper();
   }
   auto thunk = [](const std::vector<double>& xv, std::vector<double>& g, void* data) -> double {
@@ -352,10 +354,10 @@ PlanResult QmdpPlanner::plan_l0(int ego, const PlanningInput& in) const {
   const L0Model m = l0_model(ego, in);
   auto f = [&](const VehControl& u, VehControl* g) { return l0_eval(m, u, g); };
   const VehicleParams& p = s_.vehicles[ego];
-  const VehControl lo = p.lower(), hi = p.upper();
+  const VehControl lo = p.lower(m.xe, s_.dt), hi = p.upper();
   std::vector<VehControl> starts{p.clip(m.ubar), VehControl::Zero(),
                                  lo, hi, {lo(0), hi(1)}, {hi(0), lo(1)}};
-  return minimise<kNu>(ego, f, starts);
+  return minimise<kNu>(ego, m.xe, f, starts);
 }
 
 PlanResult QmdpPlanner::plan_l1(int ego, const PlanningInput& in) const {
@@ -366,7 +368,7 @@ PlanResult QmdpPlanner::plan_l1(int ego, const PlanningInput& in) const {
   nominal << ego_control(gn, 0, ego), ego_control(gn, 1, ego);
   from_l0 << l0.u, l0.u;
   std::vector<L1Decision> starts{nominal, from_l0, L1Decision::Zero()};
-  return minimise<2 * kNu>(ego, f, starts);
+  return minimise<2 * kNu>(ego, in.x.segment<kNx>(kNx * ego), f, starts);
 }
 
 PlanResult QmdpPlanner::plan(int ego, Policy policy, const PlanningInput& in) const {
@@ -379,7 +381,7 @@ PlanResult QmdpPlanner::plan(int ego, Policy policy, const PlanningInput& in) co
   } else {
     r = policy == Policy::L1 ? plan_l1(ego, in) : plan_l0(ego, in);
     if (!r.fallback && r.u.allFinite()) {
-      r.u = s_.vehicles[ego].clip(r.u);
+      r.u = s_.vehicles[ego].clip(r.u, xe, s_.dt);
       if (s_.planner.safety.enabled) {
         const SafetyFilter::Result f =
             safety_.filter(ego, in.x, r.u, VehControl(s_.planner.w_a, s_.planner.w_delta));

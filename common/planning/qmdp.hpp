@@ -118,7 +118,7 @@ class QmdpPlanner {
   L0Model l0_model(int ego, const PlanningInput& in) const;
   double l0_eval(const L0Model& m, const VehControl& u, VehControl* grad) const;
   template <int N, class F>
-  PlanResult minimise(int ego, const F& f,
+  PlanResult minimise(int ego, const VehState& xe, const F& f,
                       const std::vector<Eigen::Matrix<double, N, 1>>& starts) const;
   // x+ for every vehicle but the ego under the controls of step k of g; the
   // ego's block is left as in `x`.

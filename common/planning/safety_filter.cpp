@@ -61,6 +61,8 @@ SafetyFilter::Result SafetyFilter::filter(int ego, const JointState& x,
   if (turn.strict(rm) >= 0.0) return Result{u_desired, false, turn.strict(rm)};
   const VehicleParams& p = vehicles_[ego];
   const double v0 = x(kNx * ego + V);
+  // the grid spans the box at the car's state (vehicle.no_reverse)
+  const double a_lo = p.lower(x.segment<kNx>(kNx * ego), dt_)(ACC);
   const int na = std::max(cfg_.grid, 2), nd = std::max(cfg_.grid, 2);
   double best_turn = std::numeric_limits<double>::infinity();
   double best_edge = best_turn, best_brake = best_turn;
@@ -80,15 +82,16 @@ SafetyFilter::Result SafetyFilter::filter(int ego, const JointState& x,
   for (int ia = 0; ia <= na; ++ia) {
     for (int id = 0; id <= nd; ++id) {
       const VehControl u(
-          ia < na ? p.a_min + (p.a_max - p.a_min) * ia / (na - 1) : u_desired(ACC),
+          ia < na ? a_lo + (p.a_max - a_lo) * ia / (na - 1) : u_desired(ACC),
           id < nd ? p.delta_min + (p.delta_max - p.delta_min) * id / (nd - 1) : u_desired(STEER));
       const VehControl du = u - u_desired;
       const double dist = du.dot(w.cwiseProduct(du));
       const Margins t = margin_with(ego, x, u, false);
-      // a control that would set the car rolling backwards (or faster
-      // backwards) does not keep it moving: creeping back from an edge is
-      // safe but never gets past the station
-      const bool forward = v0 + u(ACC) * dt_ >= std::min(v0, 0.0);
+      // a control that leaves the car standing, or sets it rolling backwards
+      // (or faster backwards), does not keep it moving: standing or creeping
+      // back at an edge is safe but never gets past the station
+      const double v1 = v0 + u(ACC) * dt_;
+      const bool forward = v1 > 0.0 || (v0 < 0.0 && v1 >= v0);
       const double mt = forward ? t.strict(rm) : -1.0, me = forward ? t.strict(0.0) : -1.0;
       if (mt >= 0.0 && dist < best_turn) {
         best_turn = dist;

@@ -17,7 +17,8 @@
 # paper's way (lane_form reward, reward_width 12 m, lane_centering 0.1),
 # textbook model options, the robust mechanisms at their defaults (not named
 # below: ginod.value_bias 1, ginod.substeps 10, planner.safety_filter true,
-# planner.commit true, planner.reachable_only true), 200 steps.
+# planner.commit true, planner.reachable_only true, vehicle.no_reverse true),
+# 200 steps.
 #
 # Car 1 plans with the L1-QMDP (it predicts how its action steers the
 # opinions one step ahead), car 2 with the L0-QMDP (model.md section 7). For

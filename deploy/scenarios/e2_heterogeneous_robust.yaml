@@ -8,7 +8,8 @@
 #   - textbook model options (no departure 2, 3, 5 or 6);
 #   - the robust mechanisms at their defaults (they are not named below):
 #     ginod.value_bias 1, ginod.substeps 10, planner.safety_filter true,
-#     planner.commit true, planner.reachable_only true (og_sim
+#     planner.commit true, planner.reachable_only true,
+#     vehicle.no_reverse true (og_sim
 #     --scenario-reference lists their settings);
 #   - 200 steps.
 #

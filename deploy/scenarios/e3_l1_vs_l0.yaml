@@ -34,6 +34,7 @@ vehicle:
   a_max: 1.0
   delta_min: -0.1
   delta_max: 0.1
+  no_reverse: false    # the authors' Euler step: a car braking at a standstill reverses
 
 # Toll-station geometry (model.md section 2). booth_y lists the booth lane
 # centres; booths are numbered from 1 in this file: booth 1 = the upper lane

@@ -7,7 +7,8 @@
 #     12 m and lane_centering 0.1;
 #   - the robust mechanisms at their defaults (not named below):
 #     ginod.value_bias 1, ginod.substeps 10, planner.safety_filter true,
-#     planner.commit true, planner.reachable_only true;
+#     planner.commit true, planner.reachable_only true,
+#     vehicle.no_reverse true;
 #   - exhaustively, a step would need 32 games of five players (about 225 ms
 #     of solving per 200 ms step: not real time on two cores). With groups
 #     of at most three cars (split in driving order where the cars are

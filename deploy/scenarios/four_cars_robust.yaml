@@ -5,7 +5,8 @@
 #     12 m and lane_centering 0.1;
 #   - the robust mechanisms at their defaults (not named below):
 #     ginod.value_bias 1, ginod.substeps 10, planner.safety_filter true,
-#     planner.commit true, planner.reachable_only true;
+#     planner.commit true, planner.reachable_only true,
+#     vehicle.no_reverse true;
 #   - 200 steps.
 #
 name: four_cars_robust

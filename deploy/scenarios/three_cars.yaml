@@ -33,6 +33,7 @@ vehicle:
   a_max: 1.0
   delta_min: -0.1
   delta_max: 0.1
+  no_reverse: false    # the authors' Euler step: a car braking at a standstill reverses
 
 # Toll-station geometry (model.md section 2, widened to three lanes). Booths
 # are numbered from 1 in this file, top to bottom: booth 1 at y = 10.5,

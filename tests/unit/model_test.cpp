@@ -63,6 +63,34 @@ TEST(VehicleParams, ClipToTheControlBox) {
   EXPECT_EQ(p.clip(VehControl(0.3, 0.05)), VehControl(0.3, 0.05));
 }
 
+TEST(VehicleParams, NoReverseRaisesTheBrakingBoundBelowStandstillSpeed) {
+  VehicleParams p;  // a_min -2, a_max 1, no_reverse on (the robust default)
+  const double dt = 0.2;
+  auto at = [](double v) { return VehState(0.0, 0.0, 0.0, v); };
+  // fast enough to brake at a_min for a whole step: the static box
+  EXPECT_EQ(p.lower(at(3.0), dt), p.lower());
+  EXPECT_EQ(p.lower(at(0.4), dt), p.lower());
+  // slower: brake exactly to a standstill
+  EXPECT_DOUBLE_EQ(p.lower(at(0.1), dt)(ACC), -0.5);
+  EXPECT_DOUBLE_EQ(p.lower(at(0.0), dt)(ACC), 0.0);
+  EXPECT_EQ(p.lower(at(0.1), dt)(STEER), p.delta_min);
+  // a car given a negative speed may speed up forward at most at a_max
+  EXPECT_DOUBLE_EQ(p.lower(at(-1.0), dt)(ACC), p.a_max);
+  EXPECT_EQ(p.clip(VehControl(-2.0, 0.3), at(0.1), dt), VehControl(-0.5, 0.1));
+  // whatever the control, the clipped step never leaves the speed below zero
+  for (double v = 0.0; v <= 1.0; v += 0.05) {
+    for (double a = -2.0; a <= 1.0; a += 0.25) {
+      const VehState n = vehicle_step(p, at(v), p.clip(VehControl(a, 0.0), at(v), dt), dt);
+      EXPECT_GE(n(V), 0.0) << "v " << v << ", a " << a;
+    }
+  }
+  // off (the authors' model): the static box at any state, and braking at a
+  // standstill reverses
+  p.no_reverse = false;
+  EXPECT_EQ(p.lower(at(0.1), dt), p.lower());
+  EXPECT_LT(vehicle_step(p, at(0.1), p.clip(VehControl(-2.0, 0.0), at(0.1), dt), dt)(V), 0.0);
+}
+
 TEST(VehicleStepJacobians, MatchCentralFiniteDifferences) {
   const VehicleParams p;
   std::mt19937 gen(12345);

@@ -6,7 +6,9 @@
 // gives up a booth it can no longer reach (planner.reachable_only).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -160,6 +162,42 @@ TEST(RobustE2, StartsAnywhereWithAnyHeadingSpeedPolicyAndPreferenceAreSafeAndLiv
     const EpisodeResult r = Simulator(s).run();
     expect_safe_and_live(r.summary, what + "; " + describe_start(s));
   }
+}
+
+double lowest_speed(const EpisodeRecord& r) {
+  double v = std::numeric_limits<double>::infinity();
+  for (const StepRecord& k : r.steps) {
+    for (const VehState& x : k.x) v = std::min(v, x(V));
+  }
+  for (const VehState& x : r.final_state) v = std::min(v, x(V));
+  return v;
+}
+
+TEST(RobustE2, ACarBrakingAtAStandstillDoesNotReverse) {
+  // vehicle.no_reverse: car 1 starts almost at rest (0.25 m/s) with car 2
+  // closing from behind at 6 m/s in the lane above. Car 1's planner brakes;
+  // on the authors' Euler step that sets it rolling backwards toward car 2
+  // (at up to 3.5 m/s before the safety filter ranked the station first,
+  // and both cars then ended stopped). With no_reverse the car stops, lets
+  // car 2 by and drives on.
+  Scenario s = load("e2_heterogeneous_robust.yaml");
+  s.vehicles[0].x0 = VehState(22.947, 5.308, 0.0, 0.247);
+  s.vehicles[0].policy = Policy::L1;
+  s.vehicles[0].options[0].weight = 47.8;
+  s.vehicles[0].options[1].weight = 50.3;
+  s.vehicles[0].z0 = {0.0, 0.0};
+  s.vehicles[1].x0 = VehState(4.361, 7.457, 0.0, 5.988);
+  s.vehicles[1].policy = Policy::L0;
+  s.vehicles[1].options[0].weight = 63.4;
+  s.vehicles[1].options[1].weight = 40.1;
+  s.vehicles[1].z0 = {-1.353, 0.944};
+  ASSERT_TRUE(s.vehicles[0].dynamics.no_reverse);  // the robust default
+  const EpisodeResult on = Simulator(s).run();
+  EXPECT_GE(lowest_speed(on.record), 0.0);
+  expect_safe_and_live(on.summary, "no_reverse on");
+  for (VehicleSpec& c : s.vehicles) c.dynamics.no_reverse = false;
+  const EpisodeResult off = Simulator(s).run();
+  EXPECT_LT(lowest_speed(off.record), -1.0);
 }
 
 TEST(RobustE2, SteeringDoesNotChatterWhereThePaperModelDoes) {

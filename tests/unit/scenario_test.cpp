@@ -232,7 +232,8 @@ TEST(ScenarioLoad, MinimalUsesStructDefaults) {
 TEST(ScenarioLoad, EveryOptionalSectionIsSettable) {
   const std::string yaml = kMinimal + R"(description: all sections
 collision_distance: 3.0
-vehicle: {wheelbase: 2.5, a_min: -3, a_max: 2, delta_min: -0.2, delta_max: 0.3}
+vehicle: {wheelbase: 2.5, a_min: -3, a_max: 2, delta_min: -0.2, delta_max: 0.3,
+          no_reverse: false}
 solver: {horizon: 10, iterations: 4, step_scalings: [1.0, 0.5], stop_tolerance: 1e-6,
          warm_start: true}
 ginod: {form: paper, poi_form: paper, lookahead: 8, damping: 0.2, bias: 0.1,
@@ -249,6 +250,8 @@ planner: {w_a: 4, w_delta: 3, max_evaluations: 50, tolerance: 1e-8, fallback_acc
   EXPECT_EQ(s.description, "all sections");
   EXPECT_EQ(s.collision_distance, 3.0);
   EXPECT_EQ(s.vehicle.wheelbase, 2.5);
+  EXPECT_FALSE(s.vehicle.no_reverse);
+  EXPECT_FALSE(s.vehicles[0].dynamics.no_reverse);  // every car's default
   EXPECT_EQ(s.vehicle.delta_max, 0.3);
   EXPECT_EQ(s.solver.horizon, 10);
   EXPECT_EQ(s.solver.step_scalings, (std::vector<double>{1.0, 0.5}));
