@@ -37,11 +37,11 @@ SafetyFilter::Margins SafetyFilter::margin_with(int ego, const JointState& x,
           vehicle_step(vehicles_[j], others.segment<kNx>(kNx * j), VehControl::Zero(), dt_);
     }
     m.road = std::min({m.road, e(PY) - y_min_, y_max_ - e(PY)});
-    m.other = std::min(m.other, circles_margin(circles_, e(PX), e(PY), cfg_.circle_clearance));
+    m.circle = std::min(m.circle, circles_margin(circles_, e(PX), e(PY), cfg_.circle_clearance));
     for (int j = 0; j < n; ++j) {
       if (j == ego) continue;
       const double d = std::hypot(e(PX) - others(kNx * j + PX), e(PY) - others(kNx * j + PY));
-      m.other = std::min(m.other, d - cfg_.car_distance);
+      m.car = std::min(m.car, d - cfg_.car_distance);
     }
   }
   return m;
@@ -55,7 +55,8 @@ SafetyFilter::Result SafetyFilter::filter(int ego, const JointState& x,
   // the road margin (up to the soft edge itself: a car stopped close to the
   // edge and turned toward it could otherwise only ever brake); one after
   // which only braking is safe comes third (it may stop the car); none safe:
-  // the largest margin.
+  // the one least deep into the circles and the road margin, then the one
+  // with the largest margin (rank()).
   const double rm = cfg_.road_margin;
   const Margins turn = margin_with(ego, x, u_desired, false);
   if (turn.strict(rm) >= 0.0) return Result{u_desired, false, turn.strict(rm)};
@@ -72,12 +73,14 @@ SafetyFilter::Result SafetyFilter::filter(int ego, const JointState& x,
     by_edge = Result{u_desired, true, turn.strict(0.0)};
     best_edge = 0.0;
   }
-  const double brake = margin_with(ego, x, u_desired, true).strict(rm);
+  const Margins brake_m = margin_with(ego, x, u_desired, true);
+  const double brake = brake_m.strict(rm);
   if (brake >= 0.0) {
     by_brake = Result{u_desired, false, brake};
     best_brake = 0.0;
   }
-  by_margin.margin = std::max(turn.strict(rm), brake);
+  std::pair<double, double> best_rank = std::max(rank(turn, rm), rank(brake_m, rm));
+  by_margin.margin = best_rank.second;
   // the grid over the box, and the desired control's own values on each axis
   for (int ia = 0; ia <= na; ++ia) {
     for (int id = 0; id <= nd; ++id) {
@@ -101,13 +104,17 @@ SafetyFilter::Result SafetyFilter::filter(int ego, const JointState& x,
         best_edge = dist;
         by_edge = Result{u, true, me};
       }
-      const double mb = margin_with(ego, x, u, true).strict(rm);
+      const Margins b = margin_with(ego, x, u, true);
+      const double mb = b.strict(rm);
       if (mb >= 0.0 && dist < best_brake) {
         best_brake = dist;
         by_brake = Result{u, true, mb};
       }
-      const double mx = std::max(t.strict(rm), mb);
-      if (mx > by_margin.margin) by_margin = Result{u, true, mx};
+      const std::pair<double, double> rk = std::max(rank(t, rm), rank(b, rm));
+      if (rk > best_rank) {
+        best_rank = rk;
+        by_margin = Result{u, true, rk.second};
+      }
     }
   }
   if (std::isfinite(best_turn)) return by_turn;

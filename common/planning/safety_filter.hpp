@@ -8,13 +8,17 @@
 // that passes with the road margin used up (to the soft edges themselves: a
 // car stopped near an edge and turned toward it could otherwise only brake,
 // for good); failing that, one after which braking passes; and where none
-// passes, the one whose worst margin is largest. Braking is always among the candidates,
+// passes, the one that goes least deep into the station's circles and past
+// the road margin (the parts of the world known exactly, unlike the other
+// cars' predicted motion), and among those the one whose worst margin is
+// largest. Braking is always among the candidates,
 // so a control always exists. Off, the QMDP control is applied as planned
 // (the authors' behaviour).
 #pragma once
 
 #include <algorithm>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "model/joint.hpp"
@@ -43,13 +47,24 @@ class SafetyFilter {
 
  private:
   // The worst margins over the horizon: to the soft road edges themselves,
-  // and to the circles and the other cars (with their clearances).
+  // to the circles and to the other cars (with their clearances).
   struct Margins {
     double road = std::numeric_limits<double>::infinity();
-    double other = std::numeric_limits<double>::infinity();
-    // the worst of both, with road_margin metres kept inside the edges
-    double strict(double road_margin) const { return std::min(road - road_margin, other); }
+    double circle = std::numeric_limits<double>::infinity();
+    double car = std::numeric_limits<double>::infinity();
+    // the worst of all, with road_margin metres kept inside the edges
+    double strict(double road_margin) const {
+      return std::min({road - road_margin, circle, car});
+    }
+    // the worst of the station's and the road's (known exactly; the other
+    // cars' margin rests on a constant-speed guess of their motion)
+    double fixed(double road_margin) const { return std::min(road - road_margin, circle); }
   };
+  // How a control ranks where none passes: the fixed margin's shortfall
+  // first, then the worst margin (larger is better).
+  static std::pair<double, double> rank(const Margins& m, double road_margin) {
+    return {std::min(m.fixed(road_margin), 0.0), m.strict(road_margin)};
+  }
   Margins margin_with(int ego, const JointState& x, const VehControl& u, bool brake) const;
 
   SafetyConfig cfg_;

@@ -583,6 +583,38 @@ TEST(SafetyFilter, KeepsTheRoadAndTheOtherCar) {
   EXPECT_LT(r.u(ACC), 1.0);
 }
 
+TEST(SafetyFilter, WhereNothingPassesItKeepsOutOfTheStationRatherThanDodgeACar) {
+  // car 1 stopped against the first station circle (as deep as the lanes'
+  // clearance allows) while car 2 drives up the lower lane, drifting toward
+  // it: at constant speed and heading car 2 is predicted to pass within the
+  // 4 m car distance whatever car 1 does, so no control passes. Creeping
+  // forward would make the predicted pass a little wider, by driving deeper
+  // into the circle; the filter keeps the station (known exactly) first.
+  const std::vector<Circle> circles{{50.0, 3.5, 3.5}, {53.5, 3.5, 3.5}};
+  const std::vector<VehicleParams> vp(2);
+  SafetyConfig cfg;
+  const SafetyFilter f(cfg, circles, -1.5, 8.5, vp, 0.2);
+  JointState x(8);
+  x << 46.787, 4.2566, 0.0747, 0.0, 36.403, -0.0203, 0.0335, 2.953;
+  auto depth = [&](const JointState& s) {
+    return -circles_margin(circles, s(PX), s(PY), 0.0);
+  };
+  const double start = depth(x);
+  ASSERT_GT(start, 0.1);  // the start is in the lanes' clearance
+  ASSERT_LT(f.margin(0, x, VehControl::Zero()), 0.0);  // standing does not pass either
+  const VehControl w(5.0, 5.0);
+  double deepest = start;
+  for (int k = 0; k < 15; ++k) {
+    // the planner wants to go on, steering either way
+    const VehControl want(1.0, k % 2 ? 0.1 : -0.1);
+    JointControl u(4);
+    u << f.filter(0, x, want, w).u, 0.0, 0.0;
+    x = joint_step(vp, x, u, 0.2);
+    deepest = std::max(deepest, depth(x));
+  }
+  EXPECT_LE(deepest, start + 1e-9);
+}
+
 TEST(SafetyFilter, ACarStoppedAtTheEdgeTurnedTowardItDrivesOn) {
   // stopped 0.01 m inside the road margin, heading 0.13 rad toward the upper
   // edge: any forward motion first takes the car another 0.25 m up (full
