@@ -443,9 +443,9 @@ void GinodAgent::plan(int k) {
     if (lockstep) {
       solutions_by = after(now, std::max<double>(compute_ms, kMinShareWait.count()));
     } else {
-      const double wait = opt_.share_wait_ms > 0.0 ? opt_.share_wait_ms
-                          : period_ms_ > 0.0       ? 0.4 * period_ms_
-                                                   : 0.4 * 1000.0 * st.dt();
+      const double wait = opt_.share_wait_ms > 0.0        ? opt_.share_wait_ms
+                          : period_.period_ms() > 0.0 ? 0.4 * period_.period_ms()
+                                                      : 0.4 * 1000.0 * st.dt();
       solutions_by = std::max(after(state_time_, wait), after(now, 0.25 * compute_ms));
     }
     const Clock::time_point deadline =
@@ -635,17 +635,17 @@ int GinodAgent::run(const std::atomic<bool>& stop) {
       episode_ = st.episode_id();
       last_step_ = -1;
       book_.clear();
+      period_.restart();
     }
     const int k = static_cast<int>(st.step());
     if (k <= last_step_) continue;
     // the state period (real time): how long the share wait may be
-    if (!st.lockstep() && last_state_step_ >= 0 && k == last_state_step_ + 1) {
-      const double ms =
-          std::chrono::duration<double, std::milli>(state_time_ - last_state_time_).count();
-      period_ms_ = period_ms_ > 0.0 ? 0.8 * period_ms_ + 0.2 * ms : ms;
+    if (st.lockstep()) {
+      period_.restart();
+    } else {
+      period_.observe(
+          k, std::chrono::duration<double, std::milli>(state_time_.time_since_epoch()).count());
     }
-    last_state_step_ = k;
-    last_state_time_ = state_time_;
     try {
       d.state = st;
       plan(k);

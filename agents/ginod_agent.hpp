@@ -26,6 +26,7 @@
 #include "episode/shared_solving.hpp"
 #include "planning/agent_planner.hpp"
 #include "util/log_limit.hpp"
+#include "util/period_estimate.hpp"
 
 namespace og::dds {
 class Participant;
@@ -121,9 +122,7 @@ class GinodAgent {
   };
   std::vector<Early> early_;  // per subgame
   Clock::time_point state_time_{};
-  Clock::time_point last_state_time_{};
-  int last_state_step_ = -1;
-  double period_ms_ = 0.0;
+  PeriodEstimate period_;  // the world's state period (real time)
   struct SharingCounts {
     long long solved = 0, received = 0, taken_over = 0, alone = 0;
   } counts_;

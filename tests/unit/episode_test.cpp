@@ -12,6 +12,7 @@
 #include "episode/problem.hpp"
 #include "episode/stepper.hpp"
 #include "sim/simulator.hpp"
+#include "util/period_estimate.hpp"
 
 namespace og {
 namespace {
@@ -372,6 +373,38 @@ TEST(Announcers, BoundedAndKnowsWhoComesBack) {
   EXPECT_TRUE(book.regained(key(5, 2)).empty());
   ASSERT_EQ(book.regained(key(7, 2)).size(), 1u);
   EXPECT_EQ(book.size(), 2u);
+}
+
+TEST(PeriodEstimate, APausedAgentDoesNotTakeThePauseForThePeriod) {
+  // states every 100 ms; the agent is stopped for 3 s and reads the next
+  // queued state then; afterwards it is slow and sees every second state
+  PeriodEstimate p;
+  double t = 0.0;
+  long long k = 0;
+  for (; k < 10; ++k, t += 100.0) p.observe(k, t);
+  EXPECT_NEAR(p.period_ms(), 100.0, 1e-9);
+  p.observe(k, t + 3000.0);  // the queued state, read after the pause
+  EXPECT_LE(p.period_ms(), PeriodEstimate::kMaxRise * 100.0);
+  EXPECT_LT(p.period_ms(), 130.0);  // a plain running mean gives 680
+  t += 3000.0;
+  // skipping states: two steps per 200 ms is still 100 ms per step
+  for (int i = 0; i < 20; ++i) {
+    k += 2;
+    t += 200.0;
+    p.observe(k, t);
+  }
+  EXPECT_NEAR(p.period_ms(), 100.0, 1.0);
+  // a world that really slows to 400 ms per step is followed
+  for (int i = 0; i < 30; ++i) p.observe(++k, t += 400.0);
+  EXPECT_NEAR(p.period_ms(), 400.0, 5.0);
+  // older and repeated steps are ignored; a new episode starts again
+  const double before = p.period_ms();
+  p.observe(k - 5, t + 10.0);
+  p.observe(k, t + 10.0);
+  EXPECT_EQ(p.period_ms(), before);
+  p.restart();
+  p.observe(0, t + 50000.0);
+  EXPECT_EQ(p.period_ms(), before);
 }
 
 }  // namespace og
