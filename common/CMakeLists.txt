@@ -4,7 +4,8 @@
 
 # Concept headers are included as "concept/file.hpp" from this folder.
 
-# util/: field lists, order statistics, the portable normal generator (header only)
+# util/: field lists, order statistics, the portable normal generator, the log rate
+# limit, the state-period estimate (header only)
 add_library(og_util INTERFACE)
 target_include_directories(og_util INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 
