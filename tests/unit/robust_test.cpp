@@ -286,7 +286,8 @@ TEST(RobustOpinions, BestRivalBiasDerivativesMatchFiniteDifferences) {
 
 TEST(RobustThreeCars, EachCarTakesItsOwnBoothSafelyAndLive) {
   // with the standardised bias car 3 stays undecided between booths 2 and 3,
-  // slows in front of the row between them, and cars 1 and 2 share booth 1
+  // drifts up into booth 2's lane and takes it; car 2 is pushed to booth 1
+  // and car 1 follows car 3 through booth 2 (booths 2, 1, 2)
   const Scenario s = load("three_cars_robust.yaml");
   ASSERT_EQ(s.ginod.value_bias_form, ValueBiasForm::BestRival);
   ASSERT_EQ(s.steps, 200);
