@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "util/fields.hpp"
@@ -54,6 +55,22 @@ struct VehicleParams {
   }
   VehControl clip(const VehControl& u, const VehState& x, double dt) const {
     return u.cwiseMax(lower(x, dt)).cwiseMin(upper());
+  }
+
+  // How far sideways (m, along the side phi points to) a full-lock turn back
+  // to heading 0 takes the car from heading phi: (1 - cos phi) / kappa, with
+  // kappa = tan(delta_max) / L turning up (phi < 0) or -tan(delta_min) / L
+  // turning down. It is the path's shape, whatever the speed; infinite where
+  // the box cannot turn that way at all.
+  double turn_back_offset(double phi) const {
+    const double kappa =
+        phi > 0.0 ? -std::tan(delta_min) / wheelbase : std::tan(delta_max) / wheelbase;
+    if (phi == 0.0) return 0.0;
+    if (!(kappa > 0.0)) {
+      return phi > 0.0 ? std::numeric_limits<double>::infinity()
+                       : -std::numeric_limits<double>::infinity();
+    }
+    return phi > 0.0 ? (1.0 - std::cos(phi)) / kappa : -(1.0 - std::cos(phi)) / kappa;
   }
 
   template <class Self, class V>

@@ -62,6 +62,9 @@ struct SafetyConfig {
   double car_distance = 4.0;       // m to every other car
   double backup_heading_gain = 2.0;  // the backup steers delta = -gain * phi
   int grid = 11;                   // candidates per control axis when the plan fails the check
+  // the road check also counts the room a full-lock turn back to heading 0
+  // needs from the horizon's last state (false: the horizon's states only)
+  bool turn_room = true;
 };
 
 // The robust model's booth reachability (planning/reachability.hpp).
@@ -125,6 +128,11 @@ struct PlannerConfig {
     v({"safety_grid", "safety check: candidate controls per axis when the plan fails",
        between(2, 51)},
       s.safety.grid);
+    v({"safety_turn_room",
+       "robust: the safety check's road margin also counts the room a full-lock turn back along "
+       "the road needs from the horizon's last state (a slow car's 5 s cover little of it); "
+       "false = the horizon's states only"},
+      s.safety.turn_room);
     v({"commit",
        "robust: near the station plan with the subgame of everyone's most likely option only, "
        "not the opinion-weighted mixture; false = the authors' mixture throughout"},

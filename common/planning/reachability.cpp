@@ -10,13 +10,10 @@ namespace {
 
 // The steering that drives the quickest lane change: e is the lane's offset
 // from the car, phi its heading. Turning back from phi at full lock moves the
-// car (1 - cos phi) / kappa further along its heading's side; once that
+// car turn_back_offset(phi) further along its heading's side; once that
 // covers the offset the car steers back, so it arrives level with the lane.
 double lane_change_steer(const VehicleParams& p, double e, double phi, double v, double dt) {
-  const double k_up = std::tan(p.delta_max) / p.wheelbase;     // curvature at delta_max
-  const double k_down = -std::tan(p.delta_min) / p.wheelbase;  // at delta_min, > 0
-  const double back = phi > 0.0 ? (1.0 - std::cos(phi)) / k_down
-                                : -(1.0 - std::cos(phi)) / k_up;
+  const double back = p.turn_back_offset(phi);
   const double left = e - back;  // offset still to cover once level again
   constexpr double kLevel = 0.05;  // m: close enough to straighten proportionally
   if (left > kLevel) return p.delta_max;

@@ -44,6 +44,14 @@ SafetyFilter::Margins SafetyFilter::margin_with(int ego, const JointState& x,
       m.car = std::min(m.car, d - cfg_.car_distance);
     }
   }
+  if (cfg_.turn_room) {
+    // the horizon ends somewhere; from there on the car still needs the room
+    // of a full-lock turn back along the road (a slow car covers little of
+    // that turn within the horizon, and stopped pointing off the road it can
+    // never leave without leaving the road)
+    const double y = e(PY) + p.turn_back_offset(e(PHI));
+    m.road = std::min({m.road, y - y_min_, y_max_ - y});
+  }
   return m;
 }
 

@@ -2,7 +2,9 @@
 // a control is accepted when, applied for one step and followed by a backup
 // manoeuvre over a short horizon (braking hard, or holding the speed and
 // turning back along the road, whichever keeps more room), the car stays out
-// of the station's circles, on the road and away from the other cars
+// of the station's circles, on the road (with safety_turn_room: still with
+// the room to turn back along it at full lock once the horizon ends) and
+// away from the other cars
 // (predicted at constant speed and heading). Otherwise the nearest control of a grid over the box
 // (in the planner's W metric) that passes is used; failing that, the nearest
 // that passes with the road margin used up (to the soft edges themselves: a

@@ -638,6 +638,58 @@ TEST(SafetyFilter, ACarStoppedAtTheEdgeTurnedTowardItDrivesOn) {
   EXPECT_LT(std::abs(x(PHI)), 0.05);  // and turned back along it
 }
 
+TEST(VehicleParams, TurnBackOffsetIsTheFullLockArcsSidewaysExtent) {
+  // from heading phi, full lock back to heading 0: the Euler path at a small
+  // step ends (1 - cos phi) L / tan(delta) sideways, whatever the speed
+  const VehicleParams p;
+  for (double phi : {-0.45, -0.2, 0.1, 0.3}) {
+    for (double v : {0.5, 3.0}) {
+      VehState s(0.0, 0.0, phi, v);
+      const double delta = phi < 0.0 ? p.delta_max : p.delta_min;
+      for (int k = 0; k < 100000 && s(PHI) * phi > 0.0; ++k) {
+        s = vehicle_step(p, s, VehControl(0.0, delta), 0.001);
+      }
+      EXPECT_NEAR(s(PY), p.turn_back_offset(phi), 2e-3) << "phi " << phi << " v " << v;
+    }
+  }
+  EXPECT_EQ(p.turn_back_offset(0.0), 0.0);
+  VehicleParams only_left = p;
+  only_left.delta_min = 0.0;  // cannot turn down: turning back from phi > 0 is impossible
+  EXPECT_EQ(only_left.turn_back_offset(0.2), std::numeric_limits<double>::infinity());
+}
+
+TEST(SafetyFilter, ASlowCarKeepsTheRoomToTurnBackAlongTheRoad) {
+  // 0.6 m/s, 2.1 m above the lower edge, heading 0.3 rad down toward it, and
+  // the planner keeps steering down. Within the 5 s horizon the car covers 3
+  // m, too little to see that turning back takes 1.3 m sideways at full lock
+  // (30 m radius): checking the horizon's states only, the filter lets it
+  // steer on until it points off the road at the edge, where no forward
+  // motion stays on the road (the random start behind this test stopped so,
+  // for good). With safety_turn_room the turn's room is kept from the start.
+  const std::vector<VehicleParams> vp(1);
+  const VehControl down(0.0, -0.1), w(5.0, 5.0);
+  for (bool room : {true, false}) {
+    SafetyConfig cfg;
+    cfg.turn_room = room;
+    const SafetyFilter f(cfg, {}, -1.5, 8.5, vp, 0.2);
+    JointState x(4);
+    x << 30.0, 0.6, -0.3, 0.6;
+    double lowest = x(PY);
+    for (int k = 0; k < 150; ++k) {
+      x = joint_step(vp, x, f.filter(0, x, down, w).u, 0.2);
+      lowest = std::min(lowest, x(PY));
+    }
+    // the lowest the car can still keep to from where it ends
+    const double end_room = x(PY) + vp[0].turn_back_offset(x(PHI)) - -1.5;
+    if (room) {
+      EXPECT_GE(lowest, -1.5 + cfg.road_margin - 0.05);
+      EXPECT_GE(end_room, cfg.road_margin - 0.05);
+    } else {
+      EXPECT_LT(end_room, 0.0);  // it cannot leave without leaving the road
+    }
+  }
+}
+
 TEST(Commit, NearTheStationTheNominalSubgameAlone) {
   Scenario s = load("e1_homogeneous.yaml");
   s.planner.commit = true;

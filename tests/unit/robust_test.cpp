@@ -11,6 +11,8 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "episode/problem.hpp"
 #include "opinion/ginod.hpp"
@@ -173,6 +175,17 @@ double lowest_speed(const EpisodeRecord& r) {
   return v;
 }
 
+// One car of a two-option random start: where it starts, how it plans,
+// its booth weights and initial opinions.
+void set_car(VehicleSpec& c, const VehState& x0, Policy policy, double w1, double w2,
+             std::vector<double> z0) {
+  c.x0 = x0;
+  c.policy = policy;
+  c.options[0].weight = w1;
+  c.options[1].weight = w2;
+  c.z0 = std::move(z0);
+}
+
 TEST(RobustE2, ACarBrakingAtAStandstillDoesNotReverse) {
   // vehicle.no_reverse: car 1 starts almost at rest (0.25 m/s) with car 2
   // closing from behind at 6 m/s in the lane above. Car 1's planner brakes;
@@ -181,16 +194,9 @@ TEST(RobustE2, ACarBrakingAtAStandstillDoesNotReverse) {
   // and both cars then ended stopped). With no_reverse the car stops, lets
   // car 2 by and drives on.
   Scenario s = load("e2_heterogeneous_robust.yaml");
-  s.vehicles[0].x0 = VehState(22.947, 5.308, 0.0, 0.247);
-  s.vehicles[0].policy = Policy::L1;
-  s.vehicles[0].options[0].weight = 47.8;
-  s.vehicles[0].options[1].weight = 50.3;
-  s.vehicles[0].z0 = {0.0, 0.0};
-  s.vehicles[1].x0 = VehState(4.361, 7.457, 0.0, 5.988);
-  s.vehicles[1].policy = Policy::L0;
-  s.vehicles[1].options[0].weight = 63.4;
-  s.vehicles[1].options[1].weight = 40.1;
-  s.vehicles[1].z0 = {-1.353, 0.944};
+  set_car(s.vehicles[0], VehState(22.947, 5.308, 0.0, 0.247), Policy::L1, 47.8, 50.3, {0.0, 0.0});
+  set_car(s.vehicles[1], VehState(4.361, 7.457, 0.0, 5.988), Policy::L0, 63.4, 40.1,
+          {-1.353, 0.944});
   ASSERT_TRUE(s.vehicles[0].dynamics.no_reverse);  // the robust default
   const EpisodeResult on = Simulator(s).run();
   EXPECT_GE(lowest_speed(on.record), 0.0);
@@ -198,6 +204,27 @@ TEST(RobustE2, ACarBrakingAtAStandstillDoesNotReverse) {
   for (VehicleSpec& c : s.vehicles) c.dynamics.no_reverse = false;
   const EpisodeResult off = Simulator(s).run();
   EXPECT_LT(lowest_speed(off.record), -1.0);
+}
+
+TEST(RobustE2, ASlowCarThatTurnedSteeplyTowardTheEdgeStillGetsThrough) {
+  // planner.safety_turn_room, from one of 30 random slow starts: both cars
+  // start at 0.1-0.6 m/s and head for booth 2. Car 1 comes down across the
+  // road behind car 2 at up to 0.49 rad, slows, and within 5 s at its speed
+  // never sees that straightening out takes another 2 m sideways. Checking
+  // the horizon's states only, it stops at the lower edge pointing 0.37 rad
+  // off the road, for good; keeping the room to turn back, it gets through.
+  Scenario s = load("e2_heterogeneous_robust.yaml");
+  set_car(s.vehicles[0], VehState(8.997, 4.966, 0.088, 0.612), Policy::L1, 26.3, 68.6,
+          {1.246, 0.0});
+  set_car(s.vehicles[1], VehState(15.749, 2.724, -0.056, 0.122), Policy::L0, 28.6, 59.6,
+          {1.224, -1.97});
+  ASSERT_TRUE(s.planner.safety.turn_room);  // the robust default
+  const EpisodeResult on = Simulator(s).run();
+  expect_safe_and_live(on.summary, "safety_turn_room on");
+  s.planner.safety.turn_room = false;
+  const EpisodeResult off = Simulator(s).run();
+  EXPECT_FALSE(off.summary.passed_all);
+  EXPECT_FALSE(off.summary.vehicles[0].passed);
 }
 
 TEST(RobustE2, SteeringDoesNotChatterWhereThePaperModelDoes) {
