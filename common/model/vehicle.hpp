@@ -73,6 +73,21 @@ struct VehicleParams {
     return phi > 0.0 ? (1.0 - std::cos(phi)) / kappa : -(1.0 - std::cos(phi)) / kappa;
   }
 
+  // The steering of the quickest lane change toward a lane `offset` metres
+  // to the side (positive: up) at heading phi and speed v: full lock toward
+  // the lane until turning back at full lock (turn_back_offset) covers what
+  // is left, then full lock back, so that the car arrives level with the
+  // lane; within 5 cm of that switching curve it takes out this step's
+  // heading instead.
+  double lane_change_steer(double offset, double phi, double v, double dt) const {
+    const double left = offset - turn_back_offset(phi);  // still to cover once level
+    constexpr double kLevel = 0.05;
+    if (left > kLevel) return delta_max;
+    if (left < -kLevel) return delta_min;
+    const double delta = std::atan(-phi * wheelbase / std::max(v * dt, 1e-9));
+    return std::clamp(delta, delta_min, delta_max);
+  }
+
   template <class Self, class V>
   static void fields(Self& s, V& v) {
     v({"wheelbase", "wheelbase L (m)", positive(50.0)}, s.wheelbase);

@@ -65,6 +65,9 @@ struct SafetyConfig {
   // the road check also counts the room a full-lock turn back to heading 0
   // needs from the horizon's last state (false: the horizon's states only)
   bool turn_room = true;
+  // the backup may also change to the nearest of the car's booth lanes (the
+  // quickest lane change), not only turn back to heading 0
+  bool lane_backup = true;
 };
 
 // The robust model's booth reachability (planning/reachability.hpp).
@@ -133,6 +136,12 @@ struct PlannerConfig {
        "the road needs from the horizon's last state (a slow car's 5 s cover little of it); "
        "false = the horizon's states only"},
       s.safety.turn_room);
+    v({"safety_lane_backup",
+       "robust: the safety check's backups also include holding the speed and changing to the "
+       "nearest of the car's booth lanes as quickly as the steering allows (a car in the station "
+       "a little off its lane cannot pass the next circle by turning back to heading 0); false = "
+       "braking and turning back to heading 0 only"},
+      s.safety.lane_backup);
     v({"commit",
        "robust: near the station plan with the subgame of everyone's most likely option only, "
        "not the opinion-weighted mixture; false = the authors' mixture throughout"},

@@ -94,6 +94,12 @@ int QmdpPlanner::nominal_combo(int ego, const Eigen::VectorXd& z,
   return layout_.combo_index(l);
 }
 
+double QmdpPlanner::heading_lane(int ego, const PlanningInput& in) const {
+  if (s_.option_lanes.empty()) return SafetyFilter::kNoLane;
+  const int l = layout_.combo(nominal_combo(ego, in.z, in.reachable))[ego];
+  return s_.option_lanes[ego][l];
+}
+
 OptionMask QmdpPlanner::reachable(const JointState& x) const {
   // (no lanes given: a planner set up by hand, outside a scenario)
   if (!s_.planner.reach.enabled || s_.option_lanes.empty() || !x.allFinite()) {
@@ -383,8 +389,8 @@ PlanResult QmdpPlanner::plan(int ego, Policy policy, const PlanningInput& in) co
     if (!r.fallback && r.u.allFinite()) {
       r.u = s_.vehicles[ego].clip(r.u, xe, s_.dt);
       if (s_.planner.safety.enabled) {
-        const SafetyFilter::Result f =
-            safety_.filter(ego, in.x, r.u, VehControl(s_.planner.w_a, s_.planner.w_delta));
+        const SafetyFilter::Result f = safety_.filter(
+            ego, in.x, r.u, VehControl(s_.planner.w_a, s_.planner.w_delta), heading_lane(ego, in));
         r.u = f.u;
         r.filtered = f.changed;
       }

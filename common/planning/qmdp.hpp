@@ -85,6 +85,10 @@ class QmdpPlanner {
   // the nominal subgame.
   bool committed(int ego, const JointState& x) const;
 
+  // The y of the booth lane of the ego's option in the nominal subgame: the
+  // lane the safety filter's lane backup steers for (NaN without lanes).
+  double heading_lane(int ego, const PlanningInput& in) const;
+
   // The subgame whose controls are the ego's nominal ubar: everyone's most
   // likely option (ties to the lowest index) among the options `reachable`
   // allows (empty: all); with options.swap_nominal_index, two players with

@@ -6,25 +6,6 @@
 
 namespace og {
 
-namespace {
-
-// The steering that drives the quickest lane change: e is the lane's offset
-// from the car, phi its heading. Turning back from phi at full lock moves the
-// car turn_back_offset(phi) further along its heading's side; once that
-// covers the offset the car steers back, so it arrives level with the lane.
-double lane_change_steer(const VehicleParams& p, double e, double phi, double v, double dt) {
-  const double back = p.turn_back_offset(phi);
-  const double left = e - back;  // offset still to cover once level again
-  constexpr double kLevel = 0.05;  // m: close enough to straighten proportionally
-  if (left > kLevel) return p.delta_max;
-  if (left < -kLevel) return p.delta_min;
-  // on the switching curve: take out this step's heading
-  const double delta = std::atan(-phi * p.wheelbase / std::max(v * dt, 1e-9));
-  return std::clamp(delta, p.delta_min, p.delta_max);
-}
-
-}  // namespace
-
 bool lane_reachable(const VehicleParams& p, const VehState& x, double lane_y,
                     const std::vector<Circle>& circles, const ReachConfig& cfg, double margin,
                     double dt) {
@@ -38,7 +19,7 @@ bool lane_reachable(const VehicleParams& p, const VehState& x, double lane_y,
   const int max_steps = 10000;
   for (int k = 0; k < max_steps && s(PX) <= x_end; ++k) {
     if (circles_margin(circles, s(PX), s(PY), cfg.clearance) < 0.0) return false;
-    const double delta = lane_change_steer(p, lane_y - s(PY), s(PHI), s(V), dt);
+    const double delta = p.lane_change_steer(lane_y - s(PY), s(PHI), s(V), dt);
     s = vehicle_step(p, s, VehControl(0.0, delta), dt);
     if (std::abs(s(PHI)) > 1.5) return false;  // turned across the road: no lane change
   }

@@ -12,13 +12,14 @@ SafetyFilter::SafetyFilter(const SafetyConfig& cfg, std::vector<Circle> circles,
     : cfg_(cfg), circles_(std::move(circles)), y_min_(road_y_min), y_max_(road_y_max),
       vehicles_(std::move(vehicles)), dt_(dt) {}
 
-double SafetyFilter::margin(int ego, const JointState& x, const VehControl& u) const {
-  return std::max(margin_with(ego, x, u, true).strict(cfg_.road_margin),
-                  margin_with(ego, x, u, false).strict(cfg_.road_margin));
+double SafetyFilter::margin(int ego, const JointState& x, const VehControl& u,
+                            double lane) const {
+  return check(ego, x, u, lane).moving_or_brake;
 }
 
 SafetyFilter::Margins SafetyFilter::margin_with(int ego, const JointState& x,
-                                                const VehControl& u, bool brake) const {
+                                                const VehControl& u, Backup backup,
+                                                double lane) const {
   const int n = vehicle_count(x);
   const VehicleParams& p = vehicles_[ego];
   VehState e = x.segment<kNx>(kNx * ego);
@@ -26,8 +27,11 @@ SafetyFilter::Margins SafetyFilter::margin_with(int ego, const JointState& x,
   Margins m;
   for (int k = 0; k < cfg_.horizon; ++k) {
     VehControl uk = u;
-    if (k > 0) {
-      const double a = brake ? std::max(p.a_min, -std::max(e(V), 0.0) / dt_) : 0.0;
+    if (k > 0 && backup == Backup::Lane) {
+      uk = p.clip(VehControl(0.0, p.lane_change_steer(lane - e(PY), e(PHI), e(V), dt_)));
+    } else if (k > 0) {
+      const double a =
+          backup == Backup::Brake ? std::max(p.a_min, -std::max(e(V), 0.0) / dt_) : 0.0;
       uk = p.clip(VehControl(a, -cfg_.backup_heading_gain * e(PHI)));
     }
     e = vehicle_step(p, e, uk, dt_);
@@ -55,19 +59,35 @@ SafetyFilter::Margins SafetyFilter::margin_with(int ego, const JointState& x,
   return m;
 }
 
+SafetyFilter::Check SafetyFilter::check(int ego, const JointState& x, const VehControl& u,
+                                        double lane) const {
+  const double rm = cfg_.road_margin;
+  const Margins t = margin_with(ego, x, u, Backup::Turn, lane);
+  const Margins b = margin_with(ego, x, u, Backup::Brake, lane);
+  Check c{t.strict(rm), t.strict(0.0), b.strict(rm), std::max(rank(t, rm), rank(b, rm)), 0.0};
+  if (cfg_.lane_backup && std::isfinite(lane)) {
+    const Margins l = margin_with(ego, x, u, Backup::Lane, lane);
+    c.moving = std::max(c.moving, l.strict(rm));
+    c.moving_edge = std::max(c.moving_edge, l.strict(0.0));
+    c.rank = std::max(c.rank, rank(l, rm));
+  }
+  c.moving_or_brake = std::max(c.moving, c.brake);
+  return c;
+}
+
 SafetyFilter::Result SafetyFilter::filter(int ego, const JointState& x,
                                           const VehControl& u_desired,
-                                          const VehControl& w) const {
+                                          const VehControl& w, double lane) const {
   // Three tiers: a control after which the car can keep its speed and turn
-  // back along the road keeps it moving; failing that, one that does so using
-  // the road margin (up to the soft edge itself: a car stopped close to the
-  // edge and turned toward it could otherwise only ever brake); one after
-  // which only braking is safe comes third (it may stop the car); none safe:
-  // the one least deep into the circles and the road margin, then the one
-  // with the largest margin (rank()).
-  const double rm = cfg_.road_margin;
-  const Margins turn = margin_with(ego, x, u_desired, false);
-  if (turn.strict(rm) >= 0.0) return Result{u_desired, false, turn.strict(rm)};
+  // back along the road (or, with the lane backup, change to a booth lane)
+  // keeps it moving; failing that, one that does so using the road margin
+  // (up to the soft edge itself: a car stopped close to the edge and turned
+  // toward it could otherwise only ever brake); one after which only braking
+  // is safe comes third (it may stop the car); none safe: the one least deep
+  // into the circles and the road margin, then the one with the largest
+  // margin (rank()).
+  const Check want = check(ego, x, u_desired, lane);
+  if (want.moving >= 0.0) return Result{u_desired, false, want.moving};
   const VehicleParams& p = vehicles_[ego];
   const double v0 = x(kNx * ego + V);
   // the grid spans the box at the car's state (vehicle.no_reverse)
@@ -75,19 +95,17 @@ SafetyFilter::Result SafetyFilter::filter(int ego, const JointState& x,
   const int na = std::max(cfg_.grid, 2), nd = std::max(cfg_.grid, 2);
   double best_turn = std::numeric_limits<double>::infinity();
   double best_edge = best_turn, best_brake = best_turn;
-  Result by_turn{u_desired, true, turn.strict(rm)}, by_edge = by_turn, by_brake = by_turn,
+  Result by_turn{u_desired, true, want.moving}, by_edge = by_turn, by_brake = by_turn,
       by_margin = by_turn;
-  if (turn.strict(0.0) >= 0.0) {
-    by_edge = Result{u_desired, true, turn.strict(0.0)};
+  if (want.moving_edge >= 0.0) {
+    by_edge = Result{u_desired, true, want.moving_edge};
     best_edge = 0.0;
   }
-  const Margins brake_m = margin_with(ego, x, u_desired, true);
-  const double brake = brake_m.strict(rm);
-  if (brake >= 0.0) {
-    by_brake = Result{u_desired, false, brake};
+  if (want.brake >= 0.0) {
+    by_brake = Result{u_desired, false, want.brake};
     best_brake = 0.0;
   }
-  std::pair<double, double> best_rank = std::max(rank(turn, rm), rank(brake_m, rm));
+  std::pair<double, double> best_rank = want.rank;
   by_margin.margin = best_rank.second;
   // the grid over the box, and the desired control's own values on each axis
   for (int ia = 0; ia <= na; ++ia) {
@@ -97,13 +115,13 @@ SafetyFilter::Result SafetyFilter::filter(int ego, const JointState& x,
           id < nd ? p.delta_min + (p.delta_max - p.delta_min) * id / (nd - 1) : u_desired(STEER));
       const VehControl du = u - u_desired;
       const double dist = du.dot(w.cwiseProduct(du));
-      const Margins t = margin_with(ego, x, u, false);
+      const Check c = check(ego, x, u, lane);
       // a control that leaves the car standing, or sets it rolling backwards
       // (or faster backwards), does not keep it moving: standing or creeping
       // back at an edge is safe but never gets past the station
       const double v1 = v0 + u(ACC) * dt_;
       const bool forward = v1 > 0.0 || (v0 < 0.0 && v1 >= v0);
-      const double mt = forward ? t.strict(rm) : -1.0, me = forward ? t.strict(0.0) : -1.0;
+      const double mt = forward ? c.moving : -1.0, me = forward ? c.moving_edge : -1.0;
       if (mt >= 0.0 && dist < best_turn) {
         best_turn = dist;
         by_turn = Result{u, true, mt};
@@ -112,16 +130,13 @@ SafetyFilter::Result SafetyFilter::filter(int ego, const JointState& x,
         best_edge = dist;
         by_edge = Result{u, true, me};
       }
-      const Margins b = margin_with(ego, x, u, true);
-      const double mb = b.strict(rm);
-      if (mb >= 0.0 && dist < best_brake) {
+      if (c.brake >= 0.0 && dist < best_brake) {
         best_brake = dist;
-        by_brake = Result{u, true, mb};
+        by_brake = Result{u, true, c.brake};
       }
-      const std::pair<double, double> rk = std::max(rank(t, rm), rank(b, rm));
-      if (rk > best_rank) {
-        best_rank = rk;
-        by_margin = Result{u, true, rk.second};
+      if (c.rank > best_rank) {
+        best_rank = c.rank;
+        by_margin = Result{u, true, c.rank.second};
       }
     }
   }

@@ -1,7 +1,9 @@
 // The robust model's safety layer on the QMDP control (planner.safety_filter):
 // a control is accepted when, applied for one step and followed by a backup
-// manoeuvre over a short horizon (braking hard, or holding the speed and
-// turning back along the road, whichever keeps more room), the car stays out
+// manoeuvre over a short horizon (braking hard, holding the speed and
+// turning back along the road, or with safety_lane_backup holding the speed
+// and changing to the lane of the booth it is heading for; whichever keeps
+// more room), the car stays out
 // of the station's circles, on the road (with safety_turn_room: still with
 // the room to turn back along it at full lock once the horizon ends) and
 // away from the other cars
@@ -34,9 +36,15 @@ class SafetyFilter {
   SafetyFilter(const SafetyConfig& cfg, std::vector<Circle> circles, double road_y_min,
                double road_y_max, std::vector<VehicleParams> vehicles, double dt);
 
+  // lane: the y of the booth lane the car is heading for, the target of the
+  // lane backup (safety_lane_backup); NaN: no lane backup.
+  static constexpr double kNoLane = std::numeric_limits<double>::quiet_NaN();
+
   // The worst margin (m; >= 0: safe) of control u for vehicle ego at x: over
-  // the horizon, min of circle, road and car margins.
-  double margin(int ego, const JointState& x, const VehControl& u) const;
+  // the horizon, min of circle, road and car margins, after the backup that
+  // keeps the most.
+  double margin(int ego, const JointState& x, const VehControl& u,
+                double lane = kNoLane) const;
 
   struct Result {
     VehControl u;
@@ -44,8 +52,8 @@ class SafetyFilter {
     double margin = 0.0;    // of the control returned
   };
   // The control closest to u_desired (weights w on (a, delta)) that passes.
-  Result filter(int ego, const JointState& x, const VehControl& u_desired,
-                const VehControl& w) const;
+  Result filter(int ego, const JointState& x, const VehControl& u_desired, const VehControl& w,
+                double lane = kNoLane) const;
 
  private:
   // The worst margins over the horizon: to the soft road edges themselves,
@@ -67,7 +75,22 @@ class SafetyFilter {
   static std::pair<double, double> rank(const Margins& m, double road_margin) {
     return {std::min(m.fixed(road_margin), 0.0), m.strict(road_margin)};
   }
-  Margins margin_with(int ego, const JointState& x, const VehControl& u, bool brake) const;
+  // The backups after the control's step: braking hard while turning back
+  // to heading 0; holding the speed and turning back to heading 0; holding
+  // the speed and changing to the lane the car is heading for as quickly as
+  // the steering box allows.
+  enum class Backup { Brake, Turn, Lane };
+  Margins margin_with(int ego, const JointState& x, const VehControl& u, Backup b,
+                      double lane) const;
+  // What the filter needs of one control: the best of the backups that keep
+  // the car moving (turning, or to a lane), with the road margin and without
+  // it; the braking backup; and the rank where none passes.
+  struct Check {
+    double moving = 0.0, moving_edge = 0.0, brake = 0.0;
+    std::pair<double, double> rank;
+    double moving_or_brake = 0.0;  // the best with the road margin
+  };
+  Check check(int ego, const JointState& x, const VehControl& u, double lane) const;
 
   SafetyConfig cfg_;
   std::vector<Circle> circles_;

@@ -690,6 +690,39 @@ TEST(SafetyFilter, ASlowCarKeepsTheRoomToTurnBackAlongTheRoad) {
   }
 }
 
+TEST(SafetyFilter, ACarBelowItsLaneBeforeTheStationChangesIntoIt) {
+  // 10 m before the first circle, 0.6 m below the upper booth lane (the lane
+  // lies on the circles' tops), level, and the planner wants to keep
+  // straight. Turning back to heading 0 keeps the car at y = 6.4, into the
+  // first circle, and one step of steering changes that by millimetres: only
+  // braking passes, and the car stops in front of the station. With
+  // safety_lane_backup the check may also change to the lane, so the car
+  // keeps going and the filter turns it up past the circles in time.
+  std::vector<Circle> circles;
+  for (int k = 0; k < 9; ++k) circles.push_back({50.0 + 3.5 * k, 3.5, 3.5});
+  const std::vector<VehicleParams> vp(1);
+  const VehControl straight(0.0, 0.0), w(5.0, 5.0);
+  for (bool lane : {true, false}) {
+    SafetyConfig cfg;
+    cfg.lane_backup = lane;
+    const SafetyFilter f(cfg, circles, -1.5, 8.5, vp, 0.2);
+    JointState x(4);
+    x << 36.5, 6.4, 0.0, 2.0;
+    double deepest = -1e9;
+    for (int k = 0; k < 150; ++k) {
+      x = joint_step(vp, x, f.filter(0, x, straight, w, 7.0).u, 0.2);
+      deepest = std::max(deepest, -circles_margin(circles, x(PX), x(PY), 0.0));
+    }
+    if (lane) {
+      EXPECT_GT(x(PX), 85.0);  // through the station
+      EXPECT_LE(deepest, -cfg.circle_clearance + 1e-9);
+      EXPECT_LE(x(PY), 8.5 - cfg.road_margin + 1e-9);  // and on the road
+    } else {
+      EXPECT_LT(x(PX), 50.0);  // stopped in front of it
+    }
+  }
+}
+
 TEST(Commit, NearTheStationTheNominalSubgameAlone) {
   Scenario s = load("e1_homogeneous.yaml");
   s.planner.commit = true;

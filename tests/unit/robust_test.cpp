@@ -227,6 +227,28 @@ TEST(RobustE2, ASlowCarThatTurnedSteeplyTowardTheEdgeStillGetsThrough) {
   EXPECT_FALSE(off.summary.vehicles[0].passed);
 }
 
+TEST(RobustE2, ACarThatComesDownIntoItsLaneLateStillGetsThrough) {
+  // planner.safety_lane_backup, from one of 40 random starts (x up to 40,
+  // heading up to 0.3 rad, 0-6 m/s): car 2 crosses up to booth 1 at 5.6 m/s, overshoots toward the
+  // upper edge and comes down into the lane only at the first circle. Its
+  // backup, turning back to heading 0, would leave it 0.25 m below the lane,
+  // into the next circle, so the filter brakes it to a standstill in the
+  // station, and car 1 stops behind it. Changing to the lane as a backup,
+  // both get through.
+  Scenario s = load("e2_heterogeneous_robust.yaml");
+  set_car(s.vehicles[0], VehState(3.033, 6.97, -0.195, 1.707), Policy::L1, 30.5, 29.2,
+          {0.0, -1.582});
+  set_car(s.vehicles[1], VehState(8.879, 0.831, 0.192, 5.642), Policy::L1, 56.5, 26.0,
+          {0.0, 0.0});
+  ASSERT_TRUE(s.planner.safety.lane_backup);  // the robust default
+  const EpisodeResult on = Simulator(s).run();
+  expect_safe_and_live(on.summary, "safety_lane_backup on");
+  s.planner.safety.lane_backup = false;
+  const EpisodeResult off = Simulator(s).run();
+  EXPECT_FALSE(off.summary.vehicles[1].passed);
+  EXPECT_FALSE(off.summary.vehicles[0].passed);
+}
+
 TEST(RobustE2, SteeringDoesNotChatterWhereThePaperModelDoes) {
   // the paper model's period-2 opinions drive the steering from bound to
   // bound; the robust model's integrated opinions do not
