@@ -135,31 +135,58 @@ TEST(RobustE2, RandomStartsWithRandomWeightsAndOpinionsAreSafeAndLive) {
   }
 }
 
-TEST(RobustE2, StartsAnywhereWithAnyHeadingSpeedPolicyAndPreferenceAreSafeAndLive) {
-  // Wider than the tests above: each car anywhere across the road (not on a
-  // side of its own), x in [0, 30], heading within +-0.1 rad, speed in
-  // [1.5, 4.5] m/s, L0 or L1, booth weights in [20, 70], and for each option
-  // a formed initial opinion in [-2, 2] or a neutral one; the cars at least
-  // 4 m apart (the safety filter's car distance).
-  const Scenario base = load("e2_heterogeneous_robust.yaml");
-  const Geometry& g = base.geometry;
-  std::mt19937_64 gen(20261217);
+// Every car anywhere across the road (not on a side of its own), x in
+// [0, 30], heading within +-0.1 rad, speed in [1.5, 4.5] m/s, L0 or L1,
+// booth weights in [20, 70], and for each option a formed initial opinion in
+// [-2, 2] or a neutral one; every two cars at least 4 m apart (the safety
+// filter's car distance). Returns the draws, for the failure messages.
+std::string random_anywhere(Scenario& s, std::mt19937_64& gen) {
+  const Geometry& g = s.geometry;
   std::uniform_real_distribution<double> x(0.0, 30.0), y(g.road_y_min + 0.5, g.road_y_max - 0.5),
       phi(-0.1, 0.1), v(1.5, 4.5), weight(20.0, 70.0), opinion(-2.0, 2.0), coin(0.0, 1.0);
+  auto too_close = [&] {
+    for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
+      for (std::size_t j = i + 1; j < s.vehicles.size(); ++j) {
+        const VehState &a = s.vehicles[i].x0, &b = s.vehicles[j].x0;
+        if (std::hypot(a(PX) - b(PX), a(PY) - b(PY)) < 4.0) return true;
+      }
+    }
+    return false;
+  };
+  do {
+    for (VehicleSpec& c : s.vehicles) c.x0 = VehState(x(gen), y(gen), phi(gen), v(gen));
+  } while (too_close());
+  std::string what;
+  for (VehicleSpec& c : s.vehicles) {
+    c.policy = coin(gen) < 0.5 ? Policy::L0 : Policy::L1;
+    for (OptionSpec& o : c.options) o.weight = weight(gen);
+    for (double& z : c.z0) z = coin(gen) < 0.5 ? opinion(gen) : 0.0;
+    what += std::string(" ") + (c.policy == Policy::L1 ? "L1" : "L0") + " weights";
+    for (const OptionSpec& o : c.options) what += " " + std::to_string(o.weight);
+  }
+  return what;
+}
+
+TEST(RobustE2, StartsAnywhereWithAnyHeadingSpeedPolicyAndPreferenceAreSafeAndLive) {
+  // wider than the tests above: random_anywhere's starts
+  const Scenario base = load("e2_heterogeneous_robust.yaml");
+  std::mt19937_64 gen(20261217);
   for (int k = 0; k < 10; ++k) {
     Scenario s = base;
-    do {
-      for (VehicleSpec& c : s.vehicles) c.x0 = VehState(x(gen), y(gen), phi(gen), v(gen));
-    } while (std::hypot(s.vehicles[0].x0(PX) - s.vehicles[1].x0(PX),
-                        s.vehicles[0].x0(PY) - s.vehicles[1].x0(PY)) < 4.0);
-    std::string what = "start " + std::to_string(k) + ":";
-    for (VehicleSpec& c : s.vehicles) {
-      c.policy = coin(gen) < 0.5 ? Policy::L0 : Policy::L1;
-      for (OptionSpec& o : c.options) o.weight = weight(gen);
-      for (double& z : c.z0) z = coin(gen) < 0.5 ? opinion(gen) : 0.0;
-      what += std::string(" ") + (c.policy == Policy::L1 ? "L1" : "L0") + " weights";
-      for (const OptionSpec& o : c.options) what += " " + std::to_string(o.weight);
-    }
+    const std::string what = "start " + std::to_string(k) + ":" + random_anywhere(s, gen);
+    s.symmetry = SymmetryBreaking{static_cast<std::uint64_t>(k + 1), 1e-6};
+    const EpisodeResult r = Simulator(s).run();
+    expect_safe_and_live(r.summary, what + "; " + describe_start(s));
+  }
+}
+
+TEST(RobustThreeCars, StartsAnywhereWithAnyHeadingSpeedPolicyAndPreferenceAreSafeAndLive) {
+  // three cars and three booths, random_anywhere's starts
+  const Scenario base = load("three_cars_robust.yaml");
+  std::mt19937_64 gen(20261218);
+  for (int k = 0; k < 4; ++k) {
+    Scenario s = base;
+    const std::string what = "start " + std::to_string(k) + ":" + random_anywhere(s, gen);
     s.symmetry = SymmetryBreaking{static_cast<std::uint64_t>(k + 1), 1e-6};
     const EpisodeResult r = Simulator(s).run();
     expect_safe_and_live(r.summary, what + "; " + describe_start(s));
