@@ -65,8 +65,8 @@ struct SafetyConfig {
   // the road check also counts the room a full-lock turn back to heading 0
   // needs from the horizon's last state (false: the horizon's states only)
   bool turn_room = true;
-  // the backup may also change to the nearest of the car's booth lanes (the
-  // quickest lane change), not only turn back to heading 0
+  // the backup may also change to the lane of the booth the car is heading
+  // for (the quickest lane change), not only turn back to heading 0
   bool lane_backup = true;
 };
 
@@ -138,7 +138,7 @@ struct PlannerConfig {
       s.safety.turn_room);
     v({"safety_lane_backup",
        "robust: the safety check's backups also include holding the speed and changing to the "
-       "nearest of the car's booth lanes as quickly as the steering allows (a car in the station "
+       "lane of the booth the car is heading for as quickly as the steering allows (a car in the station "
        "a little off its lane cannot pass the next circle by turning back to heading 0); false = "
        "braking and turning back to heading 0 only"},
       s.safety.lane_backup);

@@ -14,7 +14,8 @@ SafetyFilter::SafetyFilter(const SafetyConfig& cfg, std::vector<Circle> circles,
 
 double SafetyFilter::margin(int ego, const JointState& x, const VehControl& u,
                             double lane) const {
-  return check(ego, x, u, lane).moving_or_brake;
+  const Check c = check(ego, x, u, lane);
+  return std::max(c.moving, c.brake);
 }
 
 SafetyFilter::Margins SafetyFilter::margin_with(int ego, const JointState& x,
@@ -64,14 +65,13 @@ SafetyFilter::Check SafetyFilter::check(int ego, const JointState& x, const VehC
   const double rm = cfg_.road_margin;
   const Margins t = margin_with(ego, x, u, Backup::Turn, lane);
   const Margins b = margin_with(ego, x, u, Backup::Brake, lane);
-  Check c{t.strict(rm), t.strict(0.0), b.strict(rm), std::max(rank(t, rm), rank(b, rm)), 0.0};
+  Check c{t.strict(rm), t.strict(0.0), b.strict(rm), std::max(rank(t, rm), rank(b, rm))};
   if (cfg_.lane_backup && std::isfinite(lane)) {
     const Margins l = margin_with(ego, x, u, Backup::Lane, lane);
     c.moving = std::max(c.moving, l.strict(rm));
     c.moving_edge = std::max(c.moving_edge, l.strict(0.0));
     c.rank = std::max(c.rank, rank(l, rm));
   }
-  c.moving_or_brake = std::max(c.moving, c.brake);
   return c;
 }
 

@@ -88,7 +88,6 @@ class SafetyFilter {
   struct Check {
     double moving = 0.0, moving_edge = 0.0, brake = 0.0;
     std::pair<double, double> rank;
-    double moving_or_brake = 0.0;  // the best with the road margin
   };
   Check check(int ego, const JointState& x, const VehControl& u, double lane) const;
 

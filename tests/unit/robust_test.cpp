@@ -167,11 +167,12 @@ std::string random_anywhere(Scenario& s, std::mt19937_64& gen) {
   return what;
 }
 
-TEST(RobustE2, StartsAnywhereWithAnyHeadingSpeedPolicyAndPreferenceAreSafeAndLive) {
-  // wider than the tests above: random_anywhere's starts
-  const Scenario base = load("e2_heterogeneous_robust.yaml");
-  std::mt19937_64 gen(20261217);
-  for (int k = 0; k < 10; ++k) {
+// `count` of random_anywhere's starts on `file`, each safe and live.
+void expect_random_anywhere_safe_and_live(const std::string& file, std::uint64_t seed,
+                                          int count) {
+  const Scenario base = load(file);
+  std::mt19937_64 gen(seed);
+  for (int k = 0; k < count; ++k) {
     Scenario s = base;
     const std::string what = "start " + std::to_string(k) + ":" + random_anywhere(s, gen);
     s.symmetry = SymmetryBreaking{static_cast<std::uint64_t>(k + 1), 1e-6};
@@ -180,17 +181,14 @@ TEST(RobustE2, StartsAnywhereWithAnyHeadingSpeedPolicyAndPreferenceAreSafeAndLiv
   }
 }
 
+TEST(RobustE2, StartsAnywhereWithAnyHeadingSpeedPolicyAndPreferenceAreSafeAndLive) {
+  // wider than the tests above: random_anywhere's starts
+  expect_random_anywhere_safe_and_live("e2_heterogeneous_robust.yaml", 20261217, 10);
+}
+
 TEST(RobustThreeCars, StartsAnywhereWithAnyHeadingSpeedPolicyAndPreferenceAreSafeAndLive) {
   // three cars and three booths, random_anywhere's starts
-  const Scenario base = load("three_cars_robust.yaml");
-  std::mt19937_64 gen(20261218);
-  for (int k = 0; k < 4; ++k) {
-    Scenario s = base;
-    const std::string what = "start " + std::to_string(k) + ":" + random_anywhere(s, gen);
-    s.symmetry = SymmetryBreaking{static_cast<std::uint64_t>(k + 1), 1e-6};
-    const EpisodeResult r = Simulator(s).run();
-    expect_safe_and_live(r.summary, what + "; " + describe_start(s));
-  }
+  expect_random_anywhere_safe_and_live("three_cars_robust.yaml", 20261218, 4);
 }
 
 double lowest_speed(const EpisodeRecord& r) {
