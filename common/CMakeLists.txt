@@ -45,10 +45,11 @@ target_compile_definitions(og_record PRIVATE OG_GNUPLOT="${GNUPLOT_EXECUTABLE}")
 
 # episode/: from a scenario to the planning objects and the initial state;
 # the transport-free episode core (physics, fallbacks, record) and the
-# opinion book a distributed agent keeps
+# opinion book a distributed agent keeps, and the agent's protocol without
+# transport (the agent core)
 add_library(og_episode episode/problem.cpp episode/stepper.cpp episode/opinion_book.cpp
-  episode/shared_solving.cpp)
-target_link_libraries(og_episode PUBLIC og_planning og_record og_scenario)
+  episode/shared_solving.cpp episode/agent_core.cpp)
+target_link_libraries(og_episode PUBLIC og_planning og_record og_scenario PRIVATE fmt::fmt)
 
 # sim/: the single-process receding-horizon simulator and the seed sweep
 add_library(og_sim_core sim/simulator.cpp sim/sweep.cpp)

@@ -40,20 +40,6 @@ void put_state(og_msgs::WorldState& m, const JointState& x) {
   }
 }
 
-JointState get_state(const og_msgs::WorldState& m, int n) {
-  if (static_cast<int>(m.vehicles().size()) != n) {
-    throw DdsError("world state has " + std::to_string(m.vehicles().size()) +
-                   " vehicles, the scenario " + std::to_string(n));
-  }
-  JointState x(kNx * n);
-  for (int i = 0; i < n; ++i) {
-    const og_msgs::VehicleState& v = m.vehicles()[i];
-    x.segment<kNx>(kNx * i) << v.px(), v.py(), v.phi(), v.v();
-  }
-  if (!x.allFinite()) throw DdsError("world state holds a non-finite number");
-  return x;
-}
-
 EndpointKey key_of(const eprosima::fastrtps::rtps::InstanceHandle_t& h) {
   EndpointKey k{};
   for (std::size_t i = 0; i < k.size(); ++i) k[i] = h.value[static_cast<unsigned>(i)];
@@ -96,6 +82,45 @@ OpinionMsg from_msg(const og_msgs::Opinion& o) {
   m.z = o.z();
   m.lambda = o.attention();
   m.poi = o.poi();
+  return m;
+}
+
+StateMsg from_msg(const og_msgs::WorldState& w) {
+  StateMsg m;
+  m.world_id = str(w.world_id());
+  m.episode = w.episode_id();
+  m.step = w.step();
+  m.dt = w.dt();
+  m.scenario_digest = str(w.scenario_digest());
+  m.x.reserve(kNx * w.vehicles().size());
+  for (const og_msgs::VehicleState& v : w.vehicles()) {
+    m.x.insert(m.x.end(), {v.px(), v.py(), v.phi(), v.v()});
+  }
+  m.slots.reserve(w.slots().size());
+  for (const og_msgs::VehicleSlot& sl : w.slots()) {
+    SlotMsg o;
+    o.agent_id = str(sl.agent_id());
+    std::copy_n(sl.agent_participant().begin(), sl.agent_participant().size(),
+                o.agent_participant.begin());
+    o.agent_present = sl.agent_present();
+    o.publishes_opinion = sl.publishes_opinion();
+    o.solves_subgames = sl.solves_subgames();
+    o.z = sl.z();
+    o.attention = sl.attention();
+    o.own_z = sl.own_z();
+    o.own_attention = sl.own_attention();
+    o.own_step = sl.own_step();
+    m.slots.push_back(std::move(o));
+  }
+  switch (w.status()) {
+    case og_msgs::STATUS_WAITING: m.status = EpisodeStatus::Waiting; break;
+    case og_msgs::STATUS_RUNNING: m.status = EpisodeStatus::Running; break;
+    case og_msgs::STATUS_FINISHED: m.status = EpisodeStatus::Finished; break;
+    case og_msgs::STATUS_ABORTED: m.status = EpisodeStatus::Aborted; break;
+    default: m.status = EpisodeStatus::Unknown; break;
+  }
+  m.status_reason = str(w.status_reason());
+  m.lockstep = w.lockstep();
   return m;
 }
 

@@ -18,8 +18,6 @@ const char* to_string(og_msgs::AgentKind k);
 
 // x_k of every vehicle, in scenario order.
 void put_state(og_msgs::WorldState& m, const JointState& x);
-// Throws DdsError unless the sample has n vehicles with finite entries.
-JointState get_state(const og_msgs::WorldState& m, int n);
 
 inline std::string str(const eprosima::fastrtps::fixed_string<64>& s) { return s.to_string(); }
 inline std::string str(const eprosima::fastrtps::fixed_string<32>& s) { return s.to_string(); }
@@ -32,6 +30,7 @@ EndpointKey key_of(const eprosima::fastrtps::rtps::InstanceHandle_t& h);
 AnnouncementMsg from_msg(const og_msgs::AgentAnnouncement& a);
 ControlMsg from_msg(const og_msgs::VehicleControl& c);
 OpinionMsg from_msg(const og_msgs::Opinion& o);
+StateMsg from_msg(const og_msgs::WorldState& w);
 og_msgs::VehicleControl to_msg(const ControlMsg& c);
 og_msgs::Opinion to_msg(const OpinionMsg& o);
 SolutionMsg from_msg(const og_msgs::SubgameSolution& s);

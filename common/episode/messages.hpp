@@ -46,6 +46,39 @@ struct AnnouncementMsg {
   bool solves_subgames = false;  // takes a share of the subgames (GiNOD agents only)
 };
 
+// The world's state of one step as an agent reads it (og/state): the ground
+// truth x_k, the episode's status, and per vehicle who drives it and the
+// opinion the world recorded for it.
+enum class EpisodeStatus { Waiting, Running, Finished, Aborted, Unknown };
+
+struct SlotMsg {
+  std::string agent_id;  // the registered agent ("" while none)
+  // the participant that announced agent_id, as the world's transport saw it
+  // (the first 12 bytes, same_participant(); zeros while none)
+  EndpointKey agent_participant{};
+  bool agent_present = false;  // registered and alive
+  bool publishes_opinion = false;
+  bool solves_subgames = false;
+  std::vector<double> z;  // z^i_k as recorded (empty if nobody spoke for the vehicle)
+  double attention = 0.0;
+  std::vector<double> own_z;  // the last opinion the vehicle's own agent published
+  double own_attention = 0.0;
+  long long own_step = 0;
+};
+
+struct StateMsg {
+  std::string world_id;
+  unsigned long long episode = 0;
+  long long step = 0;  // k
+  double dt = 0.0;
+  std::string scenario_digest;
+  std::vector<double> x;  // x_k: px, py, phi, v of every vehicle in scenario order
+  std::vector<SlotMsg> slots;
+  EpisodeStatus status = EpisodeStatus::Unknown;
+  std::string status_reason;
+  bool lockstep = true;
+};
+
 // VehicleControl.safety_action of an agent with no safety filter, or one
 // that does not say (the record shows it as -1)
 inline constexpr int kSafetyNotReported = 255;
