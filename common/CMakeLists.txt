@@ -33,9 +33,11 @@ add_library(og_planning planning/qmdp.cpp planning/agent_planner.cpp planning/sa
 target_link_libraries(og_planning PUBLIC og_opinion PRIVATE NLopt::nlopt)
 
 # scenario/: the YAML scenario (an aggregate of the concepts' configs), its
-# validation, digest and reference; it needs the configs' headers only
+# validation, digest and reference. Each config is defined beside the concept
+# it configures (cost/, game/, opinion/, planning/), so scenario/ sits above
+# planning/ and links it; it uses the configs' headers only
 add_library(og_scenario scenario/scenario_loader.cpp)
-target_link_libraries(og_scenario PUBLIC og_model PRIVATE yaml-cpp)
+target_link_libraries(og_scenario PUBLIC og_planning PRIVATE yaml-cpp)
 
 # record/: episode record, summary, trajectory.csv, summary.json, episode.png,
 # progress lines
