@@ -26,6 +26,9 @@ if(NOT GNUPLOT_EXECUTABLE)
   set(GNUPLOT_EXECUTABLE "gnuplot")
 endif()
 
+# each target's headers, and only they, on the include path of what links it
+include(cmake/og_headers.cmake)
+
 add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(world)

@@ -1,6 +1,6 @@
 # og_agent: the GiNOD agent process (planning library + DDS adaptor)
 add_executable(og_agent agent_main.cpp ginod_agent.cpp)
-target_include_directories(og_agent PRIVATE ${PROJECT_SOURCE_DIR})
+og_headers(og_agent PRIVATE BASE ${PROJECT_SOURCE_DIR} agents/ginod_agent.hpp)
 target_link_libraries(og_agent PRIVATE og_dds CLI11::CLI11 spdlog::spdlog)
 
 # og_external_driver: an example external agent built on the IDL types and
@@ -19,6 +19,8 @@ find_program(OG_CYCLONE_IDLC idlc)
 if(CycloneDDS_FOUND AND OG_CYCLONE_IDLC)
   enable_language(C)
   idlc_generate(TARGET og_idl_cyclone FILES ${PROJECT_SOURCE_DIR}/idl/opinion_game.idl)
+  # its header, included as "opinion_game.h" (cmake/og_headers.cmake)
+  og_headers(og_idl_cyclone INTERFACE BASE ${CMAKE_CURRENT_BINARY_DIR} opinion_game.h)
   add_executable(og_cyclone_driver cyclone_driver.c)
   # ISO C11 (no GNU extensions): also -ffp-contract=off, so the control law
   # rounds exactly as og_external_driver's does

@@ -18,7 +18,9 @@ add_custom_command(
   VERBATIM)
 
 add_library(og_idl ${OG_IDL_OUT})
-target_include_directories(og_idl SYSTEM PUBLIC ${OG_IDL_GEN})
+# only the two headers, included as "opinion_game.h" and
+# "opinion_gamePubSubTypes.h" (cmake/og_headers.cmake)
+og_headers(og_idl PUBLIC SYSTEM BASE ${OG_IDL_GEN} opinion_game.h opinion_gamePubSubTypes.h)
 target_link_libraries(og_idl PUBLIC fastrtps fastcdr)
 # generated code: not ours to warn about
 target_compile_options(og_idl PRIVATE -w)

@@ -1,0 +1,40 @@
+# og_headers(<target> <PUBLIC|INTERFACE|PRIVATE> [SYSTEM] [BASE <dir>] <path>...)
+#
+# Puts the headers of <target> on its include path, and (PUBLIC, INTERFACE) on
+# the include path of whatever links it, and nothing else of the source tree:
+# each <path> (a folder or a file, relative to BASE, default the current source
+# folder) gets a symbolic link of the same relative name in a build-tree folder
+# of its own, ${CMAKE_BINARY_DIR}/include/<target>/, and that folder is the
+# include directory. So `#include "cost/player_cost.hpp"` resolves where the
+# target links og_cost (directly, or through a PUBLIC/INTERFACE link) and
+# fails to compile anywhere else: the layers of common/README.md are the link
+# lines, and the link lines are what the compiler allows.
+# tests/unit/layers.sh checks the includes against these folders and the link
+# graph without compiling; deploy/layers.sh prints the graph.
+function(og_headers target scope)
+  cmake_parse_arguments(PARSE_ARGV 2 arg "SYSTEM" "BASE" "")
+  if(NOT arg_BASE)
+    set(arg_BASE ${CMAKE_CURRENT_SOURCE_DIR})
+  endif()
+  set(root ${CMAKE_BINARY_DIR}/include/${target})
+  # the first call for a target in this configure starts its folder afresh,
+  # so a path no longer exposed does not stay reachable through a stale link
+  get_property(started GLOBAL PROPERTY OG_HEADERS_STARTED_${target})
+  if(NOT started)
+    file(REMOVE_RECURSE ${root})
+    file(MAKE_DIRECTORY ${root})
+    set_property(GLOBAL PROPERTY OG_HEADERS_STARTED_${target} TRUE)
+  endif()
+  foreach(path IN LISTS arg_UNPARSED_ARGUMENTS)
+    get_filename_component(parent ${root}/${path} DIRECTORY)
+    file(MAKE_DIRECTORY ${parent})
+    # the generated IDL headers do not exist yet at configure time: a link to
+    # a path still to be written is fine
+    file(CREATE_LINK ${arg_BASE}/${path} ${root}/${path} SYMBOLIC)
+  endforeach()
+  if(arg_SYSTEM)
+    target_include_directories(${target} SYSTEM ${scope} ${root})
+  else()
+    target_include_directories(${target} ${scope} ${root})
+  endif()
+endfunction()
