@@ -51,3 +51,11 @@ target_link_libraries(test_groups PRIVATE og_sim_core)
 add_test(NAME doc_links COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/doc_links.sh ${PROJECT_SOURCE_DIR})
 add_test(NAME doc_links_self_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/doc_links.sh --self-test)
 set_tests_properties(doc_links doc_links_self_test PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
+
+# layers: every #include names a header of the includer's own target or of a
+# target it links (the graph and the exposed folders read from a configure of
+# the tree, cmake/og_headers.cmake); the self-test plants an upward include,
+# an unlinked one and a source folder on an include path, and sees it fail
+add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME layers_self_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh --self-test ${PROJECT_SOURCE_DIR})
+set_tests_properties(layers layers_self_test PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
