@@ -140,7 +140,7 @@ for cfg in codemodel["configurations"][:1]:
         with open(os.path.join(reply, tref["jsonFile"])) as f:
             tgt = json.load(f)
         name = tgt["name"]
-        if os.path.realpath(os.path.join(src, tgt["paths"]["source"])).startswith(src):
+        if (os.path.realpath(os.path.join(src, tgt["paths"]["source"])) + os.sep).startswith(src + os.sep):
             project.add(name)  # ... and every target defined in the tree
         if tgt["paths"]["source"].split("/")[0] == "tests":
             test_targets.add(name)
@@ -150,17 +150,13 @@ for cfg in codemodel["configurations"][:1]:
             sources[p].add(name)
         include_dirs[name] = sorted({os.path.realpath(i["path"])
                                      for g in tgt.get("compileGroups", []) for i in g.get("includes", [])})
-for t in list(kind):
-    if kind[t] == "interface" and (t in exposes or t.startswith("og_")):
-        project.add(t)
-
 # --- closure ------------------------------------------------------------------
 usage_memo = {}
 def usage(t):
     """what a target's headers bring to whoever links it: its own and its
     PUBLIC/INTERFACE links' usage, transitively"""
     if t not in usage_memo:
-        usage_memo[t] = set()  # (no cycles in a CMake graph of static libraries)
+        usage_memo[t] = {t}  # a cycle of links ends here
         seen = {t}
         for d, vis in links.get(t, []):
             if vis in ("public", "interface"):
