@@ -55,3 +55,11 @@ set_tests_properties(doc_links doc_links_self_test PROPERTIES LABELS unit SKIP_R
 # episode/agent_core: the GiNOD agent's protocol without a transport, on a fake clock
 og_unit_test(test_agent_core agent_core_test.cpp)
 target_link_libraries(test_agent_core PRIVATE og_sim_core)
+
+# layers: every #include names a header of the includer's own target or of a
+# target it links (the graph and the exposed folders read from a configure of
+# the tree, the top-level CMakeLists.txt); the self-test plants an upward include,
+# an unlinked one and a source folder on an include path, and sees it fail
+add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME layers_self_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh --self-test ${PROJECT_SOURCE_DIR})
+set_tests_properties(layers layers_self_test PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
