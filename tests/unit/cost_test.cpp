@@ -17,8 +17,12 @@
 #include "episode/problem.hpp"
 #include "scenario/scenario.hpp"
 
+#include "support.hpp"
+
 namespace og {
 namespace {
+
+using test::load_shipped;
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
@@ -27,10 +31,6 @@ using Src = ScalarTerm::Source;
 // player's cost for option l, as the subgames get it
 PlayerCost player_cost(const Scenario& s, int player, int option) {
   return game_spec(s).option_costs.at(player).at(option);
-}
-
-std::string scenario_path(const std::string& file) {
-  return std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file;
 }
 
 // f as a function of the stacked y = (x, u).
@@ -321,7 +321,7 @@ TEST(ProximityTerm, CappedPairIsConstant) {
 }
 
 TEST(ObstacleTerm, InsideOneAndTwoCircles) {
-  const Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   const std::vector<Circle> circles = s.geometry.all_circles();
   ASSERT_EQ(circles.size(), 9u);
   const ObstacleTerm obs(circles);
@@ -351,7 +351,7 @@ TEST(ObstacleTerm, InsideOneAndTwoCircles) {
 // -------------------------------------------------------- the full player cost
 
 TEST(PlayerCost, E1TermsAndWeightsFollowModelMd) {
-  const Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   const PlayerCost pc = player_cost(s, 0, 1);
   std::map<std::string, double> w;
   int count = 0;
@@ -375,7 +375,7 @@ TEST(PlayerCost, E1TermsAndWeightsFollowModelMd) {
 }
 
 TEST(PlayerCost, E1ValueAtAPointEqualsTheModelMdSum) {
-  const Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   // car 1 at (40, 5.5, 0.1, 2.6), car 2 at (44, 2, 0, 3.2): 5.32 m apart; no
   // edge, speed or obstacle term active; lane active (px >= 30)
   const VectorXd x = two_cars(40.0, 5.5, 0.1, 2.6, 44.0, 2.0, 0.0, 3.2);
@@ -393,7 +393,7 @@ TEST(PlayerCost, E1ValueAtAPointEqualsTheModelMdSum) {
 }
 
 TEST(PlayerCost, E1QuadratiseMatchesFiniteDifferences) {
-  const Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   struct Case {
     VectorXd x;
     VehControl u;
@@ -440,7 +440,7 @@ TEST(PlayerCost, E1QuadratiseMatchesFiniteDifferences) {
 
 
 TEST(PlayerCost, RewardFormAddsTheSameCentringTermForEveryBooth) {
-  Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
+  Scenario s = load_shipped("e1_homogeneous.yaml");
   auto centring = [](const PlayerCost& pc) {
     double w = 0.0;
     for (const auto& [weight, term] : pc.terms()) {
@@ -546,12 +546,12 @@ void expect_stage_cost_equals_player_cost(const Scenario& s, int samples, unsign
 TEST(StageCost, EqualsPlayerCostBitForBitOnEveryShippedScenario) {
   for (const char* f : {"e1_homogeneous.yaml", "e1_homogeneous_robust.yaml",
                         "e2_heterogeneous.yaml", "three_cars.yaml", "three_cars_robust.yaml"}) {
-    expect_stage_cost_equals_player_cost(load_scenario_file(scenario_path(f)), 600, 7);
+    expect_stage_cost_equals_player_cost(load_shipped(f), 600, 7);
   }
 }
 
 TEST(StageCost, RewardFormEqualsPlayerCostBitForBit) {
-  Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
+  Scenario s = load_shipped("e1_homogeneous.yaml");
   s.costs.lane_form = LaneCostForm::Reward;
   s.costs.lane_centering = 0.4;
   expect_stage_cost_equals_player_cost(s, 300, 11);
@@ -568,7 +568,7 @@ class ConstantTerm : public CostTerm {
 };
 
 TEST(StageCost, FallsBackToTheVirtualTermsForAnUnknownTerm) {
-  const Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   PlayerCost pc = player_cost(s, 0, 0);
   pc.add(3.0, std::make_shared<ConstantTerm>());
   const StageCost sc(pc);
@@ -588,7 +588,7 @@ TEST(StageCost, FallsBackToTheVirtualTermsForAnUnknownTerm) {
 // of the three-car station.
 TEST(StageCost, QuadratiseMatchesFiniteDifferences) {
   for (const char* f : {"e1_homogeneous.yaml", "three_cars.yaml"}) {
-    const Scenario s = load_scenario_file(scenario_path(f));
+    const Scenario s = load_shipped(f);
     const int n = s.num_vehicles();
     const int nx = kNx * n;
     const std::vector<Circle> circles = s.geometry.all_circles();

@@ -4,8 +4,12 @@
 
 #include "dds/participant.hpp"
 
+#include "support.hpp"
+
 namespace og::dds {
 namespace {
+
+using test::source_path;
 
 void expect_same(const fdds::ReliabilityQosPolicy& a, const fdds::ReliabilityQosPolicy& b) {
   EXPECT_EQ(a.kind, b.kind);
@@ -15,7 +19,7 @@ TEST(DdsQos, ProfilesFileMatchesBuiltInDefaults) {
   DdsOptions plain;
   plain.domain = 97;
   DdsOptions from_file = plain;
-  from_file.profiles_file = std::string(OG_SOURCE_DIR) + "/deploy/dds/profiles.xml";
+  from_file.profiles_file = source_path("deploy/dds/profiles.xml");
   Participant a(plain, "qos_builtin");
   Participant b(from_file, "qos_profiles");
   for (TopicKind t : {TopicKind::Announce, TopicKind::State, TopicKind::Control,
@@ -57,7 +61,7 @@ TEST(DdsQos, ProfilesFileMatchesBuiltInDefaults) {
 TEST(DdsQos, EveryQueueIsBoundedAndSizedForTheScenario) {
   DdsOptions from_file;
   from_file.domain = 97;
-  from_file.profiles_file = std::string(OG_SOURCE_DIR) + "/deploy/dds/profiles.xml";
+  from_file.profiles_file = source_path("deploy/dds/profiles.xml");
   DdsOptions plain;  // the built-in QoS
   plain.domain = 97;
   for (const DdsOptions& o : {plain, from_file}) {
@@ -102,7 +106,7 @@ TEST(DdsQos, MissingProfilesFileIsAnError) {
 TEST(DdsQos, UnknownParticipantProfileIsAnError) {
   DdsOptions o;
   o.domain = 97;
-  o.profiles_file = std::string(OG_SOURCE_DIR) + "/deploy/dds/profiles.xml";
+  o.profiles_file = source_path("deploy/dds/profiles.xml");
   o.participant_profile = "no_such_profile";
   try {
     Participant p(o, "qos_unknown");

@@ -14,12 +14,13 @@
 #include "sim/simulator.hpp"
 #include "util/period_estimate.hpp"
 
+#include "support.hpp"
+
 namespace og {
 namespace {
 
-Scenario load(const std::string& file) {
-  return load_scenario_file(std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file);
-}
+using test::expect_identical;
+using test::load_shipped;
 
 std::vector<VehicleInput> zero_inputs(const EpisodeStepper& ep) {
   std::vector<VehicleInput> in(ep.scenario().num_vehicles());
@@ -31,7 +32,7 @@ std::vector<VehicleInput> zero_inputs(const EpisodeStepper& ep) {
 }
 
 TEST(EpisodeStepper, StartsFromTheScenario) {
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   EpisodeStepper ep(s);
   EXPECT_EQ(ep.step(), 0);
   EXPECT_EQ(ep.x(), initial_state(s));
@@ -43,7 +44,7 @@ TEST(EpisodeStepper, StartsFromTheScenario) {
 }
 
 TEST(EpisodeStepper, StepsThePhysicsAndRecordsStepK) {
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   EpisodeStepper ep(s);
   std::vector<VehicleInput> in = zero_inputs(ep);
   in[0].u = VehControl(0.5, 0.05);
@@ -70,7 +71,7 @@ TEST(EpisodeStepper, StepsThePhysicsAndRecordsStepK) {
 }
 
 TEST(EpisodeStepper, MissingOrNonFiniteControlsGetTheSafeControl) {
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   EpisodeStepper ep(s);
   std::vector<VehicleInput> in = zero_inputs(ep);
   in[0].u.reset();                                     // nothing arrived
@@ -94,7 +95,7 @@ TEST(EpisodeStepper, MissingOrNonFiniteControlsGetTheSafeControl) {
 }
 
 TEST(EpisodeStepper, ControlsOutsideTheBoxAreClippedPerVehicle) {
-  Scenario s = load("e1_homogeneous.yaml");
+  Scenario s = load_shipped("e1_homogeneous.yaml");
   s.vehicles[1].dynamics.delta_max = 0.05;  // a vehicle with a narrower box
   EpisodeStepper ep(s);
   std::vector<VehicleInput> in = zero_inputs(ep);
@@ -106,7 +107,7 @@ TEST(EpisodeStepper, ControlsOutsideTheBoxAreClippedPerVehicle) {
 }
 
 TEST(EpisodeStepper, UnknownOpinionsAreRecordedAsNaN) {
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   EpisodeStepper ep(s);
   std::vector<VehicleInput> in = zero_inputs(ep);
   in[1].next.reset();
@@ -120,7 +121,7 @@ TEST(EpisodeStepper, UnknownOpinionsAreRecordedAsNaN) {
 }
 
 TEST(EpisodeStepper, RefusesAWrongInputCountAndStepsPastTheEnd) {
-  Scenario s = load("e1_homogeneous.yaml");
+  Scenario s = load_shipped("e1_homogeneous.yaml");
   s.steps = 1;
   EpisodeStepper ep(s);
   EXPECT_THROW(ep.advance(std::vector<VehicleInput>(3), 0.0), std::invalid_argument);
@@ -134,7 +135,7 @@ TEST(EpisodeStepper, RefusesAWrongInputCountAndStepsPastTheEnd) {
 
 TEST(EpisodeStepper, DrivenByTheAgentPlannerIsTheSimulator) {
   // og_sim is this loop; a distributed run feeds the same inputs over DDS
-  Scenario s = load("e1_homogeneous.yaml");
+  Scenario s = load_shipped("e1_homogeneous.yaml");
   s.steps = 12;
   Simulator sim(s);
   const EpisodeResult r = sim.run();
@@ -151,18 +152,11 @@ TEST(EpisodeStepper, DrivenByTheAgentPlannerIsTheSimulator) {
     }
     ep.advance(in, 0.0);
   }
-  ASSERT_EQ(ep.record().steps.size(), r.record.steps.size());
-  for (std::size_t k = 0; k < r.record.steps.size(); ++k) {
-    for (int i = 0; i < 2; ++i) {
-      EXPECT_EQ(ep.record().steps[k].x[i], r.record.steps[k].x[i]) << k;
-      EXPECT_EQ(ep.record().steps[k].u[i], r.record.steps[k].u[i]) << k;
-      EXPECT_EQ(ep.record().steps[k].z[i], r.record.steps[k].z[i]) << k;
-    }
-  }
+  expect_identical(ep.record(), r.record);
 }
 
 TEST(Problem, EveryVehicleKeepsItsOwnDynamics) {
-  Scenario s = load("e1_homogeneous.yaml");
+  Scenario s = load_shipped("e1_homogeneous.yaml");
   s.vehicles[1].dynamics.wheelbase = 6.0;
   s.vehicles[1].dynamics.a_max = 0.5;
   const GameSpec g = game_spec(s);
@@ -180,7 +174,7 @@ TEST(Problem, EveryVehicleKeepsItsOwnDynamics) {
 }
 
 TEST(Problem, StartSigmaMovesEachStartPositionBySeedAndLeavesTheOpinionsAlone) {
-  Scenario s = load("e1_homogeneous.yaml");
+  Scenario s = load_shipped("e1_homogeneous.yaml");
   const JointState written = initial_state(s);
   for (int i = 0; i < s.num_vehicles(); ++i) {
     EXPECT_EQ(VehState(written.segment<kNx>(kNx * i)), s.vehicles[i].x0);  // 0: as written
@@ -211,7 +205,7 @@ TEST(Problem, StartSigmaMovesEachStartPositionBySeedAndLeavesTheOpinionsAlone) {
 TEST(Problem, StartSigmaDrawsOnlyLegalStarts) {
   // a sigma as large as the cars' spacing: many first draws put a car off the
   // road or two cars together; every start drawn keeps the rules
-  Scenario s = load("e1_homogeneous.yaml");
+  Scenario s = load_shipped("e1_homogeneous.yaml");
   s.symmetry.start_sigma = 2.0;
   const Geometry& g = s.geometry;
   int moved = 0;
@@ -292,7 +286,7 @@ TEST(PendingStates, KeepsTheNewestPerWorldAndIsBoundedWithoutDroppingTheFollowed
 // ------------------------------------------------------------ opinion book
 
 TEST(OpinionBook, StepKUsesPublishedOpinionsElseTheModel) {
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   OpinionBook book(s, 0);
   book.start();
   EXPECT_EQ(book.state().z, initial_opinions(s));
@@ -317,7 +311,7 @@ TEST(OpinionBook, StepKUsesPublishedOpinionsElseTheModel) {
 }
 
 TEST(OpinionBook, RealTimeTakesTheNewestSampleNotNewerThanK) {
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   OpinionBook book(s, 0);
   book.start();
   book.receive(1, 3, Eigen::Vector2d(0.7, -0.7), 0.2);
@@ -330,7 +324,7 @@ TEST(OpinionBook, RealTimeTakesTheNewestSampleNotNewerThanK) {
 }
 
 TEST(OpinionBook, ResumeTakesTheWorldsRecordAndMyOwnLastOpinion) {
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   OpinionBook book(s, 1);
   std::vector<std::optional<OpinionSample>> recorded(2);
   recorded[0] = OpinionSample{Eigen::Vector2d(2.0, -2.0), 1.5, 1.0};

@@ -21,15 +21,15 @@
 #include "episode/problem.hpp"
 #include "scenario/scenario.hpp"
 
+#include "support.hpp"
+
 namespace og {
 namespace {
 
+using test::load_shipped;
+
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
-
-std::string scenario_path(const std::string& file) {
-  return std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file;
-}
 
 VectorXd random_vector(std::mt19937& gen, int n, double lo, double hi) {
   std::uniform_real_distribution<double> U(lo, hi);
@@ -480,7 +480,7 @@ TEST(Corollary1, ThreeAgentsThreeOptions) {
 TEST(Corollary1, E1SubgamesAreEqualBeforePxLb) {
   // E1 from its initial state: the lane costs stay off over the whole horizon,
   // so every subgame is the same game and the opinions feel only the damping.
-  const Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   SubgameSet games(game_spec(s));
   JointState x(8);
   x << s.vehicles[0].x0, s.vehicles[1].x0;

@@ -13,14 +13,14 @@
 #include "planning/agent_planner.hpp"
 #include "sim/simulator.hpp"
 
+#include "support.hpp"
+
 namespace og {
 namespace {
 
-using Groups = std::vector<std::vector<int>>;
+using test::load_shipped;
 
-Scenario load(const std::string& file) {
-  return load_scenario_file(std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file);
-}
+using Groups = std::vector<std::vector<int>>;
 
 JointState cars(const std::vector<std::pair<double, double>>& xy) {
   JointState x = JointState::Zero(kNx * static_cast<int>(xy.size()));
@@ -48,7 +48,7 @@ TEST(InteractionGroups, ALongRunIsCutWhereTheCarsAreFurthestApart) {
   // five_cars' start: in driving order car 2, 1, 4, 3, 5 (0-based 1, 0, 3, 2,
   // 4), consecutive distances 5.83, 7.62, 5.83, 12; two pieces of at most
   // three: after the second car (cut 7.62) or after the third (cut 5.83)
-  const Scenario s = load("five_cars_robust.yaml");
+  const Scenario s = load_shipped("five_cars_robust.yaml");
   EXPECT_EQ(interaction_groups(initial_state(s), 3, 20.0), (Groups{{0, 1}, {2, 3, 4}}));
   // groups of two: three pieces; the cuts 7.62 and 12 keep car 3 and car 4
   // (0-based 2, 3), 5.83 m apart, together
@@ -88,7 +88,7 @@ TEST(InteractionGroups, AStateThatIsNotFiniteIsOneGroup) {
 // game of those cars alone, and a car's value model has no entry for the
 // cars of other groups.
 TEST(GroupedSubgames, AreTheGroupsGamesSideBySide) {
-  const Scenario s = load("five_cars_robust.yaml");
+  const Scenario s = load_shipped("five_cars_robust.yaml");
   const JointState x = initial_state(s);
   SubgameSet grouped(game_spec(s));
   ASSERT_TRUE(grouped.solve_all(x));
@@ -124,7 +124,7 @@ TEST(GroupedSubgames, AreTheGroupsGamesSideBySide) {
 // exhaustive game: the same episode to the bit, one step solved through
 // SubgameSet::solve as the agents do and the next through solve_all.
 TEST(GroupedSubgames, OneGroupOfEveryCarIsTheExhaustiveGame) {
-  Scenario s = load("e3_l1_vs_l0_robust.yaml");
+  Scenario s = load_shipped("e3_l1_vs_l0_robust.yaml");
   s.steps = 40;
   const EpisodeResult exhaustive = Simulator(s).run();
   s.solver.max_players = 2;
@@ -153,7 +153,7 @@ TEST(GroupedSubgames, OneGroupOfEveryCarIsTheExhaustiveGame) {
 // steps its opinion to the same bits as one that solves every group's,
 // along an episode of five cars; and it solves fewer games.
 TEST(GroupedSubgames, AnAgentNeedsOnlyItsOwnGroupsGames) {
-  const Scenario s = load("five_cars_robust.yaml");
+  const Scenario s = load_shipped("five_cars_robust.yaml");
   const EpisodeResult r = Simulator(s).run();
   OpinionState o = initial_opinion_state(s);
   for (const int st : {0, 20, 45, 70, 100}) {
@@ -185,7 +185,7 @@ TEST(GroupedSubgames, AnAgentNeedsOnlyItsOwnGroupsGames) {
 // never needs more than 2^3 + 2^2 games of at most three players (exhaustive
 // enumeration: 32 of five).
 TEST(GroupedSubgames, FiveCarsInGroupsOfThreeAreSafeAndLive) {
-  const Scenario s = load("five_cars_robust.yaml");
+  const Scenario s = load_shipped("five_cars_robust.yaml");
   ASSERT_EQ(s.solver.max_players, 3);
   const EpisodeResult r = Simulator(s).run();
   const EpisodeSummary& sum = r.summary;

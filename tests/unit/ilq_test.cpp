@@ -14,14 +14,14 @@
 #include "episode/problem.hpp"
 #include "scenario/scenario.hpp"
 
+#include "support.hpp"
+
 namespace og {
 namespace {
 
-std::string scenario_path(const std::string& file) {
-  return std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file;
-}
+using test::load_shipped;
 
-Scenario e1() { return load_scenario_file(scenario_path("e1_homogeneous.yaml")); }
+Scenario e1() { return load_shipped("e1_homogeneous.yaml"); }
 
 IlqSettings settings(const Scenario& s) { return game_spec(s).settings; }
 
@@ -130,7 +130,7 @@ TEST(IlqSolver, TextbookOptionsAreConsistentToo) {
 }
 
 TEST(IlqSolver, ThreePlayers) {
-  const Scenario s = load_scenario_file(scenario_path("three_cars.yaml"));
+  const Scenario s = load_shipped("three_cars.yaml");
   const JointState x0 = initial_state(s);
   check_solution(s, {0, 1, 2}, x0, solve_subgame(s, {0, 1, 2}, x0));
 }

@@ -18,17 +18,15 @@
 #include "planning/agent_planner.hpp"
 #include "scenario/scenario.hpp"
 
+#include "support.hpp"
+
 namespace og {
 namespace {
 
+using test::load_shipped;
+
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
-
-std::string scenario_path(const std::string& file) {
-  return std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file;
-}
-
-Scenario load(const std::string& f) { return load_scenario_file(scenario_path(f)); }
 
 
 VectorXd vec(std::initializer_list<double> v) {
@@ -97,7 +95,7 @@ JointState past_px_lb() {
 // E1 and E1 with value_half toggled, at the initial state and past px_lb.
 std::vector<std::unique_ptr<Prepared>> e1_cases() {
   std::vector<std::unique_ptr<Prepared>> out;
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   Scenario t = s;
   t.options.value_half = !t.options.value_half;
   for (const Scenario* sc : std::vector<const Scenario*>{&s, &t}) {
@@ -215,7 +213,7 @@ std::vector<L1Variant> l1_variants() {
 }
 
 Scenario e3_variant(const L1Variant& v) {
-  Scenario s = load("e3_l1_vs_l0.yaml");
+  Scenario s = load_shipped("e3_l1_vs_l0.yaml");
   EXPECT_EQ(s.vehicles[0].policy, Policy::L1);
   s.options.l1_opinion_step = v.step;
   s.ginod.form = v.form;
@@ -378,7 +376,7 @@ TEST(PredictOpinions, Lemma3StepIsTheCentredGammaClosedForm) {
 // ------------------------------------------------------- fallback and nominal
 
 TEST(Plan, NonFiniteInputFallsBackToTheSafeControl) {
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   const auto p = prepare(s, initial_state(s));
   for (Policy pol : {Policy::L0, Policy::L1}) {
     // NaN in the opponent's state: the ego's own state still drives the safe control
@@ -428,7 +426,7 @@ TEST(Plan, NonFiniteInputFallsBackToTheSafeControl) {
 TEST(Plan, AFailedNloptRunIsReportedNotSwallowed) {
   // an inverted control box makes every NLopt run throw (invalid bounds):
   // the planner says so and falls back, instead of a silent generic failure
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   const auto p = prepare(s, initial_state(s));
   QmdpSettings bad = qmdp_settings(s);
   std::swap(bad.vehicles[0].a_min, bad.vehicles[0].a_max);
@@ -443,7 +441,7 @@ TEST(Plan, AFailedNloptRunIsReportedNotSwallowed) {
 }
 
 TEST(Plan, SafeControlBrakesWithoutReversingAndSteersBack) {
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   const QmdpPlanner q(qmdp_settings(s), option_layout(s));
   // brake at fallback_accel, steer -gain * heading
   VehControl u = q.safe_control(0, VehState(0, 0, 0.1, 3.0));
@@ -465,7 +463,7 @@ TEST(Plan, SafeControlBrakesWithoutReversingAndSteersBack) {
 }
 
 TEST(NominalCombo, ArgmaxAndSwappedIndexForPlayerTwo) {
-  Scenario s = load("e1_homogeneous.yaml");
+  Scenario s = load_shipped("e1_homogeneous.yaml");
   ASSERT_TRUE(s.options.swap_nominal_index);
   const QmdpPlanner swapped(qmdp_settings(s), option_layout(s));
   s.options.swap_nominal_index = false;
@@ -488,7 +486,7 @@ TEST(NominalCombo, ArgmaxAndSwappedIndexForPlayerTwo) {
   EXPECT_EQ(plain.nominal_combo(0, other), 2);
   EXPECT_EQ(swapped.nominal_combo(1, other), 1);
   // three players: everyone's argmax; the swap is refused, never silently dropped
-  Scenario t = load("three_cars.yaml");
+  Scenario t = load_shipped("three_cars.yaml");
   const QmdpPlanner three(qmdp_settings(t), option_layout(t));
   VectorXd z3(9);
   z3 << 0.0, 0.3, 0.1, 0.5, 0.0, 0.0, -1.0, -1.0, 0.2;  // options (1, 0, 2)
@@ -502,7 +500,7 @@ TEST(NominalCombo, ArgmaxAndSwappedIndexForPlayerTwo) {
 
 TEST(NominalCombo, UbarOfPlayerTwoComesFromTheSwappedSubgame) {
   // past px_lb the subgames differ, so which one provides ubar matters for L0
-  Scenario s = load("e1_homogeneous.yaml");
+  Scenario s = load_shipped("e1_homogeneous.yaml");
   const JointState x = past_px_lb();
   const auto p = prepare(s, x);  // z: car 1 -> option 0, car 2 -> option 1
   ASSERT_EQ(p->q().nominal_combo(1, p->in.z), 2);
@@ -730,7 +728,7 @@ TEST(SafetyFilter, ACarBelowItsLaneBeforeTheStationChangesIntoIt) {
 }
 
 TEST(Commit, NearTheStationTheNominalSubgameAlone) {
-  Scenario s = load("e1_homogeneous.yaml");
+  Scenario s = load_shipped("e1_homogeneous.yaml");
   s.planner.commit = true;
   s.planner.commit_distance = 25.0;  // from x = 25 on
   const JointState x = past_px_lb();

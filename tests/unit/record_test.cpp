@@ -19,8 +19,12 @@
 #include "record/record.hpp"
 #include "scenario/scenario.hpp"
 
+#include "support.hpp"
+
 namespace og {
 namespace {
+
+using test::load_shipped;
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -543,8 +547,7 @@ EpisodeRecord synthetic_episode(const Scenario& s) {
 
 TEST(Plot, ProducesAPng) {
   if (!gnuplot_available()) GTEST_SKIP() << "gnuplot not found: episode.png cannot be drawn";
-  const Scenario s = load_scenario_file(std::string(OG_SOURCE_DIR) +
-                                        "/deploy/scenarios/e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   const fs::path dir = test_dir("plot");
   const fs::path png = dir / "episode.png";
   std::string error;
@@ -563,8 +566,7 @@ TEST(Plot, ProducesAPng) {
 
 TEST(Plot, ThreeCars) {
   if (!gnuplot_available()) GTEST_SKIP() << "gnuplot not found: episode.png cannot be drawn";
-  const Scenario s = load_scenario_file(std::string(OG_SOURCE_DIR) +
-                                        "/deploy/scenarios/three_cars.yaml");
+  const Scenario s = load_shipped("three_cars.yaml");
   EpisodeRecord rec;
   for (int k = 0; k < 50; ++k) {
     std::vector<VehState> x;

@@ -4,12 +4,12 @@
 
 #include "world/referee.hpp"
 
+#include "support.hpp"
+
 namespace og::world {
 namespace {
 
-Scenario load(const std::string& file) {
-  return load_scenario_file(std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file);
-}
+using test::load_shipped;
 
 // An endpoint `entity` of participant `participant` (a DDS GUID: the first
 // 12 bytes the participant, the last 4 the entity).
@@ -37,7 +37,7 @@ ControlMsg control(const std::string& id, int vehicle, unsigned long long ep, in
 }
 
 TEST(Referee, AcceptsTheOwnersControlWithinItsOwnBox) {
-  Scenario s = load("e1_homogeneous.yaml");
+  Scenario s = load_shipped("e1_homogeneous.yaml");
   s.vehicles[1].dynamics.delta_max = 0.05;  // car 2's box is narrower
   Referee r(s, true, 1);
   r.begin_episode(7);
@@ -54,7 +54,7 @@ TEST(Referee, AcceptsTheOwnersControlWithinItsOwnBox) {
 }
 
 TEST(Referee, RecordsTheSafetyActionAndRefusesAnUnknownCode) {
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   Referee r(s, true, 1);
   r.begin_episode(7);
   r.on_announcement(announcement(s, "a1", 1), 0, key(1), key(2));
@@ -75,7 +75,7 @@ TEST(Referee, RecordsTheSafetyActionAndRefusesAnUnknownCode) {
 }
 
 TEST(Referee, RejectsWhatIsNotTheOwnersOrNotThisStep) {
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   Referee r(s, true, 1);
   r.begin_episode(7);
   r.on_announcement(announcement(s, "a1", 1), 0, key(1), key(2));
@@ -101,7 +101,7 @@ TEST(Referee, RejectsWhatIsNotTheOwnersOrNotThisStep) {
 // The state names the sharers of the subgames: GiNOD agents that announced
 // so, while they drive; an external agent's claim to solve is ignored.
 TEST(Referee, OnlyDrivingGinodAgentsShareTheSubgames) {
-  const Scenario s = load("three_cars.yaml");
+  const Scenario s = load_shipped("three_cars.yaml");
   Referee r(s, false, 1);
   r.begin_episode(7);
   AnnouncementMsg a1 = announcement(s, "a1", 1), a2 = announcement(s, "a2", 2),
@@ -122,7 +122,7 @@ TEST(Referee, OnlyDrivingGinodAgentsShareTheSubgames) {
 }
 
 TEST(Referee, StepCompleteNeedsEveryControlAndOpinion) {
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   Referee r(s, true, 1);
   r.begin_episode(7);
   r.on_announcement(announcement(s, "a1", 1), 0, key(1), key(2));
@@ -149,7 +149,7 @@ TEST(Referee, StepCompleteNeedsEveryControlAndOpinion) {
 }
 
 TEST(Referee, OpinionsOnlyForStepsKAndKPlusOneAndInRange) {
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   Referee r(s, true, 1);
   r.begin_episode(7);
   r.on_announcement(announcement(s, "a1", 1), 0, key(1), key(2));
@@ -183,7 +183,7 @@ TEST(Referee, OpinionsOnlyForStepsKAndKPlusOneAndInRange) {
 // under made-up ids from one participant keeps one of them, not all, and
 // cannot push out the real agent's opinion in the same partition.
 TEST(Referee, EarlyOpinionsAreKeptPerParticipantUnderAFlood) {
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   Referee r(s, true, 1);
   r.begin_episode(7);
   r.set_joining(true);
@@ -209,7 +209,7 @@ TEST(Referee, EarlyOpinionsAreKeptPerParticipantUnderAFlood) {
 }
 
 TEST(Referee, AFloodOfBadSamplesIsCountedButNotAllLogged) {
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   Referee r(s, true, 1);
   r.begin_episode(7);
   for (int i = 0; i < 1000; ++i) r.on_control(control("nobody", 1, 7, 0, 0, 0), 0, key(9));
@@ -222,7 +222,7 @@ TEST(Referee, AFloodOfBadSamplesIsCountedButNotAllLogged) {
 TEST(Referee, IdentityIsTheAnnouncingParticipantNotThePayload) {
   // another process that copies the owner's agent_id (it is in every world
   // state) can neither drive the vehicle nor take its liveliness over
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   Referee r(s, true, 1);
   r.begin_episode(7);
   r.on_announcement(announcement(s, "a1", 1), 0, key(1), key(2));
@@ -258,7 +258,7 @@ TEST(Referee, IdentityIsTheAnnouncingParticipantNotThePayload) {
 // A paused agent's liveliness returns: it drives its vehicle again if the
 // vehicle is free, and waits behind the agent that took it over otherwise.
 TEST(Referee, AnAgentWhoseLivelinessReturnsIsReadmittedOrQueued) {
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   Referee r(s, false, 1);
   r.begin_episode(7);
   r.on_announcement(announcement(s, "a1", 1), 0, key(1), key(2));

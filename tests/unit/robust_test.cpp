@@ -21,8 +21,12 @@
 #include "planning/safety_filter.hpp"
 #include "sim/simulator.hpp"
 
+#include "support.hpp"
+
 namespace og {
 namespace {
+
+using test::load_shipped;
 
 // text then a number, by appending: GCC 12 warns (-Wrestrict, a false
 // positive) on "text" + std::to_string(x), i.e. const char* + std::string&&
@@ -31,10 +35,6 @@ std::string label(const char* text, T value) {
   std::string s(text);
   s += std::to_string(value);
   return s;
-}
-
-Scenario load(const std::string& file) {
-  return load_scenario_file(std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file);
 }
 
 std::string outcome(const EpisodeSummary& s) {
@@ -64,7 +64,7 @@ int bang_bang_flips(const EpisodeRecord& r, int car, const VehicleParams& p) {
 }
 
 TEST(RobustE1, PublishedStartTakesBooths1And2SafelyAndLive) {
-  const Scenario s = load("e1_homogeneous_robust.yaml");
+  const Scenario s = load_shipped("e1_homogeneous_robust.yaml");
   const EpisodeResult r = Simulator(s).run();
   expect_safe_and_live(r.summary, "E1 robust");
   EXPECT_EQ(r.summary.vehicles[0].booth, 1);
@@ -72,7 +72,7 @@ TEST(RobustE1, PublishedStartTakesBooths1And2SafelyAndLive) {
 }
 
 TEST(RobustE1, ExactlyNeutralOpinionsKeepEachCarOnItsSide) {
-  Scenario s = load("e1_homogeneous_robust.yaml");
+  Scenario s = load_shipped("e1_homogeneous_robust.yaml");
   for (VehicleSpec& v : s.vehicles) v.z0 = {0.0, 0.0};
   s.symmetry = SymmetryBreaking{1, 1e-6};
   const EpisodeResult r = Simulator(s).run();
@@ -110,7 +110,7 @@ std::string describe_start(const Scenario& s) {
 TEST(RobustE1, RandomStartsOnEitherSideAreSafeLiveAndUncrossed) {
   // both neutral: every start ends with each car through the booth on its
   // side, without a collision, a station entry or a road departure
-  const Scenario base = load("e1_homogeneous_robust.yaml");
+  const Scenario base = load_shipped("e1_homogeneous_robust.yaml");
   std::mt19937_64 gen(20261215);
   for (int k = 0; k < 16; ++k) {
     Scenario s = base;
@@ -128,7 +128,7 @@ TEST(RobustE1, RandomStartsOnEitherSideAreSafeLiveAndUncrossed) {
 TEST(RobustE2, RandomStartsWithRandomWeightsAndOpinionsAreSafeAndLive) {
   // E2's robust file with each booth weight drawn from [30, 60] and formed
   // initial opinions drawn from [-2, 2] (often asking the cars to cross)
-  const Scenario base = load("e2_heterogeneous_robust.yaml");
+  const Scenario base = load_shipped("e2_heterogeneous_robust.yaml");
   std::mt19937_64 gen(20261216);
   std::uniform_real_distribution<double> weight(30.0, 60.0), opinion(-2.0, 2.0);
   for (int k = 0; k < 10; ++k) {
@@ -182,7 +182,7 @@ std::string random_anywhere(Scenario& s, std::mt19937_64& gen) {
 // `count` of random_anywhere's starts on `file`, each safe and live.
 void expect_random_anywhere_safe_and_live(const std::string& file, std::uint64_t seed,
                                           int count) {
-  const Scenario base = load(file);
+  const Scenario base = load_shipped(file);
   std::mt19937_64 gen(seed);
   for (int k = 0; k < count; ++k) {
     Scenario s = base;
@@ -254,7 +254,7 @@ std::vector<EpisodeResult> run_all(const std::vector<Scenario>& scenarios) {
 // neutral opinions: nobody is obliged to go first.
 Scenario level_pair(const std::string& file, double x, double y_mid, double gap, double h1,
                     double h2, double v1, double v2) {
-  Scenario s = load(file);
+  Scenario s = load_shipped(file);
   s.vehicles[0].x0 = VehState(x, y_mid + gap / 2, -h1, v1);
   s.vehicles[1].x0 = VehState(x, y_mid - gap / 2, h2, v2);
   for (VehicleSpec& c : s.vehicles) std::fill(c.z0.begin(), c.z0.end(), 0.0);
@@ -272,7 +272,7 @@ TEST(RobustLevel, TwoCarsStoppedFaceToFaceDriveOffOneAfterTheOther) {
   // and then every forward motion of either comes closer: both wait for
   // good. With it car 1 (level: the lower index) drives off, car 2 waits
   // and follows. (The shipped level_converging_robust.yaml is this start.)
-  Scenario s = load("level_converging_robust.yaml");
+  Scenario s = load_shipped("level_converging_robust.yaml");
   ASSERT_EQ(s.vehicles[0].x0, VehState(10.0, 5.55, -0.15, 3.0));
   ASSERT_EQ(s.vehicles[1].x0, VehState(10.0, 1.45, 0.15, 3.0));
   ASSERT_TRUE(s.planner.safety.right_of_way);  // the robust default
@@ -294,7 +294,7 @@ TEST(RobustLevel, AGameInWhichBothWaitDoesNotHoldACarThatCanDriveOff) {
   // each one's moving first comes closer to the other, a Nash equilibrium in
   // which both wait (the filter passes standing still). Car 2, a little
   // ahead, has the right of way and may drive off; with drive_off it does.
-  Scenario s = load("e1_homogeneous_robust.yaml");
+  Scenario s = load_shipped("e1_homogeneous_robust.yaml");
   s.vehicles[0].x0 = VehState(30.0, 6.298, -0.0842, 2.1225);
   s.vehicles[1].x0 = VehState(30.0, 2.1407, 0.0784, 2.2238);
   for (VehicleSpec& c : s.vehicles) std::fill(c.z0.begin(), c.z0.end(), 0.0);
@@ -333,7 +333,7 @@ TEST(RobustLevel, LevelConvergingStartsAreSafeAndLive) {
 // Three cars level at x, one per lane of three_cars_robust (10.5, 5.25, 0),
 // the outer two headed toward the middle one.
 Scenario level_three(double x, double h_top, double h_bottom, double v) {
-  Scenario s = load("three_cars_robust.yaml");
+  Scenario s = load_shipped("three_cars_robust.yaml");
   s.vehicles[0].x0 = VehState(x, 10.5, -h_top, v);
   s.vehicles[1].x0 = VehState(x, 5.25, 0.0, v);
   s.vehicles[2].x0 = VehState(x, 0.0, h_bottom, v);
@@ -360,7 +360,7 @@ TEST(RobustThreeCars, StartsCloserThanTheFilterDistanceMoveApartAndGetThrough) {
   // level (every car at the same x): safe, live, and the closest approach
   // is the start's, give or take what braking from the start's speeds
   // takes and the right of way's slack
-  const Scenario base = load("three_cars_robust.yaml");
+  const Scenario base = load_shipped("three_cars_robust.yaml");
   std::mt19937_64 gen(20261222);
   std::uniform_real_distribution<double> close(2.5, 4.0), dir(-3.14159, 3.14159), coin(0.0, 1.0);
   std::vector<Scenario> starts;
@@ -430,7 +430,7 @@ TEST(RobustE2, ACarBrakingAtAStandstillDoesNotReverse) {
   // (at up to 3.5 m/s before the safety filter ranked the station first,
   // and both cars then ended stopped). With no_reverse the car stops, lets
   // car 2 by and drives on.
-  Scenario s = load("e2_heterogeneous_robust.yaml");
+  Scenario s = load_shipped("e2_heterogeneous_robust.yaml");
   set_car(s.vehicles[0], VehState(22.947, 5.308, 0.0, 0.247), Policy::L1, 47.8, 50.3, {0.0, 0.0});
   set_car(s.vehicles[1], VehState(4.361, 7.457, 0.0, 5.988), Policy::L0, 63.4, 40.1,
           {-1.353, 0.944});
@@ -454,7 +454,7 @@ TEST(RobustE2, ASlowCarThatTurnedSteeplyTowardTheEdgeStillGetsThrough) {
   // never sees that straightening out takes another 2 m sideways. Checking
   // the horizon's states only, it stops at the lower edge pointing 0.37 rad
   // off the road, for good; keeping the room to turn back, it gets through.
-  Scenario s = load("e2_heterogeneous_robust.yaml");
+  Scenario s = load_shipped("e2_heterogeneous_robust.yaml");
   set_car(s.vehicles[0], VehState(8.997, 4.966, 0.088, 0.612), Policy::L1, 26.3, 68.6,
           {1.246, 0.0});
   set_car(s.vehicles[1], VehState(15.749, 2.724, -0.056, 0.122), Policy::L0, 28.6, 59.6,
@@ -476,7 +476,7 @@ TEST(RobustE2, ACarThatComesDownIntoItsLaneLateStillGetsThrough) {
   // into the next circle, so the filter brakes it to a standstill in the
   // station, and car 1 stops behind it. Changing to the lane as a backup,
   // both get through.
-  Scenario s = load("e2_heterogeneous_robust.yaml");
+  Scenario s = load_shipped("e2_heterogeneous_robust.yaml");
   set_car(s.vehicles[0], VehState(3.033, 6.97, -0.195, 1.707), Policy::L1, 30.5, 29.2,
           {0.0, -1.582});
   set_car(s.vehicles[1], VehState(8.879, 0.831, 0.192, 5.642), Policy::L1, 56.5, 26.0,
@@ -502,7 +502,7 @@ TEST(RobustE2, ACarAtTheRoadEdgeAngledOutGetsBackOntoTheRoad) {
   // keeps the road, the filter brakes car 1 where it is for good, and car 2
   // waits behind it. With the recovery it takes the quickest way back, no
   // deeper than that needs, and both get through.
-  Scenario s = load("e2_heterogeneous_robust.yaml");
+  Scenario s = load_shipped("e2_heterogeneous_robust.yaml");
   s.vehicles[0].x0 = VehState(10.0, -1.2, -0.15, 0.5);
   s.vehicles[1].x0 = VehState(3.0, 0.5, 0.0, 3.0);
   for (VehicleSpec& c : s.vehicles) std::fill(c.z0.begin(), c.z0.end(), 0.0);
@@ -524,9 +524,9 @@ TEST(RobustE2, ACarAtTheRoadEdgeAngledOutGetsBackOntoTheRoad) {
 TEST(RobustE2, SteeringDoesNotChatterWhereThePaperModelDoes) {
   // the paper model's period-2 opinions drive the steering from bound to
   // bound; the robust model's integrated opinions do not
-  Scenario paper = load("e2_heterogeneous.yaml");
+  Scenario paper = load_shipped("e2_heterogeneous.yaml");
   paper.steps = 200;
-  const Scenario robust = load("e2_heterogeneous_robust.yaml");
+  const Scenario robust = load_shipped("e2_heterogeneous_robust.yaml");
   const EpisodeResult rp = Simulator(paper).run();
   const EpisodeResult rr = Simulator(robust).run();
   int paper_flips = 0, robust_flips = 0;
@@ -609,7 +609,7 @@ TEST(RobustThreeCars, EachCarTakesItsOwnBoothSafelyAndLive) {
   // with the standardised bias car 3 stays undecided between booths 2 and 3,
   // drifts up into booth 2's lane and takes it; car 2 is pushed to booth 1
   // and car 1 follows car 3 through booth 2 (booths 2, 1, 2)
-  const Scenario s = load("three_cars_robust.yaml");
+  const Scenario s = load_shipped("three_cars_robust.yaml");
   ASSERT_EQ(s.ginod.value_bias_form, ValueBiasForm::BestRival);
   ASSERT_EQ(s.steps, 200);
   const EpisodeResult r = Simulator(s).run();
@@ -618,7 +618,7 @@ TEST(RobustThreeCars, EachCarTakesItsOwnBoothSafelyAndLive) {
 }
 
 TEST(RobustThreeCars, ExactlyNeutralOpinionsStillGiveEachCarItsOwnBooth) {
-  Scenario s = load("three_cars_robust.yaml");
+  Scenario s = load_shipped("three_cars_robust.yaml");
   for (VehicleSpec& v : s.vehicles) v.z0 = {0.0, 0.0, 0.0};
   s.symmetry = SymmetryBreaking{1, 1e-6};
   const EpisodeResult r = Simulator(s).run();
@@ -631,7 +631,7 @@ TEST(RobustThreeCars, ExactlyNeutralOpinionsStillGiveEachCarItsOwnBooth) {
 // The last x (on a 0.25 m grid) from which a car at y0, heading along the
 // road, can still reach the lane at lane_y past E1's station.
 double last_reachable_x(double y0, double lane_y, double margin) {
-  const Scenario s = load("e1_homogeneous_robust.yaml");
+  const Scenario s = load_shipped("e1_homogeneous_robust.yaml");
   const std::vector<Circle> circles = s.geometry.all_circles();
   double last = -1.0;
   for (double x = 0.0; x < 60.0; x += 0.25) {
@@ -659,7 +659,7 @@ TEST(RobustReach, AnUpperLaneCarCannotReachTheLowerBoothLateInTheApproach) {
 }
 
 TEST(RobustReach, ACarKeepsTheBoothsItCanReachAndAllWhenItCanReachNone) {
-  const Scenario s = load("e1_homogeneous_robust.yaml");
+  const Scenario s = load_shipped("e1_homogeneous_robust.yaml");
   const PlanningProblem p = planning_problem(s);
   const OptionLayout lay = option_layout(s);
   JointState x(2 * kNx);
@@ -684,7 +684,7 @@ TEST(RobustReach, ACarKeepsTheBoothsItCanReachAndAllWhenItCanReachNone) {
 }
 
 TEST(RobustReach, TheMixtureAndTheNominalSubgameSkipUnreachableBooths) {
-  const Scenario s = load("e1_homogeneous_robust.yaml");
+  const Scenario s = load_shipped("e1_homogeneous_robust.yaml");
   const PlanningProblem p = planning_problem(s);
   const OptionLayout lay = option_layout(s);
   const QmdpPlanner q(p.qmdp, lay);
@@ -730,7 +730,7 @@ TEST(RobustReach, ASymmetricContestIsLiveOnlyWithReachability) {
   // apart across the road: both pick booth 2 at the same step; without the
   // check the upper car holds to it until it has to stop in front of the
   // circles (11 of 12 seeds stall), with it the car turns to booth 1
-  Scenario base = load("contested_robust.yaml");
+  Scenario base = load_shipped("contested_robust.yaml");
   base.vehicles[0].x0 = VehState(0.0, 6.75, 0.0, 3.0);
   base.vehicles[1].x0 = VehState(0.0, 0.25, 0.0, 3.0);
   for (VehicleSpec& v : base.vehicles) {

@@ -9,14 +9,15 @@
 
 #include "scenario/scenario.hpp"
 
+#include "support.hpp"
+
 namespace og {
 namespace {
 
-using ::testing::HasSubstr;
+using test::scenario_path;
+using test::load_shipped;
 
-std::string scenario_path(const std::string& file) {
-  return std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file;
-}
+using ::testing::HasSubstr;
 
 // The message of the ScenarioError thrown by loading `yaml`, or "" if none.
 std::string load_error(const std::string& yaml, const std::string& origin = "test.yaml") {
@@ -127,7 +128,7 @@ void expect_paper_common(const Scenario& s) {
 }
 
 TEST(ScenarioFiles, E1Homogeneous) {
-  const Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   EXPECT_EQ(s.name, "e1_homogeneous");
   expect_paper_common(s);
   EXPECT_DOUBLE_EQ(s.costs.px_lb, 30.0);
@@ -158,7 +159,7 @@ void expect_heterogeneous(const Scenario& s) {
 }
 
 TEST(ScenarioFiles, E2Heterogeneous) {
-  const Scenario s = load_scenario_file(scenario_path("e2_heterogeneous.yaml"));
+  const Scenario s = load_shipped("e2_heterogeneous.yaml");
   EXPECT_EQ(s.name, "e2_heterogeneous");
   expect_heterogeneous(s);
   EXPECT_EQ(s.vehicles[0].policy, Policy::L0);
@@ -167,7 +168,7 @@ TEST(ScenarioFiles, E2Heterogeneous) {
 }
 
 TEST(ScenarioFiles, E3L1VsL0) {
-  const Scenario s = load_scenario_file(scenario_path("e3_l1_vs_l0.yaml"));
+  const Scenario s = load_shipped("e3_l1_vs_l0.yaml");
   EXPECT_EQ(s.name, "e3_l1_vs_l0");
   expect_heterogeneous(s);
   EXPECT_EQ(s.vehicles[0].policy, Policy::L1);
@@ -178,7 +179,7 @@ TEST(ScenarioFiles, E3L1VsL0) {
 }
 
 TEST(ScenarioFiles, ThreeCars) {
-  const Scenario s = load_scenario_file(scenario_path("three_cars.yaml"));
+  const Scenario s = load_shipped("three_cars.yaml");
   ASSERT_EQ(s.num_vehicles(), 3);
   ASSERT_EQ(s.geometry.booth_y.size(), 3u);
   for (const VehicleSpec& v : s.vehicles) {
@@ -200,7 +201,7 @@ TEST(ScenarioFiles, ThreeCars) {
 
 TEST(ScenarioFiles, MissingFileIsAnError) {
   try {
-    load_scenario_file(scenario_path("no_such_scenario.yaml"));
+    load_shipped("no_such_scenario.yaml");
     FAIL() << "no exception";
   } catch (const ScenarioError& e) {
     EXPECT_THAT(e.what(), HasSubstr("no_such_scenario.yaml"));
@@ -445,7 +446,7 @@ TEST(ScenarioErrors, OptionsForOneShapeOfTheGameAreRefusedElsewhere) {
   // departure 5 swaps two indices, Lemma 3 is 2 x 2, the paper form matches
   // options by index: on any other game the loader says so (no silent
   // fallback to another model)
-  const std::string three = std::string(OG_SOURCE_DIR) + "/deploy/scenarios/three_cars.yaml";
+  const std::string three = scenario_path("three_cars.yaml");
   Scenario t = load_scenario_file(three);
   t.options.swap_nominal_index = true;
   EXPECT_THROW(validate_scenario(t), ScenarioError);
@@ -525,8 +526,7 @@ TEST(ScenarioReference, ListsEveryFieldOfTheDigest) {
   // the reference and the digest walk the same field lists: every key of the
   // canonical text (lists indexed as [i]) is documented
   const std::string ref = scenario_reference();
-  const Scenario s = load_scenario_file(std::string(OG_SOURCE_DIR) +
-                                        "/deploy/scenarios/three_cars.yaml");
+  const Scenario s = load_shipped("three_cars.yaml");
   std::istringstream canon(scenario_canonical_text(s));
   std::string line;
   int keys = 0;

@@ -12,12 +12,12 @@
 #include "episode/shared_solving.hpp"
 #include "episode/stepper.hpp"
 
+#include "support.hpp"
+
 namespace og {
 namespace {
 
-Scenario load(const std::string& file) {
-  return load_scenario_file(std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file);
-}
+using test::load_shipped;
 
 template <class A, class B>
 bool same_bits(const A& a, const B& b) {
@@ -72,7 +72,7 @@ TEST(SharedSolving, EverySubgameHasOneSolverAndTheSharesAreEven) {
 class SolutionCodec : public ::testing::Test {
  protected:
   void SetUp() override {
-    s = load("three_cars.yaml");
+    s = load_shipped("three_cars.yaml");
     layout = std::make_unique<OptionLayout>(option_layout(s));
     games = std::make_unique<SubgameSet>(game_spec(s));
     games->solve_all(initial_state(s));
@@ -220,24 +220,24 @@ void expect_shared_equals_alone(Scenario s, int steps) {
 }
 
 TEST(SharedSolving, TwoAgentsSharingEqualOneSolvingAll) {
-  Scenario s = load("e3_l1_vs_l0.yaml");
+  Scenario s = load_shipped("e3_l1_vs_l0.yaml");
   expect_shared_equals_alone(s, 6);
 }
 
 TEST(SharedSolving, WarmStartsFromReceivedSolutionsEqualOwnOnes) {
-  Scenario s = load("e1_homogeneous.yaml");
+  Scenario s = load_shipped("e1_homogeneous.yaml");
   s.solver.warm_start = true;
   s.solver.iterations = 6;  // few: the warm start shows in the result
   expect_shared_equals_alone(s, 6);
 }
 
 TEST(SharedSolving, ThreeAgentsSharingEqualOneSolvingAll) {
-  expect_shared_equals_alone(load("three_cars.yaml"), 2);
+  expect_shared_equals_alone(load_shipped("three_cars.yaml"), 2);
 }
 
 // og_sim --threads: the subgames of a step on several threads, the same bits
 TEST(SharedSolving, SolvingOnThreadsGivesTheSameBits) {
-  const Scenario s = load("three_cars.yaml");
+  const Scenario s = load_shipped("three_cars.yaml");
   const JointState x = initial_state(s);
   SubgameSet one(game_spec(s)), three(game_spec(s));
   ASSERT_TRUE(one.solve_all(x, 1));
@@ -245,7 +245,7 @@ TEST(SharedSolving, SolvingOnThreadsGivesTheSameBits) {
   EXPECT_EQ(three.missing(), 0);
   for (int c = 0; c < one.num_combos(); ++c) expect_same(three.solution(c), one.solution(c));
   // more threads than subgames is one per subgame
-  const Scenario e1 = load("e1_homogeneous.yaml");
+  const Scenario e1 = load_shipped("e1_homogeneous.yaml");
   SubgameSet a(game_spec(e1)), b(game_spec(e1));
   ASSERT_TRUE(a.solve_all(initial_state(e1), 1));
   ASSERT_TRUE(b.solve_all(initial_state(e1), 64));
@@ -253,7 +253,7 @@ TEST(SharedSolving, SolvingOnThreadsGivesTheSameBits) {
 }
 
 TEST(SharedSolving, ASubgameNeitherSolvedNorReceivedFailsTheStep) {
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   AgentPlanner p(planning_problem(s));
   const EpisodeStepper ep(s);
   ASSERT_TRUE(p.prepare(ep.x(), ep.opinions()));

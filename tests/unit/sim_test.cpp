@@ -13,34 +13,13 @@
 #include "sim/sweep.hpp"
 #include "util/rng.hpp"
 
+#include "support.hpp"
+
 namespace og {
 namespace {
 
-std::string scenario_path(const std::string& file) {
-  return std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file;
-}
-
-Scenario load(const std::string& f) { return load_scenario_file(scenario_path(f)); }
-
-void expect_identical(const EpisodeRecord& a, const EpisodeRecord& b) {
-  ASSERT_EQ(a.steps.size(), b.steps.size());
-  for (std::size_t k = 0; k < a.steps.size(); ++k) {
-    const StepRecord &ra = a.steps[k], &rb = b.steps[k];
-    ASSERT_EQ(ra.x.size(), rb.x.size());
-    for (std::size_t i = 0; i < ra.x.size(); ++i) {
-      // bit for bit: operator== on doubles, no tolerance
-      EXPECT_TRUE(ra.x[i] == rb.x[i]) << "x, step " << k << " car " << i;
-      EXPECT_TRUE(ra.u[i] == rb.u[i]) << "u, step " << k << " car " << i;
-      EXPECT_TRUE(ra.z[i] == rb.z[i]) << "z, step " << k << " car " << i;
-      EXPECT_EQ(ra.lambda[i], rb.lambda[i]) << "lambda, step " << k << " car " << i;
-      EXPECT_EQ(ra.poi[i], rb.poi[i]) << "poi, step " << k << " car " << i;
-    }
-  }
-  ASSERT_EQ(a.final_state.size(), b.final_state.size());
-  for (std::size_t i = 0; i < a.final_state.size(); ++i) {
-    EXPECT_TRUE(a.final_state[i] == b.final_state[i]);
-  }
-}
+using test::expect_identical;
+using test::load_shipped;
 
 void expect_finite(const EpisodeResult& r, int cars, int steps) {
   ASSERT_EQ(static_cast<int>(r.record.steps.size()), steps);
@@ -69,12 +48,12 @@ void expect_finite(const EpisodeResult& r, int cars, int steps) {
 
 // One E1 episode shared by the tests below (about a second each).
 const EpisodeResult& e1_run() {
-  static const EpisodeResult r = Simulator(load("e1_homogeneous.yaml")).run();
+  static const EpisodeResult r = Simulator(load_shipped("e1_homogeneous.yaml")).run();
   return r;
 }
 
 TEST(SimulatorE1, DeterministicBitForBit) {
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   Simulator sim(s);
   int rows = 0;
   const EpisodeResult again = sim.run([&](const StepRecord& r) {
@@ -89,7 +68,7 @@ TEST(SimulatorE1, DeterministicBitForBit) {
 }
 
 TEST(SimulatorE1, ReproducesThePublishedOutcome) {
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   const EpisodeResult& r = e1_run();
   expect_finite(r, 2, s.steps);
   const EpisodeSummary& sum = r.summary;
@@ -116,7 +95,7 @@ TEST(SimulatorE1, OnlyDampingWhileTheLaneCostsAreOutOfReach) {
   // While no car can reach px_lb within the horizon every subgame is the same
   // game (Corollary 1): PoI = 1, the attention stays 0 and the opinions decay
   // by exactly the damping, z_{k+1} = (1 - dt d) z_k.
-  const Scenario s = load("e1_homogeneous.yaml");
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   const EpisodeResult& r = e1_run();
   // generous: from 3 m/s with a_max = 1 over the 3 s horizon a rollout covers < 13.5 m
   const double reach = 16.0;
@@ -143,7 +122,7 @@ TEST(SimulatorE1, OnlyDampingWhileTheLaneCostsAreOutOfReach) {
 }
 
 TEST(InitialOpinions, SeededSymmetryBreaking) {
-  Scenario s = load("e3_l1_vs_l0.yaml");
+  Scenario s = load_shipped("e3_l1_vs_l0.yaml");
   const Eigen::VectorXd z0 = (Eigen::VectorXd(4) << s.vehicles[0].z0[0], s.vehicles[0].z0[1],
                               s.vehicles[1].z0[0], s.vehicles[1].z0[1])
                                  .finished();
@@ -163,7 +142,7 @@ TEST(InitialOpinions, SeededSymmetryBreaking) {
   s.symmetry.sigma = 0.0;
   EXPECT_TRUE(initial_opinions(s) == z0) << "sigma 0: exactly z0";
   // E1 ships without perturbation
-  const Scenario e1 = load("e1_homogeneous.yaml");
+  const Scenario e1 = load_shipped("e1_homogeneous.yaml");
   const Eigen::VectorXd ze = initial_opinions(e1);
   EXPECT_EQ(ze(0), 0.01);
   EXPECT_EQ(ze(1), -0.01);
@@ -174,8 +153,7 @@ TEST(InitialOpinions, SeededSymmetryBreaking) {
 TEST(Sweep, AFailingEpisodeIsReportedNotFatal) {
   // an exception in a worker thread would end the process; the sweep
   // rethrows it in the caller, naming the seed
-  Scenario s = load_scenario_file(std::string(OG_SOURCE_DIR) +
-                                  "/deploy/scenarios/e1_homogeneous.yaml");
+  Scenario s = load_shipped("e1_homogeneous.yaml");
   s.vehicles[1].options.clear();  // not a game: building its subgames throws
   s.vehicles[1].z0.clear();
   try {
@@ -187,8 +165,7 @@ TEST(Sweep, AFailingEpisodeIsReportedNotFatal) {
 }
 
 TEST(Summary, CountsThePricesOfIndecisionHeldAtTheCap) {
-  Scenario s = load_scenario_file(std::string(OG_SOURCE_DIR) +
-                                  "/deploy/scenarios/e1_homogeneous.yaml");
+  Scenario s = load_shipped("e1_homogeneous.yaml");
   s.steps = 40;
   s.ginod.poi_cap = 1.2;  // low enough that the cap holds PoI at some steps
   Simulator sim(s);
@@ -220,7 +197,7 @@ TEST(PortableNormal, MomentsAndDeterminism) {
 }
 
 TEST(SimulatorThreeCars, RunsEndToEnd) {
-  const Scenario s = load("three_cars.yaml");
+  const Scenario s = load_shipped("three_cars.yaml");
   ASSERT_EQ(s.num_vehicles(), 3);
   const EpisodeResult r = Simulator(s).run();
   expect_finite(r, 3, s.steps);
