@@ -198,7 +198,7 @@ TEST(SquareTerm, GatedLaneTrackingSwitchesOnAtPxLb) {
   EXPECT_EQ(lane.value(x, u, 1), 0.0);
 }
 
-TEST(ExpBarrierTerm, LowerRoadEdgeBelowTheLimit) {
+TEST(ExpBarrierTerm, TheLowerRoadEdgeCostsOnlyBelowTheLimit) {
   const ExpBarrierTerm lower("road_lower", Src::State, PY, -1.5, true);
   const VehControl u(0.0, 0.0);
   const VectorXd x = two_cars(10.0, -2.3, 0.1, 3.0, 14.0, 0.5, 0.0, 3.0);
@@ -209,7 +209,7 @@ TEST(ExpBarrierTerm, LowerRoadEdgeBelowTheLimit) {
   EXPECT_EQ(lower.value(x, u, 1), 0.0);
 }
 
-TEST(ExpBarrierTerm, UpperRoadEdgeAboveTheLimit) {
+TEST(ExpBarrierTerm, TheUpperRoadEdgeCostsOnlyAboveTheLimit) {
   const ExpBarrierTerm upper("road_upper", Src::State, PY, 8.5, false);
   const VehControl u(0.2, -0.03);
   const VectorXd x = two_cars(10.0, 7.0, 0.1, 3.0, 14.0, 9.6, -0.2, 3.0);
@@ -219,7 +219,7 @@ TEST(ExpBarrierTerm, UpperRoadEdgeAboveTheLimit) {
   EXPECT_EQ(upper.value(x, u, 0), 0.0);
 }
 
-TEST(ExpBarrierTerm, MinimumSpeedBelowVmin) {
+TEST(ExpBarrierTerm, TheMinimumSpeedCostsOnlyBelowVmin) {
   const ExpBarrierTerm vmin("min_speed", Src::State, V, 2.0, true);
   const VehControl u(-0.5, 0.0);
   const VectorXd x = two_cars(10.0, 3.0, 0.1, 1.2, 14.0, 1.0, 0.0, 2.7);
@@ -272,7 +272,7 @@ double proximity_closed_form(const VectorXd& x, int self, double d_prox, double 
   return sum;
 }
 
-TEST(ProximityTerm, TwoCarsCloserThanDprox) {
+TEST(ProximityTerm, TwoCarsCloserThanDproxMatchTheClosedFormAndCoupleTheCars) {
   const ProximityTerm prox(7.0, 1e5);
   const VehControl u(0.1, 0.0);
   // distance 5: inside d_prox, the capped region starts below about 3.6
@@ -293,7 +293,7 @@ TEST(ProximityTerm, TwoCarsCloserThanDprox) {
   EXPECT_EQ(lxx.col(PHI).cwiseAbs().maxCoeff() + lxx.col(V).cwiseAbs().maxCoeff(), 0.0);
 }
 
-TEST(ProximityTerm, ThreeCarsIncludingCrossCarBlocks) {
+TEST(ProximityTerm, ThreeCarsMatchTheClosedFormAndFarPairsAreInactive) {
   const ProximityTerm prox(7.0, 1e5);
   const VehControl u(0.0, 0.05);
   VectorXd x(12);
@@ -320,7 +320,7 @@ TEST(ProximityTerm, CappedPairIsConstant) {
   check_term(prox, x, u, 0, "capped", false);
 }
 
-TEST(ObstacleTerm, InsideOneAndTwoCircles) {
+TEST(ObstacleTerm, MatchesItsClosedFormInsideOneAndTwoCircles) {
   const Scenario s = load_shipped("e1_homogeneous.yaml");
   const std::vector<Circle> circles = s.geometry.all_circles();
   ASSERT_EQ(circles.size(), 9u);

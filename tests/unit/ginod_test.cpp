@@ -234,7 +234,7 @@ TEST(CombinationProbabilities, ThreeAgentsThreeOptionsAgainstFiniteDifferences) 
   }
 }
 
-TEST(CombinationProbabilities, MixedOptionCounts) {
+TEST(CombinationProbabilities, GradientMatchesFiniteDifferencesForMixedOptionCounts) {
   const OptionLayout lay({2, 3});
   EXPECT_EQ(lay.offset(1), 2);
   EXPECT_EQ(lay.num_combos(), 6);
@@ -290,7 +290,7 @@ void check_vhat_derivatives(const std::vector<int>& m, unsigned seed) {
   }
 }
 
-TEST(VhatHessian, ThreeByThreeAgainstFiniteDifferences) {
+TEST(VhatHessian, MatchesFiniteDifferencesWithThreeOptions) {
   check_vhat_derivatives({3, 3}, 11);
   check_vhat_derivatives({3, 3, 3}, 12);
   check_vhat_derivatives({2, 3, 2}, 13);
@@ -334,7 +334,7 @@ TEST(Lemma3, NegativeHessianRowsAreGammaKronKernel) {
 
 // ------------------------------------------------------------- Theorem 1
 
-TEST(Theorem1, NeutralOpinionSpectrumAndInstability) {
+TEST(Theorem1, TheNeutralOpinionHasTheStatedSpectrumAndIsUnstableBelowCriticalDamping) {
   std::mt19937 gen(8);
   const VectorXd zbar = VectorXd::Zero(4);
   const OptionLayout lay({2, 2});
@@ -461,7 +461,7 @@ TEST(Corollary1, EqualValuesAcrossOwnOptionsGiveZeroHessianRows) {
   }
 }
 
-TEST(Corollary1, ThreeAgentsThreeOptions) {
+TEST(Corollary1, HoldsForThreeAgentsWithThreeOptions) {
   // V^i independent of agent i's own option => the rows of z^i vanish
   const OptionLayout lay({3, 3, 3});
   CombinationProbabilities probs(lay);
@@ -699,7 +699,7 @@ TEST(PriceOfIndecision, MatchesTheDefinitionForTwoByTwo) {
   }
 }
 
-TEST(PriceOfIndecision, ThreeAgentsMaxOverTheOpponentsCombinations) {
+TEST(PriceOfIndecision, WithThreeAgentsIsTheMaxOverTheOpponentsCombinations) {
   std::mt19937 gen(62);
   const OptionLayout lay({3, 3, 3});
   GinodConfig cfg;
@@ -742,7 +742,7 @@ TEST(PriceOfIndecision, EqualValuesGiveOne) {
   }
 }
 
-TEST(PriceOfIndecision, CappedAndNaNAndNormCutoff) {
+TEST(PriceOfIndecision, IsCappedCountsNaNAsOneAndIsOneForAStrongOpinion) {
   const OptionLayout lay({2, 2});
   VectorXd z = VectorXd::Zero(4);
   {
@@ -790,7 +790,7 @@ TEST(PriceOfIndecision, CappedAndNaNAndNormCutoff) {
 
 // ------------------------------------------------------ attention and step
 
-TEST(Attention, RhsAndEulerStep) {
+TEST(Attention, TheRhsAndItsEulerStepFollowTheFormula) {
   const OptionLayout lay({2, 2});
   GinodConfig cfg;
   cfg.value_bias = 0.0;  // the authors' single Euler step without a bias
@@ -824,7 +824,7 @@ TEST(Attention, RhsAndEulerStep) {
 
 // ------------------------------------------------------------ subgame values
 
-TEST(SubgameValue, QuadraticModelAndGradient) {
+TEST(SubgameValue, IsTheQuadraticValueModelWithAMatchingGradient) {
   std::mt19937 gen(81);
   SubgameSolution g;
   g.ok = true;

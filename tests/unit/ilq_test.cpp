@@ -129,7 +129,7 @@ TEST(IlqSolver, TextbookOptionsAreConsistentToo) {
   check_solution(s, {0, 1}, x0, solve_subgame(s, {0, 1}, x0));
 }
 
-TEST(IlqSolver, ThreePlayers) {
+TEST(IlqSolver, AThreePlayerGameIsAConsistentRolloutInTheControlBox) {
   const Scenario s = load_shipped("three_cars.yaml");
   const JointState x0 = initial_state(s);
   check_solution(s, {0, 1, 2}, x0, solve_subgame(s, {0, 1, 2}, x0));
@@ -180,7 +180,7 @@ TEST(IlqSolver, NonFiniteInitialStateFails) {
   EXPECT_TRUE(again.error.empty());
 }
 
-TEST(IlqSolver, WarmStart) {
+TEST(IlqSolver, AWarmStartIsConsistentChangesTheResultAndIsIgnoredWhenOff) {
   Scenario s = e1();
   s.solver.warm_start = true;
   const JointState x0 = initial_state(s);

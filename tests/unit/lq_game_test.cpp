@@ -89,7 +89,7 @@ std::vector<ScalarStage> scalar_hand_solution(const ScalarData& d, int K, bool k
 // The hand solution above for two stages, written out in full (Cramer's rule
 // on the stage-0 system with Z' = q simplifies to P_1 = q_1 b_1 a R_2 / det,
 // P_2 = q_2 b_2 a R_1 / det): an independent check of the helper itself.
-TEST(ScalarHandSolution, TwoStageClosedForm) {
+TEST(ScalarHandSolution, AgreesWithTheTwoStageClosedForm) {
   const ScalarData d;
   const auto hs = scalar_hand_solution(d, 2, true);
   const double det = (d.R[0] + d.q[0] * d.b[0] * d.b[0]) * (d.R[1] + d.q[1] * d.b[1] * d.b[1]) -
@@ -136,23 +136,23 @@ void check_scalar_game(int K, bool keep) {
   }
 }
 
-TEST(LqGameScalar, OneStageDynamicSize) {
+TEST(LqGameScalar, TheDynamicSizeSolverMatchesTheHandSolutionForOneStage) {
   check_scalar_game<LqGameDyn<1>>(1, true);
   check_scalar_game<LqGameDyn<1>>(1, false);
 }
 
-TEST(LqGameScalar, TwoStagesDynamicSize) {
+TEST(LqGameScalar, TheDynamicSizeSolverMatchesTheHandSolutionForTwoStages) {
   check_scalar_game<LqGameDyn<1>>(2, true);
   check_scalar_game<LqGameDyn<1>>(2, false);
 }
 
-TEST(LqGameScalar, TwoStagesFixedSize) {
+TEST(LqGameScalar, TheFixedSizeSolverMatchesTheHandSolutionForOneAndTwoStages) {
   check_scalar_game<LqGame<1, 1, 2>>(1, true);
   check_scalar_game<LqGame<1, 1, 2>>(2, true);
   check_scalar_game<LqGame<1, 1, 2>>(2, false);
 }
 
-TEST(LqGameScalar, SeveralStagesOfTheRecursion) {
+TEST(LqGameScalar, BothSolversMatchTheHandSolutionOverSixStages) {
   check_scalar_game<LqGameDyn<1>>(6, true);
   check_scalar_game<LqGame<1, 1, 2>>(6, false);
 }

@@ -40,7 +40,7 @@ TEST(VehicleStep, MatchesTheEulerFormula) {
   EXPECT_DOUBLE_EQ(n(V), 4.0 + kDt * 0.5);
 }
 
-TEST(VehicleStep, StraightLineAndConstantTurnRate) {
+TEST(VehicleStep, ZeroControlDrivesStraightAndSteeringTurnsAtTheBicycleRate) {
   const VehicleParams p;
   // zero control, zero heading: straight along +x at constant speed
   VehState x(0.0, 1.0, 0.0, 3.0);
@@ -123,7 +123,7 @@ TEST(VehicleStepJacobians, MatchCentralFiniteDifferences) {
   }
 }
 
-TEST(VehicleStepJacobians, NonDefaultWheelbase) {
+TEST(VehicleStepJacobians, MatchFiniteDifferencesWithANonDefaultWheelbase) {
   VehicleParams p;
   p.wheelbase = 2.2;
   const VehState x(3.0, -1.0, -0.7, 5.0);

@@ -462,7 +462,7 @@ TEST(Plan, SafeControlBrakesWithoutReversingAndSteersBack) {
   }
 }
 
-TEST(NominalCombo, ArgmaxAndSwappedIndexForPlayerTwo) {
+TEST(NominalCombo, IsTheArgmaxWithPlayerTwosIndicesSwappedOnlyWhenAsked) {
   Scenario s = load_shipped("e1_homogeneous.yaml");
   ASSERT_TRUE(s.options.swap_nominal_index);
   const QmdpPlanner swapped(qmdp_settings(s), option_layout(s));
@@ -727,7 +727,7 @@ TEST(SafetyFilter, ACarBelowItsLaneBeforeTheStationChangesIntoIt) {
   }
 }
 
-TEST(Commit, NearTheStationTheNominalSubgameAlone) {
+TEST(Commit, NearTheStationTheObjectiveIsTheNominalSubgameAlone) {
   Scenario s = load_shipped("e1_homogeneous.yaml");
   s.planner.commit = true;
   s.planner.commit_distance = 25.0;  // from x = 25 on

@@ -106,7 +106,7 @@ EpisodeRecord crossing_record(const Scenario& s) {
 // ---------------------------------------------------------------------------
 // trajectory.csv
 
-TEST(Trajectory, ColumnsForTwoCars) {
+TEST(Trajectory, TwoCarsGiveTheDocumentedColumnsInOrder) {
   const std::vector<std::string> expected = {
       "step",       "t",          "car1_px",       "car1_py",    "car1_phi",   "car1_v",
       "car1_a",     "car1_delta", "car2_px",       "car2_py",    "car2_phi",   "car2_v",
@@ -312,7 +312,7 @@ TEST(Trajectory, RejectsRowsThatDoNotMatchTheScenario) {
 // ---------------------------------------------------------------------------
 // summarize
 
-TEST(Summary, CrossingRecord) {
+TEST(Summary, ACrossingGivesTheBoothsTheClosestApproachAndTheRoadDeparture) {
   const Scenario s = two_cars();
   const EpisodeRecord rec = crossing_record(s);
   const EpisodeSummary sum = summarize(s, rec);
@@ -354,7 +354,7 @@ TEST(Summary, CrossingRecord) {
   EXPECT_FALSE(sum.partial);
 }
 
-TEST(Summary, CollisionFlag) {
+TEST(Summary, CarsCloserThanTheCollisionDistanceAreACollision) {
   const Scenario s = two_cars();
   EpisodeRecord rec = crossing_record(s);
   // step 20: car 2 right beside car 1, 1 m back and 1 m below
@@ -545,7 +545,7 @@ EpisodeRecord synthetic_episode(const Scenario& s) {
   return rec;
 }
 
-TEST(Plot, ProducesAPng) {
+TEST(Plot, WritesAPngAndRemovesItsTemporaryFiles) {
   if (!gnuplot_available()) GTEST_SKIP() << "gnuplot not found: episode.png cannot be drawn";
   const Scenario s = load_shipped("e1_homogeneous.yaml");
   const fs::path dir = test_dir("plot");
@@ -564,7 +564,7 @@ TEST(Plot, ProducesAPng) {
   EXPECT_EQ(entries, 1);
 }
 
-TEST(Plot, ThreeCars) {
+TEST(Plot, DrawsAThreeCarEpisode) {
   if (!gnuplot_available()) GTEST_SKIP() << "gnuplot not found: episode.png cannot be drawn";
   const Scenario s = load_shipped("three_cars.yaml");
   EpisodeRecord rec;

@@ -127,7 +127,7 @@ void expect_paper_common(const Scenario& s) {
   EXPECT_TRUE(s.options.swap_nominal_index);
 }
 
-TEST(ScenarioFiles, E1Homogeneous) {
+TEST(ScenarioFiles, E1HasThePapersHomogeneousSettings) {
   const Scenario s = load_shipped("e1_homogeneous.yaml");
   EXPECT_EQ(s.name, "e1_homogeneous");
   expect_paper_common(s);
@@ -158,7 +158,7 @@ void expect_heterogeneous(const Scenario& s) {
   EXPECT_DOUBLE_EQ(s.symmetry.sigma, 1e-6);
 }
 
-TEST(ScenarioFiles, E2Heterogeneous) {
+TEST(ScenarioFiles, E2HasThePapersHeterogeneousSettingsWithTwoL0Cars) {
   const Scenario s = load_shipped("e2_heterogeneous.yaml");
   EXPECT_EQ(s.name, "e2_heterogeneous");
   expect_heterogeneous(s);
@@ -167,7 +167,7 @@ TEST(ScenarioFiles, E2Heterogeneous) {
   for (const VehicleSpec& v : s.vehicles) EXPECT_EQ(v.z0, (std::vector<double>{0.001, 0.001}));
 }
 
-TEST(ScenarioFiles, E3L1VsL0) {
+TEST(ScenarioFiles, E3PutsAnL1CarAgainstAnL0CarWithTheLemma3Step) {
   const Scenario s = load_shipped("e3_l1_vs_l0.yaml");
   EXPECT_EQ(s.name, "e3_l1_vs_l0");
   expect_heterogeneous(s);
@@ -178,7 +178,7 @@ TEST(ScenarioFiles, E3L1VsL0) {
   EXPECT_EQ(s.options.l1_opinion_step, L1OpinionStep::Lemma3);
 }
 
-TEST(ScenarioFiles, ThreeCars) {
+TEST(ScenarioFiles, ThreeCarsStartOnTheRoadWithEveryBoothLaneOpen) {
   const Scenario s = load_shipped("three_cars.yaml");
   ASSERT_EQ(s.num_vehicles(), 3);
   ASSERT_EQ(s.geometry.booth_y.size(), 3u);
@@ -268,7 +268,7 @@ planner: {w_a: 4, w_delta: 3, max_evaluations: 50, tolerance: 1e-8, fallback_acc
   EXPECT_EQ(s.planner.max_evaluations, 50);
 }
 
-TEST(ScenarioLoad, CostsAndGeometryFields) {
+TEST(ScenarioLoad, OptionalCostAndGeometryFieldsAreReadListedCirclesFirst) {
   std::string yaml = edit("  d_prox: 7.0\n",
                           "  d_prox: 7.0\n  lane_form: reward\n  reward_width: 2.0\n"
                           "  w_heading: 2.0\n  v_min: 1.5\n");
@@ -290,7 +290,7 @@ TEST(ScenarioLoad, CostsAndGeometryFields) {
   EXPECT_EQ(s.geometry.all_circles()[9].cx, 78.0);
 }
 
-TEST(ScenarioLoad, ObstacleRows) {
+TEST(ScenarioLoad, SeveralObstacleRowsGenerateTheirCirclesInOrder) {
   const std::string yaml = edit(
       "  obstacle_row: {x_start: 50, x_spacing: 3.5, x_end: 80, y: 3.5, radius: 3.5}",
       "  obstacle_rows:\n    - {x_start: 0, x_spacing: 1, x_end: 3, y: 1, radius: 0.4}\n"
@@ -301,7 +301,7 @@ TEST(ScenarioLoad, ObstacleRows) {
   EXPECT_EQ(s.geometry.all_circles()[4].cx, 2.0);
 }
 
-TEST(ScenarioLoad, PolicyStrings) {
+TEST(ScenarioLoad, PoliciesRoundTripThroughTheirNamesAndL2IsRefused) {
   EXPECT_EQ(to_string(Policy::L0), "L0");
   EXPECT_EQ(to_string(Policy::L1), "L1");
   EXPECT_EQ(policy_from_string("L0"), Policy::L0);
@@ -333,7 +333,7 @@ TEST(ScenarioErrors, MissingRequiredField) {
               HasSubstr("missing required field 'vehicles[0].options[1].weight'"));
 }
 
-TEST(ScenarioErrors, WrongType) {
+TEST(ScenarioErrors, AValueOfTheWrongTypeNamesTheFieldAndWhatItExpects) {
   EXPECT_THAT(load_error(edit("d_prox: 7.0", "d_prox: abc")),
               HasSubstr("field 'costs.d_prox': expected a number, got 'abc'"));
   EXPECT_THAT(load_error(edit("x0: [0, 5, 0, 3]", "x0: 5")),
@@ -355,7 +355,7 @@ TEST(ScenarioErrors, WrongType) {
               HasSubstr("field 'ginod.form': expected one of operational|paper"));
 }
 
-TEST(ScenarioErrors, NonFiniteNumbers) {
+TEST(ScenarioErrors, InfinityAndNaNAreRefused) {
   EXPECT_THAT(load_error(edit("d_prox: 7.0", "d_prox: .inf")),
               HasSubstr("field 'costs.d_prox': must be a finite number"));
   EXPECT_THAT(load_error(edit("d_prox: 7.0", "d_prox: nan")),
@@ -364,7 +364,7 @@ TEST(ScenarioErrors, NonFiniteNumbers) {
               HasSubstr("field 'costs.d_prox'"));
 }
 
-TEST(ScenarioErrors, NonPositiveValues) {
+TEST(ScenarioErrors, ValuesOutOfRangeAreRefusedWithTheRange) {
   EXPECT_THAT(load_error(edit("dt: 0.2", "dt: -0.2")),
               HasSubstr("field 'dt': must be positive, got -0.2"));
   EXPECT_THAT(load_error(edit("dt: 0.2", "dt: 0")), HasSubstr("field 'dt': must be positive"));
@@ -392,7 +392,7 @@ TEST(ScenarioErrors, NonPositiveValues) {
               HasSubstr("field 'geometry.obstacle_row.radius': must be positive"));
 }
 
-TEST(ScenarioErrors, OptionsAndOpinions) {
+TEST(ScenarioErrors, OpinionsNeedOneEntryPerOptionAndNoListMayBeEmpty) {
   EXPECT_THAT(load_error(edit("z0: [-0.01, 0.01]", "z0: [-0.01, 0.01, 0.0]")),
               HasSubstr("field 'vehicles[1].z0': expected 2 entries (one per option), got 3"));
   EXPECT_THAT(load_error(edit("z0: [0.01, -0.01]", "z0: [0.01]")),
@@ -405,7 +405,7 @@ TEST(ScenarioErrors, OptionsAndOpinions) {
               HasSubstr("field 'vehicles': must not be empty"));
 }
 
-TEST(ScenarioErrors, BadBoothIndex) {
+TEST(ScenarioErrors, ABoothOutOfRangeOrListedTwiceIsRefused) {
   EXPECT_THAT(load_error(edit("{booth: 2, weight: 15}", "{booth: 3, weight: 15}")),
               HasSubstr("field 'vehicles[0].options[1].booth': booth 3 out of range"));
   EXPECT_THAT(load_error(edit("{booth: 1, weight: 15}", "{booth: 0, weight: 15}")),

@@ -121,7 +121,7 @@ TEST(SimulatorE1, OnlyDampingWhileTheLaneCostsAreOutOfReach) {
   EXPECT_GT(max_lambda, 0.1);
 }
 
-TEST(InitialOpinions, SeededSymmetryBreaking) {
+TEST(InitialOpinions, TheSeedDrawsTheSamePerturbationAndSigmaZeroNone) {
   Scenario s = load_shipped("e3_l1_vs_l0.yaml");
   const Eigen::VectorXd z0 = (Eigen::VectorXd(4) << s.vehicles[0].z0[0], s.vehicles[0].z0[1],
                               s.vehicles[1].z0[0], s.vehicles[1].z0[1])
@@ -178,7 +178,7 @@ TEST(Summary, CountsThePricesOfIndecisionHeldAtTheCap) {
   EXPECT_EQ(r.summary.poi_capped, at_cap);
 }
 
-TEST(PortableNormal, MomentsAndDeterminism) {
+TEST(PortableNormal, IsStandardNormalAndRepeatsPerSeed) {
   PortableNormal a(123), b(123), c(124);
   double sum = 0.0, sq = 0.0;
   bool differs = false;
@@ -196,7 +196,7 @@ TEST(PortableNormal, MomentsAndDeterminism) {
   EXPECT_NEAR(var, 1.0, 0.05);
 }
 
-TEST(SimulatorThreeCars, RunsEndToEnd) {
+TEST(SimulatorThreeCars, AnEpisodeRunsToTheEndFiniteWithThreeOptionOpinions) {
   const Scenario s = load_shipped("three_cars.yaml");
   ASSERT_EQ(s.num_vehicles(), 3);
   const EpisodeResult r = Simulator(s).run();
