@@ -12,7 +12,12 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(OG_BUILD_TESTS "Build the unit and integration tests" ON)
 option(OG_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
 
+option(OG_WERROR "Treat compiler warnings as errors (on in the CI build, deploy/test.sh)" OFF)
+
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(OG_WERROR)
+  add_compile_options(-Werror)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)

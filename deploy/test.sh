@@ -12,6 +12,8 @@
 #   -h, --help    this text
 # Anything after `--` goes to ctest (e.g. -- -L integration, -- -R realtime).
 #
+# Every build here treats a compiler warning as an error (OG_WERROR).
+#
 # The tiers are ctest labels (tests/CMakeLists.txt):
 #   unit          fast, in-process, no whole episodes
 #   integration   real processes over DDS (tests/integration)
@@ -34,10 +36,10 @@ while [ $# -gt 0 ]; do
 done
 "$root/deploy/setup.sh"
 if [ $quick -eq 1 ]; then
-  "$root/deploy/build.sh" -DOG_BUILD_TESTS=ON --target og_unit_tests
+  "$root/deploy/build.sh" -DOG_BUILD_TESTS=ON -DOG_WERROR=ON --target og_unit_tests
   cd "${OG_BUILD_DIR:-$root/build}"
   exec ctest --output-on-failure -j 2 --timeout 900 -L '^unit$' "${ctest_args[@]}"
 fi
-"$root/deploy/build.sh" -DOG_BUILD_TESTS=ON
+"$root/deploy/build.sh" -DOG_BUILD_TESTS=ON -DOG_WERROR=ON
 cd "${OG_BUILD_DIR:-$root/build}"
 exec ctest --output-on-failure -j 2 --timeout 900 "${ctest_args[@]}"
