@@ -19,6 +19,29 @@ if(OG_WERROR)
   add_compile_options(-Werror)
 endif()
 
+# AddressSanitizer (with its leak check) and UndefinedBehaviorSanitizer, every
+# finding fatal, at -O1 (after the build type's -O, so it wins): the CI's
+# sanitizer run of the unit tier (deploy/test.sh, in build-asan/)
+option(OG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(OG_SANITIZE)
+  set(og_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(${og_sanitizers} -O1 -g1)
+  add_link_options(${og_sanitizers})
+  # Eigen picks its aligned allocator by __SANITIZE_ADDRESS__: one choice for
+  # every file, instrumented or not, or memory allocated in one is freed as
+  # the other kind
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=0)
+endif()
+# Files that instantiate the fixed-size iLQ engines (blocks up to 20 x 20,
+# unrolled) take many minutes each to compile instrumented: with OG_SANITIZE
+# they are compiled without the sanitizers, and the code around them is checked.
+function(og_unsanitized)
+  if(OG_SANITIZE)
+    set_source_files_properties(${ARGN} DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+      PROPERTIES COMPILE_OPTIONS "-fno-sanitize=all")
+  endif()
+endfunction()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
 find_package(yaml-cpp REQUIRED)

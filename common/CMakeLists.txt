@@ -22,6 +22,7 @@ target_link_libraries(og_cost PUBLIC og_model)
 find_package(Threads REQUIRED)
 add_library(og_game game/ilq_solver.cpp game/subgames.cpp game/interaction_groups.cpp)
 target_link_libraries(og_game PUBLIC og_cost PRIVATE Threads::Threads)
+og_unsanitized(game/ilq_solver.cpp)
 
 # opinion/: softmax, values, GiNOD, Price of Indecision, attention
 add_library(og_opinion opinion/ginod.cpp)
