@@ -281,7 +281,7 @@ int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
 std::string WorldNode::other_world(bool waiting) {
   if (!dds_->world_r) return "";
   for (const auto& m : dds::take_all<og_msgs::WorldState>(dds_->world_r)) {
-    const std::string id = dds::str(m.world_id());
+    std::string id = dds::str(m.world_id());  // not const: returned by move
     if (id == opt_.world_id) continue;
     if (m.status() == og_msgs::STATUS_ABORTED) continue;  // one that left
     if (waiting && (m.status() != og_msgs::STATUS_WAITING || id < opt_.world_id)) return id;

@@ -22,10 +22,12 @@ namespace {
 // The protocol's sizes for a game of n players and horizon K.
 struct Sizes {
   int n, nx, K;
-  std::size_t xs() const { return static_cast<std::size_t>((K + 1) * nx); }
-  std::size_t us() const { return static_cast<std::size_t>(K * kNu * n); }
-  std::size_t Z() const { return static_cast<std::size_t>(n * nx * nx); }
-  std::size_t zeta() const { return static_cast<std::size_t>(n * nx); }
+  // multiplied in std::size_t, not in int and then widened
+  std::size_t xs() const { return sz(K + 1) * sz(nx); }
+  std::size_t us() const { return sz(K) * sz(kNu) * sz(n); }
+  std::size_t Z() const { return sz(n) * sz(nx) * sz(nx); }
+  std::size_t zeta() const { return sz(n) * sz(nx); }
+  static std::size_t sz(int v) { return static_cast<std::size_t>(v); }
 };
 
 Sizes sizes_of(const OptionLayout& layout, int horizon) {

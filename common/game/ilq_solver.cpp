@@ -38,6 +38,8 @@ class Engine final : public IlqSolver::Engine {
   // With a fixed player count the LQ step keeps only the vehicles' blocks of
   // the dynamics Jacobians (the same bits as the dense step, lq_block.hpp).
   static constexpr bool kBlock = NP != Eigen::Dynamic;
+  // (for NP = 1 both branches read 1: not a cloned branch)
+  // NOLINTNEXTLINE(bugprone-branch-clone)
   using Blk = std::conditional_t<kBlock, BlockLqGame<kBlock ? NP : 1>, NoBlockLqGame>;
 
  public:
@@ -86,7 +88,7 @@ class Engine final : public IlqSolver::Engine {
     out_.ok = false;
     out_.error.clear();
     out_.iterations = 0;
-    const VecX x0f = x0;
+    const VecX x0f = x0;  // NOLINT(performance-unnecessary-copy-initialization): to the fixed size
     if (!x0f.allFinite()) return fail("initial state is not finite");
     for (auto& so : sols_) {
       for (int i = 0; i < np_; ++i) {

@@ -38,7 +38,7 @@ SafetyFilter::Others SafetyFilter::predict_others(int ego, const JointState& x) 
   Others o;
   o.n = vehicle_count(x);
   const int h = cfg_.horizon;
-  o.px.assign(static_cast<std::size_t>(h * o.n), 0.0);
+  o.px.assign(static_cast<std::size_t>(h) * static_cast<std::size_t>(o.n), 0.0);
   o.py = o.px;
   o.keep.assign(static_cast<std::size_t>(o.n), std::numeric_limits<double>::quiet_NaN());
   const VehState e = x.segment<kNx>(kNx * ego);
