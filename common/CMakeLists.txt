@@ -29,6 +29,7 @@ find_package(Threads REQUIRED)
 add_library(og_game game/ilq_solver.cpp game/subgames.cpp game/interaction_groups.cpp)
 og_headers(og_game PUBLIC game)
 target_link_libraries(og_game PUBLIC og_cost PRIVATE Threads::Threads)
+og_unsanitized(game/ilq_solver.cpp)
 
 # opinion/: softmax, values, GiNOD, Price of Indecision, attention
 add_library(og_opinion opinion/ginod.cpp)

@@ -21,15 +21,15 @@
 #include "episode/problem.hpp"
 #include "scenario/scenario.hpp"
 
+#include "support.hpp"
+
 namespace og {
 namespace {
 
+using test::load_shipped;
+
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
-
-std::string scenario_path(const std::string& file) {
-  return std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file;
-}
 
 VectorXd random_vector(std::mt19937& gen, int n, double lo, double hi) {
   std::uniform_real_distribution<double> U(lo, hi);
@@ -234,7 +234,7 @@ TEST(CombinationProbabilities, ThreeAgentsThreeOptionsAgainstFiniteDifferences) 
   }
 }
 
-TEST(CombinationProbabilities, MixedOptionCounts) {
+TEST(CombinationProbabilities, GradientMatchesFiniteDifferencesForMixedOptionCounts) {
   const OptionLayout lay({2, 3});
   EXPECT_EQ(lay.offset(1), 2);
   EXPECT_EQ(lay.num_combos(), 6);
@@ -290,7 +290,7 @@ void check_vhat_derivatives(const std::vector<int>& m, unsigned seed) {
   }
 }
 
-TEST(VhatHessian, ThreeByThreeAgainstFiniteDifferences) {
+TEST(VhatHessian, MatchesFiniteDifferencesWithThreeOptions) {
   check_vhat_derivatives({3, 3}, 11);
   check_vhat_derivatives({3, 3, 3}, 12);
   check_vhat_derivatives({2, 3, 2}, 13);
@@ -334,7 +334,7 @@ TEST(Lemma3, NegativeHessianRowsAreGammaKronKernel) {
 
 // ------------------------------------------------------------- Theorem 1
 
-TEST(Theorem1, NeutralOpinionSpectrumAndInstability) {
+TEST(Theorem1, TheNeutralOpinionHasTheStatedSpectrumAndIsUnstableBelowCriticalDamping) {
   std::mt19937 gen(8);
   const VectorXd zbar = VectorXd::Zero(4);
   const OptionLayout lay({2, 2});
@@ -461,7 +461,7 @@ TEST(Corollary1, EqualValuesAcrossOwnOptionsGiveZeroHessianRows) {
   }
 }
 
-TEST(Corollary1, ThreeAgentsThreeOptions) {
+TEST(Corollary1, HoldsForThreeAgentsWithThreeOptions) {
   // V^i independent of agent i's own option => the rows of z^i vanish
   const OptionLayout lay({3, 3, 3});
   CombinationProbabilities probs(lay);
@@ -480,7 +480,7 @@ TEST(Corollary1, ThreeAgentsThreeOptions) {
 TEST(Corollary1, E1SubgamesAreEqualBeforePxLb) {
   // E1 from its initial state: the lane costs stay off over the whole horizon,
   // so every subgame is the same game and the opinions feel only the damping.
-  const Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   SubgameSet games(game_spec(s));
   JointState x(8);
   x << s.vehicles[0].x0, s.vehicles[1].x0;
@@ -699,7 +699,7 @@ TEST(PriceOfIndecision, MatchesTheDefinitionForTwoByTwo) {
   }
 }
 
-TEST(PriceOfIndecision, ThreeAgentsMaxOverTheOpponentsCombinations) {
+TEST(PriceOfIndecision, WithThreeAgentsIsTheMaxOverTheOpponentsCombinations) {
   std::mt19937 gen(62);
   const OptionLayout lay({3, 3, 3});
   GinodConfig cfg;
@@ -742,7 +742,7 @@ TEST(PriceOfIndecision, EqualValuesGiveOne) {
   }
 }
 
-TEST(PriceOfIndecision, CappedAndNaNAndNormCutoff) {
+TEST(PriceOfIndecision, IsCappedCountsNaNAsOneAndIsOneForAStrongOpinion) {
   const OptionLayout lay({2, 2});
   VectorXd z = VectorXd::Zero(4);
   {
@@ -790,7 +790,7 @@ TEST(PriceOfIndecision, CappedAndNaNAndNormCutoff) {
 
 // ------------------------------------------------------ attention and step
 
-TEST(Attention, RhsAndEulerStep) {
+TEST(Attention, TheRhsAndItsEulerStepFollowTheFormula) {
   const OptionLayout lay({2, 2});
   GinodConfig cfg;
   cfg.value_bias = 0.0;  // the authors' single Euler step without a bias
@@ -824,7 +824,7 @@ TEST(Attention, RhsAndEulerStep) {
 
 // ------------------------------------------------------------ subgame values
 
-TEST(SubgameValue, QuadraticModelAndGradient) {
+TEST(SubgameValue, IsTheQuadraticValueModelWithAMatchingGradient) {
   std::mt19937 gen(81);
   SubgameSolution g;
   g.ok = true;

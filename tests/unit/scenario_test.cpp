@@ -9,14 +9,15 @@
 
 #include "scenario/scenario.hpp"
 
+#include "support.hpp"
+
 namespace og {
 namespace {
 
-using ::testing::HasSubstr;
+using test::scenario_path;
+using test::load_shipped;
 
-std::string scenario_path(const std::string& file) {
-  return std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file;
-}
+using ::testing::HasSubstr;
 
 // The message of the ScenarioError thrown by loading `yaml`, or "" if none.
 std::string load_error(const std::string& yaml, const std::string& origin = "test.yaml") {
@@ -126,8 +127,8 @@ void expect_paper_common(const Scenario& s) {
   EXPECT_TRUE(s.options.swap_nominal_index);
 }
 
-TEST(ScenarioFiles, E1Homogeneous) {
-  const Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
+TEST(ScenarioFiles, E1HasThePapersHomogeneousSettings) {
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
   EXPECT_EQ(s.name, "e1_homogeneous");
   expect_paper_common(s);
   EXPECT_DOUBLE_EQ(s.costs.px_lb, 30.0);
@@ -157,8 +158,8 @@ void expect_heterogeneous(const Scenario& s) {
   EXPECT_DOUBLE_EQ(s.symmetry.sigma, 1e-6);
 }
 
-TEST(ScenarioFiles, E2Heterogeneous) {
-  const Scenario s = load_scenario_file(scenario_path("e2_heterogeneous.yaml"));
+TEST(ScenarioFiles, E2HasThePapersHeterogeneousSettingsWithTwoL0Cars) {
+  const Scenario s = load_shipped("e2_heterogeneous.yaml");
   EXPECT_EQ(s.name, "e2_heterogeneous");
   expect_heterogeneous(s);
   EXPECT_EQ(s.vehicles[0].policy, Policy::L0);
@@ -166,8 +167,8 @@ TEST(ScenarioFiles, E2Heterogeneous) {
   for (const VehicleSpec& v : s.vehicles) EXPECT_EQ(v.z0, (std::vector<double>{0.001, 0.001}));
 }
 
-TEST(ScenarioFiles, E3L1VsL0) {
-  const Scenario s = load_scenario_file(scenario_path("e3_l1_vs_l0.yaml"));
+TEST(ScenarioFiles, E3PutsAnL1CarAgainstAnL0CarWithTheLemma3Step) {
+  const Scenario s = load_shipped("e3_l1_vs_l0.yaml");
   EXPECT_EQ(s.name, "e3_l1_vs_l0");
   expect_heterogeneous(s);
   EXPECT_EQ(s.vehicles[0].policy, Policy::L1);
@@ -177,8 +178,8 @@ TEST(ScenarioFiles, E3L1VsL0) {
   EXPECT_EQ(s.options.l1_opinion_step, L1OpinionStep::Lemma3);
 }
 
-TEST(ScenarioFiles, ThreeCars) {
-  const Scenario s = load_scenario_file(scenario_path("three_cars.yaml"));
+TEST(ScenarioFiles, ThreeCarsStartOnTheRoadWithEveryBoothLaneOpen) {
+  const Scenario s = load_shipped("three_cars.yaml");
   ASSERT_EQ(s.num_vehicles(), 3);
   ASSERT_EQ(s.geometry.booth_y.size(), 3u);
   for (const VehicleSpec& v : s.vehicles) {
@@ -200,7 +201,7 @@ TEST(ScenarioFiles, ThreeCars) {
 
 TEST(ScenarioFiles, MissingFileIsAnError) {
   try {
-    load_scenario_file(scenario_path("no_such_scenario.yaml"));
+    load_shipped("no_such_scenario.yaml");
     FAIL() << "no exception";
   } catch (const ScenarioError& e) {
     EXPECT_THAT(e.what(), HasSubstr("no_such_scenario.yaml"));
@@ -267,7 +268,7 @@ planner: {w_a: 4, w_delta: 3, max_evaluations: 50, tolerance: 1e-8, fallback_acc
   EXPECT_EQ(s.planner.max_evaluations, 50);
 }
 
-TEST(ScenarioLoad, CostsAndGeometryFields) {
+TEST(ScenarioLoad, OptionalCostAndGeometryFieldsAreReadListedCirclesFirst) {
   std::string yaml = edit("  d_prox: 7.0\n",
                           "  d_prox: 7.0\n  lane_form: reward\n  reward_width: 2.0\n"
                           "  w_heading: 2.0\n  v_min: 1.5\n");
@@ -289,7 +290,7 @@ TEST(ScenarioLoad, CostsAndGeometryFields) {
   EXPECT_EQ(s.geometry.all_circles()[9].cx, 78.0);
 }
 
-TEST(ScenarioLoad, ObstacleRows) {
+TEST(ScenarioLoad, SeveralObstacleRowsGenerateTheirCirclesInOrder) {
   const std::string yaml = edit(
       "  obstacle_row: {x_start: 50, x_spacing: 3.5, x_end: 80, y: 3.5, radius: 3.5}",
       "  obstacle_rows:\n    - {x_start: 0, x_spacing: 1, x_end: 3, y: 1, radius: 0.4}\n"
@@ -300,7 +301,7 @@ TEST(ScenarioLoad, ObstacleRows) {
   EXPECT_EQ(s.geometry.all_circles()[4].cx, 2.0);
 }
 
-TEST(ScenarioLoad, PolicyStrings) {
+TEST(ScenarioLoad, PoliciesRoundTripThroughTheirNamesAndL2IsRefused) {
   EXPECT_EQ(to_string(Policy::L0), "L0");
   EXPECT_EQ(to_string(Policy::L1), "L1");
   EXPECT_EQ(policy_from_string("L0"), Policy::L0);
@@ -332,7 +333,7 @@ TEST(ScenarioErrors, MissingRequiredField) {
               HasSubstr("missing required field 'vehicles[0].options[1].weight'"));
 }
 
-TEST(ScenarioErrors, WrongType) {
+TEST(ScenarioErrors, AValueOfTheWrongTypeNamesTheFieldAndWhatItExpects) {
   EXPECT_THAT(load_error(edit("d_prox: 7.0", "d_prox: abc")),
               HasSubstr("field 'costs.d_prox': expected a number, got 'abc'"));
   EXPECT_THAT(load_error(edit("x0: [0, 5, 0, 3]", "x0: 5")),
@@ -354,7 +355,7 @@ TEST(ScenarioErrors, WrongType) {
               HasSubstr("field 'ginod.form': expected one of operational|paper"));
 }
 
-TEST(ScenarioErrors, NonFiniteNumbers) {
+TEST(ScenarioErrors, InfinityAndNaNAreRefused) {
   EXPECT_THAT(load_error(edit("d_prox: 7.0", "d_prox: .inf")),
               HasSubstr("field 'costs.d_prox': must be a finite number"));
   EXPECT_THAT(load_error(edit("d_prox: 7.0", "d_prox: nan")),
@@ -363,7 +364,7 @@ TEST(ScenarioErrors, NonFiniteNumbers) {
               HasSubstr("field 'costs.d_prox'"));
 }
 
-TEST(ScenarioErrors, NonPositiveValues) {
+TEST(ScenarioErrors, ValuesOutOfRangeAreRefusedWithTheRange) {
   EXPECT_THAT(load_error(edit("dt: 0.2", "dt: -0.2")),
               HasSubstr("field 'dt': must be positive, got -0.2"));
   EXPECT_THAT(load_error(edit("dt: 0.2", "dt: 0")), HasSubstr("field 'dt': must be positive"));
@@ -391,7 +392,7 @@ TEST(ScenarioErrors, NonPositiveValues) {
               HasSubstr("field 'geometry.obstacle_row.radius': must be positive"));
 }
 
-TEST(ScenarioErrors, OptionsAndOpinions) {
+TEST(ScenarioErrors, OpinionsNeedOneEntryPerOptionAndNoListMayBeEmpty) {
   EXPECT_THAT(load_error(edit("z0: [-0.01, 0.01]", "z0: [-0.01, 0.01, 0.0]")),
               HasSubstr("field 'vehicles[1].z0': expected 2 entries (one per option), got 3"));
   EXPECT_THAT(load_error(edit("z0: [0.01, -0.01]", "z0: [0.01]")),
@@ -404,7 +405,7 @@ TEST(ScenarioErrors, OptionsAndOpinions) {
               HasSubstr("field 'vehicles': must not be empty"));
 }
 
-TEST(ScenarioErrors, BadBoothIndex) {
+TEST(ScenarioErrors, ABoothOutOfRangeOrListedTwiceIsRefused) {
   EXPECT_THAT(load_error(edit("{booth: 2, weight: 15}", "{booth: 3, weight: 15}")),
               HasSubstr("field 'vehicles[0].options[1].booth': booth 3 out of range"));
   EXPECT_THAT(load_error(edit("{booth: 1, weight: 15}", "{booth: 0, weight: 15}")),
@@ -445,7 +446,7 @@ TEST(ScenarioErrors, OptionsForOneShapeOfTheGameAreRefusedElsewhere) {
   // departure 5 swaps two indices, Lemma 3 is 2 x 2, the paper form matches
   // options by index: on any other game the loader says so (no silent
   // fallback to another model)
-  const std::string three = std::string(OG_SOURCE_DIR) + "/deploy/scenarios/three_cars.yaml";
+  const std::string three = scenario_path("three_cars.yaml");
   Scenario t = load_scenario_file(three);
   t.options.swap_nominal_index = true;
   EXPECT_THROW(validate_scenario(t), ScenarioError);
@@ -525,8 +526,7 @@ TEST(ScenarioReference, ListsEveryFieldOfTheDigest) {
   // the reference and the digest walk the same field lists: every key of the
   // canonical text (lists indexed as [i]) is documented
   const std::string ref = scenario_reference();
-  const Scenario s = load_scenario_file(std::string(OG_SOURCE_DIR) +
-                                        "/deploy/scenarios/three_cars.yaml");
+  const Scenario s = load_shipped("three_cars.yaml");
   std::istringstream canon(scenario_canonical_text(s));
   std::string line;
   int keys = 0;
