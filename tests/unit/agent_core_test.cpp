@@ -11,13 +11,12 @@
 #include "episode/agent_core.hpp"
 #include "episode/stepper.hpp"
 #include "sim/simulator.hpp"
+#include "support.hpp"
 
 namespace og {
 namespace {
 
-Scenario load(const std::string& file) {
-  return load_scenario_file(std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file);
-}
+using test::load_shipped;
 
 using ms = std::chrono::duration<double, std::milli>;
 
@@ -52,7 +51,7 @@ bool noted(const std::vector<AgentNote>& notes, const std::string& part) {
 // A world without a transport, and one AgentCore per vehicle.
 struct Lockstep {
   explicit Lockstep(const std::string& file, bool lockstep = true, int steps = 0)
-      : s(with_steps(load(file), steps)), world(s), lockstep(lockstep) {
+      : s(with_steps(load_shipped(file), steps)), world(s), lockstep(lockstep) {
     world.reset();
     for (int v = 0; v < s.num_vehicles(); ++v) {
       AgentOptions o;
@@ -185,7 +184,7 @@ TEST(AgentCore, SharingAgentsOnAFakeClockDriveAsOgSimDoes) {
       EXPECT_GT(a->counts().received, 0);
       EXPECT_EQ(a->rejected(), 0);
     }
-    Scenario ref = load(file);
+    Scenario ref = load_shipped(file);
     ref.steps = w.s.steps;
     const EpisodeResult sim = Simulator(ref).run();
     const EpisodeRecord& got = w.world.record();

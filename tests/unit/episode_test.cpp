@@ -15,6 +15,7 @@
 #include "util/period_estimate.hpp"
 
 #include "support.hpp"
+#include "support_record.hpp"
 
 namespace og {
 namespace {

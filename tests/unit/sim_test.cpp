@@ -14,6 +14,7 @@
 #include "util/rng.hpp"
 
 #include "support.hpp"
+#include "support_record.hpp"
 
 namespace og {
 namespace {
