@@ -1,9 +1,13 @@
-// A player's stage cost: a weighted sum of cost terms, c_I + c_D(option)
-// (model.md section 3), configured by the scenario.
+// A player's stage cost: a weighted sum of cost terms (cost_terms.hpp),
+// c_I + c_D(option) (model.md section 3), configured by the scenario.
+//
+// value() and quadratise() here are the reference sum: the terms in their
+// order, each through term_value / term_accumulate on Eigen::Ref views. The
+// solver evaluates the same terms through StageCost (stage_cost.hpp), which
+// gives the same bits faster.
 #pragma once
 
-#include <memory>
-#include <utility>
+#include <string>
 #include <vector>
 
 #include "cost/cost_config.hpp"
@@ -11,11 +15,32 @@
 
 namespace og {
 
+using XRef = Eigen::Ref<const Eigen::VectorXd>;
+
+// Where a quadratisation goes: gradient and Hessian in the joint state and
+// in the own control.
+struct QuadRefs {
+  Eigen::Ref<Eigen::VectorXd> lx;
+  Eigen::Ref<Eigen::MatrixXd> lxx;
+  VehControl& lu;
+  Mat2& luu;
+};
+
+// One term of a player's cost with its weight and a name for reports and
+// tests ("heading", "lane", ...).
+struct WeightedTerm {
+  double weight = 0.0;
+  std::string name;
+  CostTerm term;
+};
+
 class PlayerCost {
  public:
-  void add(double weight, std::shared_ptr<const CostTerm> term) {
-    terms_.emplace_back(weight, std::move(term));
-  }
+  // The most terms one player's cost may have (StageCost's fixed arrays).
+  static constexpr int kMaxTerms = 64;
+
+  // Appends a term; throws std::length_error beyond kMaxTerms.
+  void add(double weight, std::string name, CostTerm term);
 
   double value(const XRef& x, const VehControl& u, int self) const;
 
@@ -23,12 +48,10 @@ class PlayerCost {
   // (x, u) and returns its value.
   double quadratise(const XRef& x, const VehControl& u, int self, QuadRefs q) const;
 
-  const std::vector<std::pair<double, std::shared_ptr<const CostTerm>>>& terms() const {
-    return terms_;
-  }
+  const std::vector<WeightedTerm>& terms() const { return terms_; }
 
  private:
-  std::vector<std::pair<double, std::shared_ptr<const CostTerm>>> terms_;
+  std::vector<WeightedTerm> terms_;
 };
 
 // What a toll-station player's cost is made of: the shared weights, the road

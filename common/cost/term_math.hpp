@@ -1,6 +1,7 @@
 // The arithmetic of the stage-cost terms (model.md section 3), written once:
-// the CostTerm classes (cost_terms.*) and the flat StageCost the solver
-// evaluates (stage_cost.hpp) both call these, so the two give the same bits.
+// the term types (cost_terms.hpp) call these, and both the reference sum
+// (player_cost.hpp) and the flat StageCost the solver evaluates
+// (stage_cost.hpp) call the term types, so the two give the same bits.
 #pragma once
 
 #include <Eigen/Core>

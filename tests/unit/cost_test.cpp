@@ -1,15 +1,19 @@
-// Stage-cost terms (model.md section 3): every term's analytic gradient and
-// Hessian (accumulate / quadratise) against central finite differences of
-// its value(), at points where the term is active and away from its kinks;
-// the values against the closed forms of model.md; and the full PlayerCost of
-// the E1 scenario.
+// Stage-cost terms (model.md section 3): for every type in CostTerm (a typed
+// test over its alternatives), the analytic gradient and Hessian
+// (term_accumulate) against central finite differences of its value, at
+// points where the term is active and away from its kinks, the value against
+// the closed form of model.md, and the flat StageCost of the term alone
+// against PlayerCost bit for bit; then the full PlayerCost of the E1
+// scenario and its flat form.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <functional>
 #include <map>
 #include <random>
+#include <stdexcept>
 #include <string>
+#include <variant>
 
 #include "cost/cost_terms.hpp"
 #include "cost/player_cost.hpp"
@@ -22,7 +26,6 @@ namespace {
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
-using Src = ScalarTerm::Source;
 
 // player's cost for option l, as the subgames get it
 PlayerCost player_cost(const Scenario& s, int player, int option) {
@@ -108,9 +111,19 @@ void compare_with_fd(const StackedFn& f, const VectorXd& y, const VectorXd& grad
                      what + " Hessian");
 }
 
-// Checks one CostTerm at (x, u, self): accumulate ADDS w * gradient and
-// w * Hessian and returns value(); both agree with finite differences.
-void check_term(const CostTerm& term, const VectorXd& x, const VehControl& u, int self,
+// One term's value on its own.
+template <class T>
+double value_of(const T& term, const VectorXd& x, const VehControl& u, int self) {
+  double keep = 0.0;
+  return term_value(term, x, u, self, keep);
+}
+
+// Checks one term at (x, u, self): term_accumulate ADDS w * gradient and
+// w * Hessian and returns term_value; both agree with finite differences;
+// the exponential term_value keeps gives the same bits; and the flat
+// StageCost of a cost made of this term alone equals PlayerCost bit for bit.
+template <class T>
+void check_term(const T& term, const VectorXd& x, const VehControl& u, int self,
                 const std::string& where, bool expect_active = true) {
   const int nx = static_cast<int>(x.size());
   const double w = 2.5;
@@ -126,10 +139,20 @@ void check_term(const CostTerm& term, const VectorXd& x, const VehControl& u, in
   MatrixXd lxx = lxx0;
   VehControl lu = lu0;
   Mat2 luu = luu0;
-  QuadRefs q{lx, lxx, lu, luu};
-  const double v_acc = term.accumulate(x, u, self, w, q);
-  const double v = term.value(x, u, self);
-  EXPECT_DOUBLE_EQ(v_acc, v) << term.name() << " at " << where;
+  const double v_acc = term_accumulate(term, x, u, self, w, lx, lxx, lu, luu, nullptr);
+  double keep = 0.0;
+  const double v = term_value(term, x, u, self, keep);
+  EXPECT_DOUBLE_EQ(v_acc, v) << where;
+
+  // from the kept exponential: the same bits
+  {
+    VectorXd lx2 = lx0;
+    MatrixXd lxx2 = lxx0;
+    VehControl lu2 = lu0;
+    Mat2 luu2 = luu0;
+    EXPECT_EQ(term_accumulate(term, x, u, self, w, lx2, lxx2, lu2, luu2, &keep), v_acc) << where;
+    EXPECT_TRUE(lx2 == lx && lxx2 == lxx && lu2 == lu && luu2 == luu) << where;
+  }
 
   VectorXd grad(nx + kNu);
   grad << (lx - lx0) / w, (lu - lu0) / w;
@@ -138,16 +161,30 @@ void check_term(const CostTerm& term, const VectorXd& x, const VehControl& u, in
   hess.bottomRightCorner(kNu, kNu) = (luu - luu0) / w;
 
   const StackedFn f = [&](const VectorXd& y) {
-    return term.value(y.head(nx), VehControl(y.tail<kNu>()), self);
+    return value_of(term, y.head(nx), VehControl(y.tail<kNu>()), self);
   };
-  compare_with_fd(f, stack(x, u), grad, hess, term.name() + " at " + where);
+  compare_with_fd(f, stack(x, u), grad, hess, where);
   if (expect_active) {
     EXPECT_GT(grad.cwiseAbs().maxCoeff() + hess.cwiseAbs().maxCoeff(), 1e-6)
-        << term.name() << " should be active at " << where;
+        << "should be active at " << where;
   } else {
-    EXPECT_EQ(grad.cwiseAbs().maxCoeff(), 0.0) << term.name() << " at " << where;
-    EXPECT_EQ(hess.cwiseAbs().maxCoeff(), 0.0) << term.name() << " at " << where;
+    EXPECT_EQ(grad.cwiseAbs().maxCoeff(), 0.0) << where;
+    EXPECT_EQ(hess.cwiseAbs().maxCoeff(), 0.0) << where;
   }
+
+  // the term alone, weighted, through PlayerCost and through StageCost
+  PlayerCost pc;
+  pc.add(w, "alone", term);
+  const StageCost sc(pc);
+  EXPECT_EQ(pc.value(x, u, self), w * v) << where;
+  EXPECT_EQ(sc.value(x, u, self), pc.value(x, u, self)) << where;
+  VectorXd plx(nx), slx(nx);
+  MatrixXd plxx(nx, nx), slxx(nx, nx);
+  VehControl plu, slu;
+  Mat2 pluu, sluu;
+  const double pv = pc.quadratise(x, u, self, QuadRefs{plx, plxx, plu, pluu});
+  EXPECT_EQ(sc.quadratise(x, u, self, slx, slxx, slu, sluu), pv) << where;
+  EXPECT_TRUE(plx == slx && plxx == slxx && plu == slu && pluu == sluu) << where;
 }
 
 VectorXd two_cars(double px1, double py1, double phi1, double v1, double px2, double py2,
@@ -157,107 +194,128 @@ VectorXd two_cars(double px1, double py1, double phi1, double v1, double px2, do
   return x;
 }
 
-// ------------------------------------------------------------- scalar terms
+// ---------------------------------------------------------- every term type
 
-TEST(SquareTerm, StateEntriesMatchFiniteDifferences) {
-  const VectorXd x = two_cars(12.0, 4.3, 0.21, 2.4, 17.0, 1.1, -0.13, 3.6);
-  const VehControl u(0.3, -0.04);
-  const SquareTerm heading("heading", Src::State, PHI, 0.0);
-  const SquareTerm speed("speed", Src::State, V, 3.0);
-  for (int self = 0; self < 2; ++self) {
-    check_term(heading, x, u, self, "self " + std::to_string(self));
-    check_term(speed, x, u, self, "self " + std::to_string(self));
-    const double phi = x(kNx * self + PHI), v = x(kNx * self + V);
-    EXPECT_DOUBLE_EQ(heading.value(x, u, self), phi * phi);
-    EXPECT_DOUBLE_EQ(speed.value(x, u, self), (v - 3.0) * (v - 3.0));
-  }
-}
+// A term type's test cases: the term, a point (x, u) and player `self`,
+// whether the term is active there (the points lie away from its kinks),
+// and its closed-form value (model.md section 3) with a tolerance. Every
+// CostTerm alternative needs a specialisation: the typed test below runs
+// over the alternatives and does not compile without one.
+template <class T>
+struct Case {
+  T term;
+  VectorXd x;
+  VehControl u;
+  int self;
+  std::string where;
+  bool active;
+  double expected;
+  double tol;
+};
+template <class T>
+struct TermCases;
 
-TEST(SquareTerm, ControlEntriesMatchFiniteDifferences) {
-  const VectorXd x = two_cars(12.0, 4.3, 0.21, 2.4, 17.0, 1.1, -0.13, 3.6);
-  const SquareTerm steer("steer", Src::Control, STEER, 0.0);
-  const SquareTerm accel("accel", Src::Control, ACC, 0.0);
-  for (const VehControl& u : {VehControl(0.3, -0.04), VehControl(-1.7, 0.09)}) {
+template <>
+struct TermCases<Square> {
+  static constexpr const char* kName = "Square";
+  static std::vector<Case<Square>> cases() {
+    std::vector<Case<Square>> out;
+    const Square heading{.arg = Entry::state(PHI), .ref = 0.0};
+    const Square speed{.arg = Entry::state(V), .ref = 3.0};
+    const Square steer{.arg = Entry::control(STEER), .ref = 0.0};
+    const Square accel{.arg = Entry::control(ACC), .ref = 0.0};
+    const VectorXd x = two_cars(12.0, 4.3, 0.21, 2.4, 17.0, 1.1, -0.13, 3.6);
     for (int self = 0; self < 2; ++self) {
-      check_term(steer, x, u, self, "u=" + std::to_string(u(0)));
-      check_term(accel, x, u, self, "u=" + std::to_string(u(0)));
-      EXPECT_DOUBLE_EQ(steer.value(x, u, self), u(STEER) * u(STEER));
-      EXPECT_DOUBLE_EQ(accel.value(x, u, self), u(ACC) * u(ACC));
+      const std::string at = " self " + std::to_string(self);
+      const double phi = x(kNx * self + PHI), v = x(kNx * self + V);
+      const VehControl u(0.3, -0.04);
+      out.push_back({heading, x, u, self, "heading" + at, true, phi * phi, 1e-15});
+      out.push_back({speed, x, u, self, "speed" + at, true, (v - 3.0) * (v - 3.0), 1e-15});
+      for (const VehControl& uc : {VehControl(0.3, -0.04), VehControl(-1.7, 0.09)}) {
+        const std::string atu = at + " u=" + std::to_string(uc(0));
+        out.push_back({steer, x, uc, self, "steer" + atu, true, uc(STEER) * uc(STEER), 1e-15});
+        out.push_back({accel, x, uc, self, "accel" + atu, true, uc(ACC) * uc(ACC), 1e-15});
+      }
     }
+    // gated lane tracking: car 1 past px_lb, car 2 before it
+    const Square lane{.arg = Entry::state(PY), .ref = 7.0, .gate_px = 30.0};
+    const VectorXd xl = two_cars(34.0, 4.6, 0.05, 3.0, 26.0, 1.2, 0.0, 3.1);
+    const VehControl ul(0.1, 0.02);
+    out.push_back({lane, xl, ul, 0, "lane, px 34 (active)", true, (4.6 - 7.0) * (4.6 - 7.0),
+                   1e-14});
+    out.push_back({lane, xl, ul, 1, "lane, px 26 (inactive)", false, 0.0, 0.0});
+    return out;
   }
-}
+};
 
-TEST(SquareTerm, GatedLaneTrackingSwitchesOnAtPxLb) {
-  const SquareTerm lane("lane", Src::State, PY, 7.0, 30.0);
-  const VehControl u(0.1, 0.02);
-  // car 1 past px_lb, car 2 before it
-  const VectorXd x = two_cars(34.0, 4.6, 0.05, 3.0, 26.0, 1.2, 0.0, 3.1);
-  check_term(lane, x, u, 0, "px 34 (active)");
-  EXPECT_DOUBLE_EQ(lane.value(x, u, 0), (4.6 - 7.0) * (4.6 - 7.0));
-  check_term(lane, x, u, 1, "px 26 (inactive)", false);
-  EXPECT_EQ(lane.value(x, u, 1), 0.0);
-}
-
-TEST(ExpBarrierTerm, LowerRoadEdgeBelowTheLimit) {
-  const ExpBarrierTerm lower("road_lower", Src::State, PY, -1.5, true);
-  const VehControl u(0.0, 0.0);
-  const VectorXd x = two_cars(10.0, -2.3, 0.1, 3.0, 14.0, 0.5, 0.0, 3.0);
-  check_term(lower, x, u, 0, "py -2.3");
-  EXPECT_NEAR(lower.value(x, u, 0), std::exp(0.8 * 0.8), 1e-12);
-  // above the lower edge: exactly zero
-  check_term(lower, x, u, 1, "py 0.5", false);
-  EXPECT_EQ(lower.value(x, u, 1), 0.0);
-}
-
-TEST(ExpBarrierTerm, UpperRoadEdgeAboveTheLimit) {
-  const ExpBarrierTerm upper("road_upper", Src::State, PY, 8.5, false);
-  const VehControl u(0.2, -0.03);
-  const VectorXd x = two_cars(10.0, 7.0, 0.1, 3.0, 14.0, 9.6, -0.2, 3.0);
-  check_term(upper, x, u, 1, "py 9.6");
-  EXPECT_NEAR(upper.value(x, u, 1), std::exp(1.1 * 1.1), 1e-12);
-  check_term(upper, x, u, 0, "py 7.0", false);
-  EXPECT_EQ(upper.value(x, u, 0), 0.0);
-}
-
-TEST(ExpBarrierTerm, MinimumSpeedBelowVmin) {
-  const ExpBarrierTerm vmin("min_speed", Src::State, V, 2.0, true);
-  const VehControl u(-0.5, 0.0);
-  const VectorXd x = two_cars(10.0, 3.0, 0.1, 1.2, 14.0, 1.0, 0.0, 2.7);
-  check_term(vmin, x, u, 0, "v 1.2");
-  EXPECT_NEAR(vmin.value(x, u, 0), std::exp(0.8 * 0.8), 1e-12);
-  check_term(vmin, x, u, 1, "v 2.7", false);
-}
-
-TEST(ControlBoxBarrierTerm, BothControlsMatchFiniteDifferences) {
-  const ControlBoxBarrierTerm accel_box("accel_box", ACC, -2.0, 1.0, 1.0, 5.0);
-  const ControlBoxBarrierTerm steer_box("steer_box", STEER, -0.1, 0.1, 1.0, 5.0);
-  const VectorXd x = two_cars(10.0, 3.0, 0.1, 3.0, 14.0, 1.0, 0.0, 2.7);
-  for (const VehControl& u : {VehControl(0.0, 0.0), VehControl(0.9, -0.095),
-                              VehControl(-1.95, 0.08), VehControl(1.2, 0.13)}) {
-    const std::string at = "u=(" + std::to_string(u(0)) + "," + std::to_string(u(1)) + ")";
-    check_term(accel_box, x, u, 0, at);
-    check_term(steer_box, x, u, 1, at);
-    const double a = u(ACC), d = u(STEER);
-    EXPECT_NEAR(accel_box.value(x, u, 0),
-                (std::exp(5.0 * (a - 1.0)) - 1.0) + (std::exp(5.0 * (-2.0 - a)) - 1.0), 1e-12);
-    EXPECT_NEAR(steer_box.value(x, u, 0),
-                (std::exp(5.0 * (d - 0.1)) - 1.0) + (std::exp(5.0 * (-0.1 - d)) - 1.0), 1e-12);
+template <>
+struct TermCases<ExpBarrier> {
+  static constexpr const char* kName = "ExpBarrier";
+  static std::vector<Case<ExpBarrier>> cases() {
+    using Side = ExpBarrier::Side;
+    const ExpBarrier lower{.arg = Entry::state(PY), .limit = -1.5, .beyond = Side::Below};
+    const ExpBarrier upper{.arg = Entry::state(PY), .limit = 8.5, .beyond = Side::Above};
+    const ExpBarrier vmin{.arg = Entry::state(V), .limit = 2.0, .beyond = Side::Below};
+    const VectorXd xl = two_cars(10.0, -2.3, 0.1, 3.0, 14.0, 0.5, 0.0, 3.0);
+    const VectorXd xu = two_cars(10.0, 7.0, 0.1, 3.0, 14.0, 9.6, -0.2, 3.0);
+    const VectorXd xv = two_cars(10.0, 3.0, 0.1, 1.2, 14.0, 1.0, 0.0, 2.7);
+    return {
+        {lower, xl, VehControl(0.0, 0.0), 0, "road_lower, py -2.3", true, std::exp(0.8 * 0.8),
+         1e-12},
+        // above the lower edge: exactly zero
+        {lower, xl, VehControl(0.0, 0.0), 1, "road_lower, py 0.5", false, 0.0, 0.0},
+        {upper, xu, VehControl(0.2, -0.03), 1, "road_upper, py 9.6", true, std::exp(1.1 * 1.1),
+         1e-12},
+        {upper, xu, VehControl(0.2, -0.03), 0, "road_upper, py 7.0", false, 0.0, 0.0},
+        {vmin, xv, VehControl(-0.5, 0.0), 0, "min_speed, v 1.2", true, std::exp(0.8 * 0.8),
+         1e-12},
+        {vmin, xv, VehControl(-0.5, 0.0), 1, "min_speed, v 2.7", false, 0.0, 0.0},
+    };
   }
-}
+};
 
-TEST(LaneRewardTerm, SmoothRewardMatchesFiniteDifferences) {
-  const LaneRewardTerm reward("lane", 7.0, 1.5, 30.0);
-  const VehControl u(0.0, 0.01);
-  for (double py : {7.0, 6.2, 4.9, 8.8, 2.0}) {
-    const VectorXd x = two_cars(40.0, py, 0.05, 3.0, 20.0, py, 0.0, 3.0);
-    check_term(reward, x, u, 0, "py " + std::to_string(py));
-    const double r = (py - 7.0) / 1.5;
-    EXPECT_NEAR(reward.value(x, u, 0), -std::exp(-r * r), 1e-14);
-    check_term(reward, x, u, 1, "px 20 (inactive)", false);
+template <>
+struct TermCases<ControlBox> {
+  static constexpr const char* kName = "ControlBox";
+  static std::vector<Case<ControlBox>> cases() {
+    const ControlBox accel_box(
+        {.arg = Entry::control(ACC), .lo = -2.0, .hi = 1.0, .q1 = 1.0, .q2 = 5.0});
+    const ControlBox steer_box(
+        {.arg = Entry::control(STEER), .lo = -0.1, .hi = 0.1, .q1 = 1.0, .q2 = 5.0});
+    const VectorXd x = two_cars(10.0, 3.0, 0.1, 3.0, 14.0, 1.0, 0.0, 2.7);
+    std::vector<Case<ControlBox>> out;
+    for (const VehControl& u : {VehControl(0.0, 0.0), VehControl(0.9, -0.095),
+                                VehControl(-1.95, 0.08), VehControl(1.2, 0.13)}) {
+      const std::string at = " u=(" + std::to_string(u(0)) + "," + std::to_string(u(1)) + ")";
+      const double a = u(ACC), d = u(STEER);
+      out.push_back({accel_box, x, u, 0, "accel_box" + at, true,
+                     (std::exp(5.0 * (a - 1.0)) - 1.0) + (std::exp(5.0 * (-2.0 - a)) - 1.0),
+                     1e-12});
+      out.push_back({steer_box, x, u, 1, "steer_box" + at, true,
+                     (std::exp(5.0 * (d - 0.1)) - 1.0) + (std::exp(5.0 * (-0.1 - d)) - 1.0),
+                     1e-12});
+    }
+    return out;
   }
-}
+};
 
-// ------------------------------------------------------------- distance terms
+template <>
+struct TermCases<LaneReward> {
+  static constexpr const char* kName = "LaneReward";
+  static std::vector<Case<LaneReward>> cases() {
+    const LaneReward reward{.arg = Entry::state(PY), .ref = 7.0, .width = 1.5, .gate_px = 30.0};
+    const VehControl u(0.0, 0.01);
+    std::vector<Case<LaneReward>> out;
+    for (double py : {7.0, 6.2, 4.9, 8.8, 2.0}) {
+      const VectorXd x = two_cars(40.0, py, 0.05, 3.0, 20.0, py, 0.0, 3.0);
+      const double r = (py - 7.0) / 1.5;
+      const std::string at = "py " + std::to_string(py);
+      out.push_back({reward, x, u, 0, at, true, -std::exp(-r * r), 1e-14});
+      out.push_back({reward, x, u, 1, at + ", px 20 (inactive)", false, 0.0, 0.0});
+    }
+    return out;
+  }
+};
 
 // 2 sum_{j != self} min(exp(min(d - d_prox, 0)^2), cap), written out.
 double proximity_closed_form(const VectorXd& x, int self, double d_prox, double cap) {
@@ -272,80 +330,180 @@ double proximity_closed_form(const VectorXd& x, int self, double d_prox, double 
   return sum;
 }
 
-TEST(ProximityTerm, TwoCarsCloserThanDprox) {
-  const ProximityTerm prox(7.0, 1e5);
-  const VehControl u(0.1, 0.0);
-  // distance 5: inside d_prox, the capped region starts below about 3.6
-  const VectorXd x = two_cars(20.0, 3.0, 0.1, 3.0, 24.0, 6.0, -0.1, 2.5);
-  for (int self = 0; self < 2; ++self) {
-    check_term(prox, x, u, self, "2 cars, self " + std::to_string(self));
-    EXPECT_NEAR(prox.value(x, u, self), proximity_closed_form(x, self, 7.0, 1e5), 1e-9);
+template <>
+struct TermCases<Proximity> {
+  static constexpr const char* kName = "Proximity";
+  static std::vector<Case<Proximity>> cases() {
+    const Proximity prox{.d_prox = 7.0, .cap = 1e5};
+    std::vector<Case<Proximity>> out;
+    // two cars at distance 5: inside d_prox, the capped region starts below about 3.6
+    const VectorXd x2 = two_cars(20.0, 3.0, 0.1, 3.0, 24.0, 6.0, -0.1, 2.5);
+    for (int self = 0; self < 2; ++self) {
+      out.push_back({prox, x2, VehControl(0.1, 0.0), self, "2 cars, self " + std::to_string(self),
+                     true, proximity_closed_form(x2, self, 7.0, 1e5), 1e-9});
+    }
+    // three cars, pairwise distances 4.27, 4.46, 3.68: every pair inside
+    // d_prox, none capped
+    VectorXd x3(12);
+    x3 << 0.0, 0.0, 0.1, 3.0, 4.0, 1.5, -0.2, 2.0, 1.5, 4.2, 0.3, 3.5;
+    // the same with car 3 far away: only the close pair contributes
+    VectorXd far = x3;
+    far.segment<2>(8) << 40.0, 4.0;
+    for (int self = 0; self < 3; ++self) {
+      const std::string at = ", self " + std::to_string(self);
+      out.push_back({prox, x3, VehControl(0.0, 0.05), self, "3 cars" + at, true,
+                     proximity_closed_form(x3, self, 7.0, 1e5), 1e-6});
+      // car 3 itself: two inactive pairs, 2 * 1 each
+      out.push_back({prox, far, VehControl(0.0, 0.05), self, "3 cars, car 3 far" + at, self != 2,
+                     self == 2 ? 4.0 : proximity_closed_form(far, self, 7.0, 1e5), 1e-9});
+    }
+    // distance 2.5: exp(4.5^2) > 1e5, the pair's value is the cap
+    out.push_back({prox, two_cars(20.0, 3.0, 0.0, 3.0, 22.5, 3.0, 0.0, 3.0), VehControl(0.0, 0.0),
+                   0, "capped", false, 2.0e5, 0.0});
+    return out;
   }
-  // the cross-car block of the Hessian is nonzero (the cost couples the cars)
+};
+
+std::vector<Circle> e1_circles() {
+  return load_scenario_file(scenario_path("e1_homogeneous.yaml")).geometry.all_circles();
+}
+
+// sum over the circles of exp(min(dist - radius, 0)^2), written out
+double obstacles_closed_form(const std::vector<Circle>& circles, const VectorXd& x, int self) {
+  double sum = 0.0;
+  for (const Circle& c : circles) {
+    const double d = std::hypot(x(kNx * self) - c.cx, x(kNx * self + 1) - c.cy);
+    const double m = std::min(d - c.radius, 0.0);
+    sum += std::exp(m * m);
+  }
+  return sum;
+}
+
+template <>
+struct TermCases<Obstacles> {
+  static constexpr const char* kName = "Obstacles";
+  static std::vector<Case<Obstacles>> cases() {
+    const std::vector<Circle> circles = e1_circles();
+    const Obstacles obs(circles);
+    const VehControl u(0.2, 0.0);
+    // car 1 at (52, 1.5): inside the circles at x = 50 and 53.5;
+    // car 2 at (57.8, 5.9): inside the circle at x = 57 only
+    const VectorXd x = two_cars(52.0, 1.5, 0.2, 2.0, 57.8, 5.9, -0.1, 2.5);
+    // far from the station every circle contributes exactly 1
+    const VectorXd far = two_cars(10.0, 3.5, 0.0, 3.0, 20.0, 0.0, 0.0, 3.0);
+    return {
+        {obs, x, u, 0, "inside two, self 0", true, obstacles_closed_form(circles, x, 0), 1e-10},
+        {obs, x, u, 1, "inside one, self 1", true, obstacles_closed_form(circles, x, 1), 1e-10},
+        {obs, far, u, 0, "outside", false, static_cast<double>(circles.size()), 0.0},
+    };
+  }
+};
+
+template <class V>
+struct GtestTypesOf;
+template <class... Ts>
+struct GtestTypesOf<std::variant<Ts...>> {
+  using type = ::testing::Types<Ts...>;
+};
+struct TermTypeName {
+  template <class T>
+  static std::string GetName(int) {
+    return TermCases<T>::kName;
+  }
+};
+
+template <class T>
+class EveryCostTerm : public ::testing::Test {};
+TYPED_TEST_SUITE(EveryCostTerm, GtestTypesOf<CostTerm>::type, TermTypeName);
+
+TYPED_TEST(EveryCostTerm, MatchesFiniteDifferencesAndItsClosedForm) {
+  const auto cases = TermCases<TypeParam>::cases();
+  ASSERT_FALSE(cases.empty());
+  int active = 0;
+  for (const auto& c : cases) {
+    check_term(c.term, c.x, c.u, c.self, c.where, c.active);
+    EXPECT_NEAR(value_of(c.term, c.x, c.u, c.self), c.expected, c.tol) << c.where;
+    active += c.active;
+  }
+  EXPECT_GT(active, 0) << "no case where the term is active";
+}
+
+// ---------------------------------------------------- properties of one term
+
+TEST(Proximity, CouplesTheCarsThroughTheirPositionsOnly) {
+  const Proximity prox{.d_prox = 7.0, .cap = 1e5};
+  const VectorXd x = two_cars(20.0, 3.0, 0.1, 3.0, 24.0, 6.0, -0.1, 2.5);
+  const VehControl u(0.1, 0.0);
   VectorXd lx = VectorXd::Zero(8);
   MatrixXd lxx = MatrixXd::Zero(8, 8);
   VehControl lu = VehControl::Zero();
   Mat2 luu = Mat2::Zero();
-  QuadRefs q{lx, lxx, lu, luu};
-  prox.accumulate(x, u, 0, 1.0, q);
+  term_accumulate(prox, x, u, 0, 1.0, lx, lxx, lu, luu, nullptr);
+  // the cross-car block of the Hessian is nonzero (the cost couples the cars)
   EXPECT_GT((lxx.block<2, 2>(0, 4).cwiseAbs().maxCoeff()), 1.0);
   // the proximity cost depends on the positions only
   EXPECT_EQ(lxx.col(PHI).cwiseAbs().maxCoeff() + lxx.col(V).cwiseAbs().maxCoeff(), 0.0);
 }
 
-TEST(ProximityTerm, ThreeCarsIncludingCrossCarBlocks) {
-  const ProximityTerm prox(7.0, 1e5);
-  const VehControl u(0.0, 0.05);
-  VectorXd x(12);
-  // pairwise distances 4.27, 4.46, 3.68: every pair inside d_prox, none capped
-  x << 0.0, 0.0, 0.1, 3.0, 4.0, 1.5, -0.2, 2.0, 1.5, 4.2, 0.3, 3.5;
-  for (int self = 0; self < 3; ++self) {
-    check_term(prox, x, u, self, "3 cars, self " + std::to_string(self));
-    EXPECT_NEAR(prox.value(x, u, self), proximity_closed_form(x, self, 7.0, 1e5), 1e-6);
-  }
-  // one car far away: only the close pair contributes
-  x.segment<2>(8) << 40.0, 4.0;
-  for (int self = 0; self < 3; ++self) {
-    check_term(prox, x, u, self, "3 cars, car 3 far, self " + std::to_string(self), self != 2);
-  }
-  EXPECT_NEAR(prox.value(x, u, 2), 4.0, 1e-12);  // two inactive pairs: 2 * 1 each
-}
-
-TEST(ProximityTerm, CappedPairIsConstant) {
-  const ProximityTerm prox(7.0, 1e5);
-  const VehControl u(0.0, 0.0);
-  // distance 2.5: exp(4.5^2) > 1e5, the pair's value is the cap
-  const VectorXd x = two_cars(20.0, 3.0, 0.0, 3.0, 22.5, 3.0, 0.0, 3.0);
-  EXPECT_DOUBLE_EQ(prox.value(x, u, 0), 2.0e5);
-  check_term(prox, x, u, 0, "capped", false);
-}
-
-TEST(ObstacleTerm, InsideOneAndTwoCircles) {
-  const Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
-  const std::vector<Circle> circles = s.geometry.all_circles();
+// The sorted-x search of Obstacles against the plain sum over every circle,
+// bit for bit: the value (1 outside a circle, no sqrt or exp) and the
+// derivatives (each circle through inside_penalty and through_distance).
+TEST(Obstacles, SortedSearchEqualsThePlainSumBitForBit) {
+  const std::vector<Circle> circles = e1_circles();
   ASSERT_EQ(circles.size(), 9u);
-  const ObstacleTerm obs(circles);
-  const VehControl u(0.2, 0.0);
-  auto closed_form = [&](const VectorXd& x, int self) {
-    double sum = 0.0;
-    for (const Circle& c : circles) {
-      const double d = std::hypot(x(kNx * self) - c.cx, x(kNx * self + 1) - c.cy);
-      const double m = std::min(d - c.radius, 0.0);
-      sum += std::exp(m * m);
+  const Obstacles obs(circles);
+  std::mt19937 gen(3);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  for (int t = 0; t < 2000; ++t) {
+    VectorXd x = two_cars(-5.0 + 100.0 * U(gen), -2.0 + 11.0 * U(gen), 0.0, 3.0,
+                          -5.0 + 100.0 * U(gen), -2.0 + 11.0 * U(gen), 0.0, 3.0);
+    if (t % 2 == 1) {  // car 0 inside (or at the rim of) a circle
+      const Circle& c = circles[gen() % circles.size()];
+      x(PX) = c.cx + c.radius * (2.0 * U(gen) - 1.0);
+      x(PY) = c.cy + c.radius * (2.0 * U(gen) - 1.0);
     }
-    return sum;
-  };
-  // car 1 at (52, 1.5): inside the circles at x = 50 and 53.5;
-  // car 2 at (57.8, 5.9): inside the circle at x = 57 only
-  const VectorXd x = two_cars(52.0, 1.5, 0.2, 2.0, 57.8, 5.9, -0.1, 2.5);
-  for (int self = 0; self < 2; ++self) {
-    check_term(obs, x, u, self, "inside, self " + std::to_string(self));
-    EXPECT_NEAR(obs.value(x, u, self), closed_form(x, self), 1e-10);
+    if (t % 7 == 3) x(PX) = circles[0].cx + circles[0].radius;  // a rim
+    double value = 0.0, acc = 0.0;
+    Eigen::Vector2d grad = Eigen::Vector2d::Zero();
+    Eigen::Matrix2d hess = Eigen::Matrix2d::Zero();
+    const Eigen::Vector2d p(x(PX), x(PY));
+    for (const Circle& c : circles) {
+      const Eigen::Vector2d diff = p - Eigen::Vector2d(c.cx, c.cy);
+      const double d2 = diff.squaredNorm();
+      value += d2 >= c.radius * c.radius ? 1.0
+                                         : term_math::inside_penalty(std::sqrt(d2), c.radius,
+                                                                     1e300)
+                                               .f;
+      const double d = diff.norm();
+      const Scalar3 g = term_math::inside_penalty(d, c.radius, 1e300);
+      acc += g.f;
+      const term_math::DistanceDerivs dd = term_math::through_distance(diff, d, g);
+      grad += 3.0 * dd.grad;
+      hess += 3.0 * dd.hess;
+    }
+    EXPECT_EQ(obs.value(x, 0), value) << "sample " << t;
+    VectorXd lx = VectorXd::Zero(8);
+    MatrixXd lxx = MatrixXd::Zero(8, 8);
+    EXPECT_EQ(obs.accumulate(x, 0, 3.0, lx, lxx), acc) << "sample " << t;
+    EXPECT_TRUE((lx.head<2>() == grad && lxx.topLeftCorner<2, 2>() == hess)) << "sample " << t;
   }
-  // far from the station every circle contributes exactly 1
-  const VectorXd far = two_cars(10.0, 3.5, 0.0, 3.0, 20.0, 0.0, 0.0, 3.0);
-  EXPECT_DOUBLE_EQ(obs.value(far, u, 0), 9.0);
-  check_term(obs, far, u, 0, "outside", false);
+}
+
+// A type that is neither a scalar nor a field term is not a cost term (the
+// CostTerm list refuses it at compile time).
+struct NotATerm {
+  double value_at(double) const { return 0.0; }
+};
+static_assert(!ScalarCostTerm<NotATerm> && !FieldCostTerm<NotATerm>);
+static_assert(ScalarCostTerm<Square> && FieldCostTerm<Obstacles>);
+
+TEST(PlayerCost, RefusesMoreTermsThanTheFlatFormHolds) {
+  PlayerCost pc;
+  for (int k = 0; k < PlayerCost::kMaxTerms; ++k) {
+    pc.add(1.0, std::to_string(k), Square{.arg = Entry::state(V), .ref = 3.0});
+  }
+  EXPECT_THROW(pc.add(1.0, "one too many", Square{}), std::length_error);
+  EXPECT_EQ(static_cast<int>(pc.terms().size()), PlayerCost::kMaxTerms);
 }
 
 // -------------------------------------------------------- the full player cost
@@ -355,8 +513,8 @@ TEST(PlayerCost, E1TermsAndWeightsFollowModelMd) {
   const PlayerCost pc = player_cost(s, 0, 1);
   std::map<std::string, double> w;
   int count = 0;
-  for (const auto& [weight, term] : pc.terms()) {
-    w[term->name()] += weight;
+  for (const WeightedTerm& t : pc.terms()) {
+    w[t.name] += t.weight;
     ++count;
   }
   EXPECT_EQ(count, 12);
@@ -443,8 +601,8 @@ TEST(PlayerCost, RewardFormAddsTheSameCentringTermForEveryBooth) {
   Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
   auto centring = [](const PlayerCost& pc) {
     double w = 0.0;
-    for (const auto& [weight, term] : pc.terms()) {
-      if (term->name() == "lane_centering") w += weight;
+    for (const WeightedTerm& t : pc.terms()) {
+      if (t.name == "lane_centering") w += t.weight;
     }
     return w;
   };
@@ -504,7 +662,6 @@ void expect_stage_cost_equals_player_cost(const Scenario& s, int samples, unsign
     for (int i = 0; i < n; ++i) {
       for (const PlayerCost& pc : spec.option_costs[i]) {
         const StageCost sc(pc);
-        ASSERT_TRUE(sc.flat());
         EXPECT_EQ(sc.value(x, u, i), pc.value(x, u, i)) << s.name << " sample " << t;
         VectorXd lx = VectorXd::Constant(nx, 7.0), lx2 = lx;
         MatrixXd lxx = MatrixXd::Constant(nx, nx, -3.0), lxx2 = lxx;
@@ -555,32 +712,6 @@ TEST(StageCost, RewardFormEqualsPlayerCostBitForBit) {
   s.costs.lane_form = LaneCostForm::Reward;
   s.costs.lane_centering = 0.4;
   expect_stage_cost_equals_player_cost(s, 300, 11);
-}
-
-// A term without a flat form: StageCost falls back to the virtual calls.
-class ConstantTerm : public CostTerm {
- public:
-  std::string name() const override { return "constant"; }
-  double value(const XRef&, const VehControl&, int) const override { return 2.0; }
-  double accumulate(const XRef&, const VehControl&, int, double, QuadRefs&) const override {
-    return 2.0;
-  }
-};
-
-TEST(StageCost, FallsBackToTheVirtualTermsForAnUnknownTerm) {
-  const Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
-  PlayerCost pc = player_cost(s, 0, 0);
-  pc.add(3.0, std::make_shared<ConstantTerm>());
-  const StageCost sc(pc);
-  EXPECT_FALSE(sc.flat());
-  const VectorXd x = two_cars(52.0, 1.5, 0.15, 1.5, 56.0, -2.0, -0.2, 2.4);
-  const VehControl u(0.5, -0.07);
-  EXPECT_EQ(sc.value(x, u, 0), pc.value(x, u, 0));
-  VectorXd lx(8);
-  MatrixXd lxx(8, 8);
-  VehControl lu;
-  Mat2 luu;
-  EXPECT_EQ(sc.quadratise(x, u, 0, lx, lxx, lu, luu), pc.value(x, u, 0));
 }
 
 // The flat form's gradient and Hessian against finite differences of its own
