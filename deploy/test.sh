@@ -48,7 +48,7 @@ done
 [ $quick -eq 1 ] && [ $sanitize_only -eq 1 ] && { echo "test: --quick or --sanitize, not both" >&2; exit 2; }
 
 # the unit tier built with the sanitizers, in its own build folder; the
-# scripts of the tier (doc_links, scripts_help) have nothing to sanitize.
+# scripts of the tier (doc_links, scripts_help, layers) have nothing to sanitize.
 # new_delete_type_mismatch=0: Debian's Fast DDS 2.9 deletes an RTPSReader with
 # the wrong size inside the library (test_dds_qos meets it), not our code.
 sanitizer_tier() {
@@ -58,7 +58,7 @@ sanitizer_tier() {
     ASAN_OPTIONS=detect_leaks=1:new_delete_type_mismatch=0 \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
       ctest --output-on-failure -j 2 --timeout 900 -L '^unit$' \
-        -E '^(doc_links|doc_links_self_test|scripts_help)$')
+        -E '^(doc_links|doc_links_self_test|scripts_help|layers|layers_self_test)$')
 }
 
 "$root/deploy/setup.sh"
