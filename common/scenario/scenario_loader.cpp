@@ -178,8 +178,10 @@ struct is_optional : std::false_type {};
 template <class T>
 struct is_optional<std::optional<T>> : std::true_type {};
 
+// clang-format off (clang-format 14 breaks a requires-expression's line)
 template <class T>
 concept FixedVector = requires { T::RowsAtCompileTime; } && (T::RowsAtCompileTime > 0);
+// clang-format on
 
 // ---------------------------------------------------------------------------
 // Scalars. Parsed from the scalar text ourselves (not yaml-cpp's as<T>), so
