@@ -73,13 +73,13 @@ typedef struct {
 } Args;
 
 static void usage(FILE* f) {
-  fprintf(f,
-          "usage: " PROG " --vehicle K [--booth-y Y] [--domain N] [--v-ref V] [--digest D]\n"
-          "                         [--time-limit S]\n"
-          "An external opinion-game agent on Cyclone DDS: drives vehicle K towards the\n"
-          "booth lane y = Y (default 0) at V m/s (default 3). --time-limit S stops after S\n"
-          "wall seconds (default: none). Network: CYCLONEDDS_URI if set, else this host\n"
-          "over loopback (the settings of deploy/dds/cyclonedds.xml).\n");
+  fprintf(f, "usage: " PROG
+             " --vehicle K [--booth-y Y] [--domain N] [--v-ref V] [--digest D]\n"
+             "                         [--time-limit S]\n"
+             "An external opinion-game agent on Cyclone DDS: drives vehicle K towards the\n"
+             "booth lane y = Y (default 0) at V m/s (default 3). --time-limit S stops after S\n"
+             "wall seconds (default: none). Network: CYCLONEDDS_URI if set, else this host\n"
+             "over loopback (the settings of deploy/dds/cyclonedds.xml).\n");
 }
 
 static bool parse_double(const char* s, double* out) {
@@ -113,7 +113,8 @@ static int parse(int argc, char** argv, Args* a) {
     else if (ok && strcmp(k, "--domain") == 0) ok = parse_int(v, &a->domain);
     else if (ok && strcmp(k, "--v-ref") == 0) ok = parse_double(v, &a->v_ref);
     else if (ok && strcmp(k, "--digest") == 0) a->digest = v;
-    else if (ok && strcmp(k, "--time-limit") == 0) ok = parse_double(v, &a->time_limit) && a->time_limit >= 0;
+    else if (ok && strcmp(k, "--time-limit") == 0)
+      ok = parse_double(v, &a->time_limit) && a->time_limit >= 0;
     else ok = false;
     if (!ok) {
       fprintf(stderr, PROG ": bad or incomplete argument '%s' (see --help)\n", k);
@@ -142,9 +143,7 @@ static double now_s(void) {
 static double clamp(double v, double lo, double hi) { return v < lo ? lo : (hi < v ? hi : v); }
 
 /* bounded copy into a generated char[N + 1] member */
-static void set_str(char* dst, size_t size, const char* src) {
-  snprintf(dst, size, "%s", src);
-}
+static void set_str(char* dst, size_t size, const char* src) { snprintf(dst, size, "%s", src); }
 
 /* What the agent needs of the newest WorldState. */
 typedef struct {
@@ -190,8 +189,17 @@ static bool check(dds_entity_t e, const char* what) {
 }
 
 int main(int argc, char** argv) {
-  Args a = {.vehicle = 0, .booth_y = 0.0, .domain = 0, .v_ref = 3.0, .k_v = 0.8, .k_y = 0.06,
-            .k_phi = 0.8, .a_min = -2.0, .a_max = 1.0, .delta_max = 0.1, .digest = NULL,
+  Args a = {.vehicle = 0,
+            .booth_y = 0.0,
+            .domain = 0,
+            .v_ref = 3.0,
+            .k_v = 0.8,
+            .k_y = 0.06,
+            .k_phi = 0.8,
+            .a_min = -2.0,
+            .a_max = 1.0,
+            .delta_max = 0.1,
+            .digest = NULL,
             .time_limit = 0.0};
   const int p = parse(argc, argv, &a);
   if (p <= 0) return p == 0 ? 0 : 2;
@@ -210,8 +218,7 @@ int main(int argc, char** argv) {
   if (!uri || !*uri) {
     domain = dds_create_domain((dds_domainid_t)a.domain, kLoopbackConfig);
     if (domain < 0) {
-      fprintf(stderr, PROG ": cannot create DDS domain %d: %s\n", a.domain,
-              dds_strretcode(domain));
+      fprintf(stderr, PROG ": cannot create DDS domain %d: %s\n", a.domain, dds_strretcode(domain));
       return 1;
     }
   }

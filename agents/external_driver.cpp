@@ -113,7 +113,8 @@ int main(int argc, char** argv) {
   disc.leaseDuration = eprosima::fastrtps::Duration_t(2, 0);
   disc.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(0, 400000000);
   pq.name("og_external_driver");
-  DomainParticipant* dp = DomainParticipantFactory::get_instance()->create_participant(a.domain, pq);
+  DomainParticipant* dp =
+      DomainParticipantFactory::get_instance()->create_participant(a.domain, pq);
   if (!dp) {
     std::fprintf(stderr, "og_external_driver: cannot create a participant\n");
     return 1;
@@ -145,8 +146,8 @@ int main(int argc, char** argv) {
 
   char host[64] = {0};
   gethostname(host, sizeof host - 1);
-  const std::string id = "car" + std::to_string(a.vehicle) + "-external-" + host + "-" +
-                         std::to_string(getpid());
+  const std::string id =
+      "car" + std::to_string(a.vehicle) + "-external-" + host + "-" + std::to_string(getpid());
   bool announced = false;
   int last_step = -1, rc = 3;
   auto last_seen = std::chrono::steady_clock::now();
@@ -160,7 +161,8 @@ int main(int argc, char** argv) {
       if (info.valid_data) fresh = true;
     }
     if (!fresh) {
-      if (std::chrono::steady_clock::now() - last_seen > std::chrono::seconds(announced ? 10 : 60)) {
+      if (std::chrono::steady_clock::now() - last_seen >
+          std::chrono::seconds(announced ? 10 : 60)) {
         std::fprintf(stderr, "og_external_driver: no world state for a while: stopping\n");
         break;
       }
@@ -188,7 +190,8 @@ int main(int argc, char** argv) {
       rc = st.status() == og_msgs::STATUS_FINISHED ? 0 : 4;
       break;
     }
-    if (st.status() != og_msgs::STATUS_RUNNING || static_cast<int>(st.step()) <= last_step) continue;
+    if (st.status() != og_msgs::STATUS_RUNNING || static_cast<int>(st.step()) <= last_step)
+      continue;
     if (static_cast<int>(st.vehicles().size()) < a.vehicle) {
       std::fprintf(stderr, "og_external_driver: the world has only %zu vehicles\n",
                    st.vehicles().size());
@@ -202,8 +205,8 @@ int main(int argc, char** argv) {
     c.episode_id(st.episode_id());
     c.step(st.step());
     c.accel(std::clamp(a.k_v * (a.v_ref - x.v()), a.a_min, a.a_max));
-    c.steer(std::clamp(a.k_y * (a.booth_y - x.py()) - a.k_phi * x.phi(), -a.delta_max,
-                       a.delta_max));
+    c.steer(
+        std::clamp(a.k_y * (a.booth_y - x.py()) - a.k_phi * x.phi(), -a.delta_max, a.delta_max));
     c.plan_ms(0.0);
     c.fallback(false);
     c.safety_action(255);  // no safety filter

@@ -33,13 +33,14 @@ struct GinodAgent::Dds {
 };
 
 GinodAgent::GinodAgent(const Scenario& s, const AgentOptions& o, dds::Participant& p)
-    : core_(s, [&] {
-        AgentOptions named = o;
-        if (named.agent_id.empty()) {
-          named.agent_id = dds::process_id("car" + std::to_string(o.vehicle + 1));
-        }
-        return named;
-      }()),
+    : core_(s,
+            [&] {
+              AgentOptions named = o;
+              if (named.agent_id.empty()) {
+                named.agent_id = dds::process_id("car" + std::to_string(o.vehicle + 1));
+              }
+              return named;
+            }()),
       dds_(std::make_unique<Dds>(p)) {
   const int n = s.num_vehicles();
   const bool sharing = core_.no_sharing().empty();
@@ -88,8 +89,7 @@ void GinodAgent::poll_announcements() {
     std::vector<dds::fdds::InstanceHandle_t> gone;
     const auto anns = dds::take_all<og_msgs::AgentAnnouncement>(d.announce_r[v], infos, gone);
     for (std::size_t i = 0; i < anns.size(); ++i) {
-      core_.on_announcement(dds::str(anns[i].agent_id()), v,
-                            dds::key_of(infos[i].instance_handle),
+      core_.on_announcement(dds::str(anns[i].agent_id()), v, dds::key_of(infos[i].instance_handle),
                             dds::key_of(infos[i].publication_handle));
     }
     for (const auto& h : gone) core_.on_announcement_gone(dds::key_of(h));
@@ -200,8 +200,10 @@ int GinodAgent::run(const std::atomic<bool>& stop) {
     if (d.state_n.ever_matched() && d.state_n.matched() == 0) {
       if (gone_since == AgentClock::time_point::max()) gone_since = AgentClock::now();
       if (AgentClock::now() - gone_since > std::chrono::duration<double>(o.world_timeout_s)) {
-        spdlog::error("the world is gone (no state publisher for {} s): stopping, no more "
-                      "controls", o.world_timeout_s);
+        spdlog::error(
+            "the world is gone (no state publisher for {} s): stopping, no more "
+            "controls",
+            o.world_timeout_s);
         return 3;
       }
     } else {

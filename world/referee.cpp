@@ -11,8 +11,8 @@
 namespace og::world {
 
 Referee::Referee(const Scenario& s, bool lockstep, unsigned contract_version)
-    : s_(s), lockstep_(lockstep), contract_version_(contract_version),
-      digest_(scenario_digest(s)), layout_(option_layout(s)) {
+    : s_(s), lockstep_(lockstep), contract_version_(contract_version), digest_(scenario_digest(s)),
+      layout_(option_layout(s)) {
   const int n = s_.num_vehicles();
   owner_.assign(n, "");
   controls_.resize(n);
@@ -44,8 +44,7 @@ void Referee::reject(const std::string& why) {
   int left_out = 0;
   const bool log = log_limit_.allow(&left_out);
   if (left_out > 0) {
-    spdlog::warn("{} more rejected samples in the last second were counted, not logged",
-                 left_out);
+    spdlog::warn("{} more rejected samples in the last second were counted, not logged", left_out);
   }
   if (log) {
     spdlog::warn("rejected: {}", why);
@@ -56,10 +55,9 @@ void Referee::reject(const std::string& why) {
 
 void Referee::on_agent_gone(int v, const EndpointKey& key, bool by_writer) {
   auto& pend = pending_[v];
-  pend.erase(std::remove_if(pend.begin(), pend.end(),
-                            [&](const Agent& a) {
-                              return by_writer ? a.writer == key : a.instance == key;
-                            }),
+  pend.erase(std::remove_if(
+                 pend.begin(), pend.end(),
+                 [&](const Agent& a) { return by_writer ? a.writer == key : a.instance == key; }),
              pend.end());
   for (auto& [id, a] : agents_) {
     if (a.vehicle != v || !a.alive) continue;
@@ -100,8 +98,10 @@ void Referee::on_agent_back(int v, const EndpointKey& writer) {
       spdlog::info("vehicle {}: agent '{}' joined at step {} (its liveliness returned)", v + 1, id,
                    step_);
     } else if (owner_[v] != id && queue(v, a)) {
-      spdlog::info("vehicle {}: agent '{}' is back (liveliness returned); agent '{}' drives now, "
-                   "so it waits for the vehicle", v + 1, id, owner_[v]);
+      spdlog::info(
+          "vehicle {}: agent '{}' is back (liveliness returned); agent '{}' drives now, "
+          "so it waits for the vehicle",
+          v + 1, id, owner_[v]);
     }
   }
 }
@@ -131,24 +131,25 @@ void Referee::on_announcement(const AnnouncementMsg& a, int from, const Endpoint
   }
   const int v = a.vehicle - 1;
   if (v != from) {
-    return reject("agent '" + id + "' claims vehicle " + std::to_string(v + 1) +
-                  " from vehicle " + std::to_string(from + 1) + "'s partition");
+    return reject("agent '" + id + "' claims vehicle " + std::to_string(v + 1) + " from vehicle " +
+                  std::to_string(from + 1) + "'s partition");
   }
   // only a GiNOD agent solves subgames for the others
-  Agent ag{id, v, a.ginod, a.publishes_opinion, a.ginod && a.solves_subgames, true, instance,
-           writer};
+  Agent ag{id,   v,        a.ginod, a.publishes_opinion, a.ginod && a.solves_subgames,
+           true, instance, writer};
   if (const auto it = agents_.find(id);
       it != agents_.end() && it->second.alive && !same_participant(it->second.writer, writer)) {
     // the id is taken by a live participant: a second one claiming it is
     // refused (it cannot take the liveliness of the first over)
-    return reject("agent id '" + id + "' announced by a second participant while its first is "
+    return reject("agent id '" + id +
+                  "' announced by a second participant while its first is "
                   "alive; the first keeps it");
   }
   if (!owner_[v].empty() && owner_[v] != id) {
     // kept: if the current agent turns out to be gone, this one takes over
     queue(v, ag);
-    return reject("agent '" + id + "' claims vehicle " + std::to_string(v + 1) +
-                  ", which agent '" + owner_[v] + "' already drives");
+    return reject("agent '" + id + "' claims vehicle " + std::to_string(v + 1) + ", which agent '" +
+                  owner_[v] + "' already drives");
   }
   if (agents_.count(id) && agents_[id].vehicle != v) {
     return reject("agent '" + id + "' changed its vehicle; ignored");
@@ -187,8 +188,8 @@ void Referee::on_control(const ControlMsg& c, int from, const EndpointKey& write
   }
   const VehControl u(c.accel, c.steer);
   if (!u.allFinite()) {
-    return reject("control from agent '" + id + "' is not finite (a=" +
-                  std::to_string(c.accel) + ", delta=" + std::to_string(c.steer) + ")");
+    return reject("control from agent '" + id + "' is not finite (a=" + std::to_string(c.accel) +
+                  ", delta=" + std::to_string(c.steer) + ")");
   }
   if (c.safety_action != kSafetyNotReported &&
       (c.safety_action < 0 || c.safety_action >= kSafetyActions)) {
@@ -285,10 +286,10 @@ void Referee::on_opinion(const OpinionMsg& o, int from, const EndpointKey& write
   if (smp.sample.z.cwiseAbs().maxCoeff() > kMaxOpinionMagnitude ||
       std::abs(smp.sample.lambda) > kMaxAttentionMagnitude ||
       std::abs(smp.sample.poi) > kMaxPoiMagnitude) {
-    return reject("opinion from agent '" + id + "' out of range (|z| <= " +
-                  std::to_string(kMaxOpinionMagnitude) + ", |lambda| <= " +
-                  std::to_string(kMaxAttentionMagnitude) + ", |PoI| <= " +
-                  std::to_string(kMaxPoiMagnitude) + ")");
+    return reject("opinion from agent '" + id +
+                  "' out of range (|z| <= " + std::to_string(kMaxOpinionMagnitude) +
+                  ", |lambda| <= " + std::to_string(kMaxAttentionMagnitude) +
+                  ", |PoI| <= " + std::to_string(kMaxPoiMagnitude) + ")");
   }
   // only the steps the protocol can ask for: k and k + 1
   if (o.step < step_) {
@@ -371,8 +372,8 @@ VehicleInput Referee::input_for(int v, int k) {
   } else if (!lockstep_ && present && !slot.empty() && slot.rbegin()->first == k - 1) {
     ++counters_.deadline_misses;
     in.u = slot.rbegin()->second.u;
-    spdlog::warn("step {}: no control from vehicle {} in time: deadline miss, reusing step {}'s",
-                 k, v + 1, k - 1);
+    spdlog::warn("step {}: no control from vehicle {} in time: deadline miss, reusing step {}'s", k,
+                 v + 1, k - 1);
   } else {
     if (!lockstep_ && present) ++counters_.deadline_misses;
     spdlog::warn("step {}: no control from vehicle {}{}: safe fallback control", k, v + 1,

@@ -31,10 +31,10 @@ inline constexpr int kRejectionLogsPerSecond = LogLimit::kDefaultPerSecond;
 
 // What the world tells the agents of one vehicle.
 struct SlotView {
-  std::string agent_id;  // "" while none
+  std::string agent_id;        // "" while none
   EndpointKey agent_writer{};  // its announcement's writer (zeros while none)
   bool publishes_opinion = false;
-  bool solves_subgames = false;  // its agent takes a share of the subgames
+  bool solves_subgames = false;      // its agent takes a share of the subgames
   std::optional<OpinionSample> own;  // the last opinion its own agent published
   int own_step = -1;
 };
@@ -93,9 +93,9 @@ class Referee {
     bool ginod = false;
     bool publishes_opinion = false;
     bool solves_subgames = false;  // a GiNOD agent that takes a share of the subgames
-    bool alive = true;  // false once its liveliness was lost
-    EndpointKey instance{};  // its announcement instance
-    EndpointKey writer{};    // its announcement writer (liveliness)
+    bool alive = true;             // false once its liveliness was lost
+    EndpointKey instance{};        // its announcement instance
+    EndpointKey writer{};          // its announcement writer (liveliness)
   };
   struct StoredOpinion {
     OpinionSample sample;
@@ -124,15 +124,15 @@ class Referee {
   // the line is full (kAgentsPerVehicle); returns whether it was added.
   bool queue(int v, const Agent& a);
   std::vector<std::vector<Agent>> pending_;  // per vehicle: claims waiting for it to be free
-  struct Early {  // an opinion ahead of its announcement
+  struct Early {                             // an opinion ahead of its announcement
     OpinionMsg msg;
     int from = 0;
     EndpointKey writer{};
   };
   std::vector<Early> early_;
-  std::vector<std::string> owner_;                  // agent id per vehicle ("" if none)
-  std::vector<std::map<int, Control>> controls_;    // per vehicle: step -> control
-  std::vector<std::map<int, double>> plan_ms_;      // per vehicle: step -> agent's compute time
+  std::vector<std::string> owner_;                      // agent id per vehicle ("" if none)
+  std::vector<std::map<int, Control>> controls_;        // per vehicle: step -> control
+  std::vector<std::map<int, double>> plan_ms_;          // per vehicle: step -> agent's compute time
   std::vector<std::map<int, StoredOpinion>> opinions_;  // per vehicle: step -> opinion
   struct OwnOpinion {  // the last opinion a vehicle's own agent published
     OpinionSample sample;

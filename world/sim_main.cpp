@@ -4,11 +4,11 @@
 //   og_sim --scenario deploy/scenarios/e1_homogeneous.yaml --out out/e1
 //   og_sim --scenario deploy/scenarios/e3_l1_vs_l0.yaml --seeds 20 --out out/e3
 #include <CLI/CLI.hpp>
-#include <thread>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <spdlog/spdlog.h>
+#include <thread>
 
 #include "sim/sweep.hpp"
 
@@ -111,20 +111,22 @@ int main(int argc, char** argv) {
     }
     for (std::size_t i = 0; i < r.summary.vehicles.size(); ++i) {
       const auto& v = r.summary.vehicles[i];
-      spdlog::info("car {}: booth {}, final x {:.1f}, opinion formed at step {}, safety filter "
-                   "changed {} steps",
-                   i + 1, v.booth ? std::to_string(*v.booth) : "none", v.final_state(0),
-                   v.opinion_formed_step ? std::to_string(*v.opinion_formed_step) : "never",
-                   v.filter_changes);
+      spdlog::info(
+          "car {}: booth {}, final x {:.1f}, opinion formed at step {}, safety filter "
+          "changed {} steps",
+          i + 1, v.booth ? std::to_string(*v.booth) : "none", v.final_state(0),
+          v.opinion_formed_step ? std::to_string(*v.opinion_formed_step) : "never",
+          v.filter_changes);
       if (!v.booth_reason.empty()) {
         spdlog::info("car {}: its opinion favoured booth {}: {}", i + 1, *v.opinion_booth,
                      v.booth_reason);
       }
     }
-    spdlog::info("min distance {:.2f} m, collision {}, road departure {}, station entered {}, "
-                 "fallbacks {}, step time median {:.2f} ms",
-                 r.summary.min_distance, r.summary.collision, r.summary.road_departure,
-                 r.summary.obstacle_entered, r.fallbacks, r.summary.step_ms_median);
+    spdlog::info(
+        "min distance {:.2f} m, collision {}, road departure {}, station entered {}, "
+        "fallbacks {}, step time median {:.2f} ms",
+        r.summary.min_distance, r.summary.collision, r.summary.road_departure,
+        r.summary.obstacle_entered, r.fallbacks, r.summary.step_ms_median);
     for (const std::string& why : r.fallback_reasons) spdlog::warn("fallback at {}", why);
     if (r.fallbacks > static_cast<int>(r.fallback_reasons.size())) {
       spdlog::warn("{} more fallbacks, not listed", r.fallbacks - r.fallback_reasons.size());

@@ -55,8 +55,10 @@ WorldNode::WorldNode(const Scenario& s, const WorldOptions& o, dds::Participant&
   } catch (const dds::DdsError& e) {
     // DDS Security material made before worlds read og/state: no check for
     // a second world, which the permissions make unlikely anyway
-    spdlog::warn("{}: this world cannot see another world on its domain (remake the security "
-                 "material with deploy/security/make_security.sh)", e.what());
+    spdlog::warn(
+        "{}: this world cannot see another world on its domain (remake the security "
+        "material with deploy/security/make_security.sh)",
+        e.what());
   }
   for (int v = 0; v < n; ++v) {
     const std::string part = dds::vehicle_partition(v + 1);
@@ -210,9 +212,10 @@ int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
   if (!rival.empty()) {
     // two worlds on one domain: the agents would follow whichever they saw
     // first, and the other would wait for its join timeout
-    spdlog::error("another world, '{}', runs on DDS domain {}: this one ('{}') leaves it; run "
-                  "each world on its own domain (--domain)", rival, d.p.raw()->get_domain_id(),
-                  opt_.world_id);
+    spdlog::error(
+        "another world, '{}', runs on DDS domain {}: this one ('{}') leaves it; run "
+        "each world on its own domain (--domain)",
+        rival, d.p.raw()->get_domain_id(), opt_.world_id);
     publish(Status::Aborted, std::string(kRivalReason) + ": " + rival);
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     return 2;
@@ -220,7 +223,8 @@ int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
   if (stop) return finish(false, "stopped while waiting for agents");
   if (!joined) {
     std::string miss;
-    for (int v : referee_.missing_vehicles()) miss += (miss.empty() ? "" : ", ") + std::to_string(v);
+    for (int v : referee_.missing_vehicles())
+      miss += (miss.empty() ? "" : ", ") + std::to_string(v);
     spdlog::error("join timeout after {} s: no agent for vehicle(s) {}", opt_.join_timeout_s,
                   miss.empty() ? "(all joined, endpoints not matched)" : miss);
     publish(Status::Aborted, "join timeout");
@@ -316,16 +320,17 @@ EpisodeSummary WorldNode::write_summary(bool completed, const std::string& abort
 
 int WorldNode::finish(bool completed, const std::string& reason) {
   const int n = s_.num_vehicles();
-  publish(completed ? Status::Finished : Status::Aborted,
-          completed ? "episode complete" : reason);
+  publish(completed ? Status::Finished : Status::Aborted, completed ? "episode complete" : reason);
   if (writer_) {
     EpisodeSummary sum;
     try {
       sum = write_summary(completed, completed ? "" : reason);
     } catch (const std::runtime_error& e) {
       // the summary.json on disk is the last one written: valid, and partial
-      spdlog::error("summary.json not updated ({}); the one on disk describes {} steps and says "
-                    "partial", e.what(), summary_step_);
+      spdlog::error(
+          "summary.json not updated ({}); the one on disk describes {} steps and says "
+          "partial",
+          e.what(), summary_step_);
       sum = episode_.summary(completed);
     }
     const fs::path dir(out_dir_);
@@ -336,18 +341,18 @@ int WorldNode::finish(bool completed, const std::string& reason) {
     for (int i = 0; i < n; ++i) {
       const auto& v = sum.vehicles[i];
       spdlog::info("car {}: booth {}, final x {:.1f}, safety filter changed {} steps", i + 1,
-                   v.booth ? std::to_string(*v.booth) : "none", v.final_state(0),
-                   v.filter_changes);
+                   v.booth ? std::to_string(*v.booth) : "none", v.final_state(0), v.filter_changes);
       if (!v.booth_reason.empty()) {
         spdlog::info("car {}: its opinion favoured booth {}: {}", i + 1, *v.opinion_booth,
                      v.booth_reason);
       }
     }
     const Counters& c = referee_.counters();
-    spdlog::info("min distance {:.2f} m, collision {}, fallbacks {}, deadline misses {}, "
-                 "rejected samples {}",
-                 sum.min_distance, sum.collision, episode_.fallbacks(), c.deadline_misses,
-                 c.rejected_samples);
+    spdlog::info(
+        "min distance {:.2f} m, collision {}, fallbacks {}, deadline misses {}, "
+        "rejected samples {}",
+        sum.min_distance, sum.collision, episode_.fallbacks(), c.deadline_misses,
+        c.rejected_samples);
     spdlog::info("record: {}, {}, {}", (dir / "trajectory.csv").string(),
                  (dir / "summary.json").string(), (dir / "episode.png").string());
   }

@@ -8,8 +8,8 @@
 
 #include <atomic>
 #include <memory>
-#include <set>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 

@@ -40,7 +40,7 @@ struct CostConfig {
   // option-dependent part
   LaneCostForm lane_form = LaneCostForm::Tracking;
   double px_lb = 30.0;
-  double reward_width = 1.5;  // only for LaneCostForm::Reward
+  double reward_width = 1.5;    // only for LaneCostForm::Reward
   double lane_centering = 0.3;  // only for LaneCostForm::Reward: + c (py - y_booth)^2
 
   // A weight must not be negative: that would turn a penalty into a reward
@@ -53,8 +53,7 @@ struct CostConfig {
     v({"v_ref", "speed the cars track (m/s)", magnitude(100.0)}, s.v_ref);
     v({"w_road", "weight of exp((py - edge)^2) beyond either road edge", non_negative(W)},
       s.w_road);
-    v({"w_min_speed", "weight of exp((v - v_min)^2) below v_min", non_negative(W)},
-      s.w_min_speed);
+    v({"w_min_speed", "weight of exp((v - v_min)^2) below v_min", non_negative(W)}, s.w_min_speed);
     v({"v_min", "minimum speed (m/s)", magnitude(100.0)}, s.v_min);
     v({"w_proximity", "weight, per ordered car pair, of min(exp(min(d - d_prox, 0)^2), cap)",
        non_negative(W)},
@@ -69,8 +68,7 @@ struct CostConfig {
     v({"w_steer", "weight of delta^2", non_negative(W)}, s.w_steer);
     v({"w_accel", "weight of a^2", non_negative(W)}, s.w_accel);
     v({"w_barrier", "weight of the soft control-box barrier", non_negative(W)}, s.w_barrier);
-    v({"barrier_q1", "barrier q1 (exp(q2 (u - u_max)) - 1) + ...", non_negative(W)},
-      s.barrier_q1);
+    v({"barrier_q1", "barrier q1 (exp(q2 (u - u_max)) - 1) + ...", non_negative(W)}, s.barrier_q1);
     v({"barrier_q2", "barrier steepness q2", positive(100.0)}, s.barrier_q2);
     v({"lane_form",
        "option-dependent cost: tracking = w (py - booth_y)^2 (a LARGER weight makes a booth "

@@ -117,8 +117,8 @@ class ControlBox {
     return term_math::control_box_from(keep, box_.q1, box_.q2, span_).f;
   }
   Scalar3 derivs_at(double s, const double* kept) const {
-    return term_math::control_box_from(kept ? *kept : std::exp(box_.q2 * (s - box_.hi)),
-                                       box_.q1, box_.q2, span_);
+    return term_math::control_box_from(kept ? *kept : std::exp(box_.q2 * (s - box_.hi)), box_.q1,
+                                       box_.q2, span_);
   }
 
  private:
@@ -262,8 +262,8 @@ concept FieldCostTerm = requires(const T& t, const Eigen::Matrix<double, 8, 1>& 
 template <class V>
 inline constexpr bool kAllCostTerms = false;
 template <class... Ts>
-inline constexpr bool kAllCostTerms<std::variant<Ts...>> =
-    ((ScalarCostTerm<Ts> || FieldCostTerm<Ts>) && ...);
+inline constexpr bool kAllCostTerms<std::variant<Ts...>> = ((ScalarCostTerm<Ts> ||
+                                                             FieldCostTerm<Ts>)&&...);
 static_assert(kAllCostTerms<CostTerm>,
               "every CostTerm alternative must be a scalar term (arg, gate_px, value_at, "
               "derivs_at) or a field term (value, accumulate): see the head of cost_terms.hpp");
@@ -361,7 +361,7 @@ OG_COST_INLINE double Obstacles::value(const X& x, int self) const {
 
 template <class X, class LX, class LXX>
 OG_COST_INLINE double Obstacles::accumulate(const X& x, int self, double w, LX& lx,
-                                           LXX& lxx) const {
+                                            LXX& lxx) const {
   const std::vector<Circle>& circles = index_->circles;
   const Eigen::Vector2d p(x(kNx * self + PX), x(kNx * self + PY));
   const int a = kNx * self;

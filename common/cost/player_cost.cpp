@@ -6,9 +6,9 @@ namespace og {
 
 void PlayerCost::add(double weight, std::string name, CostTerm term) {
   if (static_cast<int>(terms_.size()) >= kMaxTerms) {
-    throw std::length_error("a player's stage cost may have at most " +
-                            std::to_string(kMaxTerms) + " terms; adding '" + name +
-                            "' would make " + std::to_string(terms_.size() + 1));
+    throw std::length_error("a player's stage cost may have at most " + std::to_string(kMaxTerms) +
+                            " terms; adding '" + name + "' would make " +
+                            std::to_string(terms_.size() + 1));
   }
   terms_.push_back({weight, std::move(name), std::move(term)});
 }
@@ -62,11 +62,17 @@ PlayerCost make_independent_cost(const TollCostInputs& in) {
   pc.add(c.w_steer, "steer", Square{.arg = Entry::control(STEER), .ref = 0.0});
   pc.add(c.w_accel, "accel", Square{.arg = Entry::control(ACC), .ref = 0.0});
   pc.add(c.w_barrier, "accel_box",
-         ControlBox({.arg = Entry::control(ACC), .lo = v.a_min, .hi = v.a_max,
-                     .q1 = c.barrier_q1, .q2 = c.barrier_q2}));
+         ControlBox({.arg = Entry::control(ACC),
+                     .lo = v.a_min,
+                     .hi = v.a_max,
+                     .q1 = c.barrier_q1,
+                     .q2 = c.barrier_q2}));
   pc.add(c.w_barrier, "steer_box",
-         ControlBox({.arg = Entry::control(STEER), .lo = v.delta_min, .hi = v.delta_max,
-                     .q1 = c.barrier_q1, .q2 = c.barrier_q2}));
+         ControlBox({.arg = Entry::control(STEER),
+                     .lo = v.delta_min,
+                     .hi = v.delta_max,
+                     .q1 = c.barrier_q1,
+                     .q2 = c.barrier_q2}));
   return pc;
 }
 
@@ -77,9 +83,10 @@ PlayerCost make_player_cost(const TollCostInputs& in, double lane_y, double weig
   if (c.lane_form == LaneCostForm::Tracking) {
     pc.add(weight, "lane", tracking);
   } else {
-    pc.add(weight, "lane",
-           LaneReward{.arg = Entry::state(PY), .ref = lane_y, .width = c.reward_width,
-                      .gate_px = c.px_lb});
+    pc.add(
+        weight, "lane",
+        LaneReward{
+            .arg = Entry::state(PY), .ref = lane_y, .width = c.reward_width, .gate_px = c.px_lb});
     if (c.lane_centering > 0.0) pc.add(c.lane_centering, "lane_centering", tracking);
   }
   return pc;

@@ -210,8 +210,8 @@ std::string process_id(const std::string& role) {
 
 unsigned long long new_episode_id() {
   std::random_device rd;
-  const auto t = static_cast<unsigned long long>(
-      std::chrono::system_clock::now().time_since_epoch().count());
+  const auto t =
+      static_cast<unsigned long long>(std::chrono::system_clock::now().time_since_epoch().count());
   unsigned long long id = (static_cast<unsigned long long>(rd()) << 32) ^ rd() ^ t ^
                           (static_cast<unsigned long long>(getpid()) << 16);
   return id == 0 ? 1 : id;

@@ -1,11 +1,11 @@
 #include "dds/participant.hpp"
 
+#include <algorithm>
+#include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
-#include <algorithm>
-#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <sstream>
@@ -81,11 +81,9 @@ fdds::TypeSupport type_of(TopicKind t) {
 int history_depth(TopicKind t, bool reader) {
   switch (t) {
     case TopicKind::Announce:  // the newest sample, kept for late joiners
-    case TopicKind::State:
-      return 1;
+    case TopicKind::State: return 1;
     case TopicKind::Control:
-    case TopicKind::Opinion:
-      return reader ? kReaderDepth : 8;
+    case TopicKind::Opinion: return reader ? kReaderDepth : 8;
     case TopicKind::Solution:  // this step's and the next (an agent a step ahead)
       return 2;
   }
@@ -96,16 +94,10 @@ fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles, int sub
                                               bool reader) {
   fdds::ResourceLimitsQosPolicy r;
   switch (t) {
-    case TopicKind::Announce:
-      r.max_instances = kAgentsPerVehicle;
-      break;
-    case TopicKind::State:
-      r.max_instances = kWorldsPerDomain;
-      break;
+    case TopicKind::Announce: r.max_instances = kAgentsPerVehicle; break;
+    case TopicKind::State: r.max_instances = kWorldsPerDomain; break;
     case TopicKind::Control:  // keyed by vehicle
-    case TopicKind::Opinion:
-      r.max_instances = std::max(1, vehicles);
-      break;
+    case TopicKind::Opinion: r.max_instances = std::max(1, vehicles); break;
     case TopicKind::Solution:  // keyed by subgame
       r.max_instances = std::max(1, subgames);
       break;
@@ -146,12 +138,8 @@ void default_qos(TopicKind t, Qos& q) {
       live.lease_duration = eprosima::fastrtps::Duration_t(2, 0);
       live.announcement_period = eprosima::fastrtps::Duration_t(0, 500000000);
       break;
-    case TopicKind::Control:
-      dur.kind = fdds::VOLATILE_DURABILITY_QOS;
-      break;
-    case TopicKind::Opinion:
-      dur.kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
-      break;
+    case TopicKind::Control: dur.kind = fdds::VOLATILE_DURABILITY_QOS; break;
+    case TopicKind::Opinion: dur.kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS; break;
     case TopicKind::Solution:
       // a solution is of use within its step only; a sample's bound (about
       // 260 KB) is far above its usual size (10-20 KB): allocate what comes
@@ -319,9 +307,8 @@ Participant::Participant(const DdsOptions& opt, const std::string& name) {
   }
   fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
   if (!opt.participant_profile.empty()) {
-    if (!have_profiles_ ||
-        factory->get_participant_qos_from_profile(opt.participant_profile, qos) !=
-            ReturnCode_t::RETCODE_OK) {
+    if (!have_profiles_ || factory->get_participant_qos_from_profile(
+                               opt.participant_profile, qos) != ReturnCode_t::RETCODE_OK) {
       throw DdsError("participant profile '" + opt.participant_profile + "' not found in '" +
                      opt.profiles_file + "'");
     }
@@ -378,8 +365,8 @@ Participant::Participant(const DdsOptions& opt, const std::string& name) {
   }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-  for (TopicKind t : {TopicKind::Announce, TopicKind::State, TopicKind::Control,
-                      TopicKind::Opinion, TopicKind::Solution}) {
+  for (TopicKind t : {TopicKind::Announce, TopicKind::State, TopicKind::Control, TopicKind::Opinion,
+                      TopicKind::Solution}) {
     fdds::TypeSupport ts = type_of(t);
     ts.register_type(participant_);
     topics_.push_back(
@@ -443,8 +430,8 @@ fdds::DataWriterQos Participant::writer_qos(TopicKind t) const {
 }
 
 fdds::DataReaderQos Participant::reader_qos(TopicKind t) const {
-  return endpoint_qos(fdds::DataReaderQos(fdds::DATAREADER_QOS_DEFAULT), t, false,
-                      have_profiles_, vehicles_, subgames_, [this](const std::string& n, fdds::DataReaderQos& q) {
+  return endpoint_qos(fdds::DataReaderQos(fdds::DATAREADER_QOS_DEFAULT), t, false, have_profiles_,
+                      vehicles_, subgames_, [this](const std::string& n, fdds::DataReaderQos& q) {
                         return subscriber_->get_datareader_qos_from_profile(n, q);
                       });
 }

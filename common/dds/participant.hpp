@@ -70,8 +70,7 @@ inline constexpr int kWorldsPerDomain = 2;
 inline constexpr int kReaderDepth = 32;
 // The history depth (keep-last) of a topic's readers or writers.
 int history_depth(TopicKind t, bool reader);
-fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles, int subgames,
-                                              bool reader);
+fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles, int subgames, bool reader);
 // The most subgames a scenario can have that shared solving carries (every
 // option combination of kMaxSharedPlayers players with 3 options each).
 inline constexpr int kMaxSharedSubgames = 729;
@@ -129,7 +128,7 @@ class Participant {
   fdds::Publisher* publisher(const std::string& partition);
   fdds::Subscriber* subscriber(const std::string& partition);
 
-  fdds::Publisher* publisher_ = nullptr;    // default partition: QoS profile look-ups
+  fdds::Publisher* publisher_ = nullptr;  // default partition: QoS profile look-ups
   fdds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, fdds::Publisher*> publishers_;
   std::map<std::string, fdds::Subscriber*> subscribers_;
@@ -236,8 +235,7 @@ class Notifier : public fdds::DataReaderListener {
 class WriterNotifier : public fdds::DataWriterListener {
  public:
   explicit WriterNotifier(Wakeup& w) : wake_(w) {}
-  void on_publication_matched(fdds::DataWriter*,
-                              const fdds::PublicationMatchedStatus& s) override {
+  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
     matched_ = s.current_count;
     wake_.bump();
   }

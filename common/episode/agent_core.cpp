@@ -66,8 +66,8 @@ AgentCore::Verdict AgentCore::on_state(const StateMsg& st) {
     world_id_ = st.world_id;
     note(Level::Info, fmt::format("following world '{}'", world_id_));
   } else if (st.world_id != world_id_) {
-    note(Level::Warn, fmt::format("ignoring a state from another world '{}' on this domain",
-                                  st.world_id));
+    note(Level::Warn,
+         fmt::format("ignoring a state from another world '{}' on this domain", st.world_id));
     return {};
   }
   if (st.scenario_digest != digest_) {
@@ -230,7 +230,7 @@ void AgentCore::on_opinion(const OpinionMsg& m, int from, const EndpointKey& wri
   if (from < 0 || from >= s_.num_vehicles()) return;
   const int v = m.vehicle - 1;
   if (v == opt_.vehicle) return;  // this agent's own opinion
-  if (m.modelled) return;          // this agent models the others itself
+  if (m.modelled) return;         // this agent models the others itself
   if (m.episode != episode_) return;
   // only the steps this agent can still use: the one it plans and the next
   if (m.step < planning_step_ || m.step > planning_step_ + 1) return;
@@ -382,10 +382,10 @@ void AgentCore::note_sharing() {
                                   no_sharing_, layout_.num_combos(), counts_.alone));
     return;
   }
-  note(Level::Info, fmt::format("shared solving: solved {} subgames of my shares, received {}, "
-                                "took over {}; {} steps solved alone",
-                                counts_.solved, counts_.received, counts_.taken_over,
-                                counts_.alone));
+  note(Level::Info,
+       fmt::format("shared solving: solved {} subgames of my shares, received {}, "
+                   "took over {}; {} steps solved alone",
+                   counts_.solved, counts_.received, counts_.taken_over, counts_.alone));
 }
 
 // --------------------------------------------------------------------- step
@@ -405,8 +405,8 @@ void AgentCore::begin_step_unchecked() {
   const int k = planning_step_;
   const StateMsg& st = state_;
   if (static_cast<int>(st.x.size()) != kNx * n) {
-    throw std::runtime_error(fmt::format("world state has {} vehicles, the scenario {}",
-                                         st.x.size() / kNx, n));
+    throw std::runtime_error(
+        fmt::format("world state has {} vehicles, the scenario {}", st.x.size() / kNx, n));
   }
   x_ = Eigen::Map<const Eigen::VectorXd>(st.x.data(), kNx * n);
   if (!x_.allFinite()) throw std::runtime_error("world state holds a non-finite number");
@@ -423,10 +423,10 @@ void AgentCore::begin_step_unchecked() {
     }
     if (book_.resume(k, recorded, own)) {
       const SlotMsg& mine = st.slots[opt_.vehicle];
-      note(Level::Info, fmt::format("joining at step {}: resuming from my last published "
-                                    "opinion (step {}): z = [{}], lambda = {:.3f}",
-                                    k, mine.own_step, fmt::join(mine.own_z, ", "),
-                                    mine.own_attention));
+      note(Level::Info,
+           fmt::format("joining at step {}: resuming from my last published "
+                       "opinion (step {}): z = [{}], lambda = {:.3f}",
+                       k, mine.own_step, fmt::join(mine.own_z, ", "), mine.own_attention));
     }
   }
 
@@ -481,9 +481,8 @@ void AgentCore::begin_step_unchecked() {
     solutions_by_ = std::max(after(state_time_, wait), after(now, 0.25 * compute_ms_));
   }
   if (share_.empty()) solutions_by_ = now;
-  deadline_ = wait_opinions_
-                  ? std::max(solutions_by_, after(now, 1000.0 * opt_.opinion_timeout_s))
-                  : solutions_by_;
+  deadline_ = wait_opinions_ ? std::max(solutions_by_, after(now, 1000.0 * opt_.opinion_timeout_s))
+                             : solutions_by_;
 }
 
 bool AgentCore::step_ready() const {
@@ -537,7 +536,8 @@ void AgentCore::finish_step_unchecked() {
   }
   planner_.finish(x_, book_.state());
   const PlanResult pr = planner_.control(opt_.vehicle, opt_.policy);
-  if (pr.fallback) note(Level::Warn, fmt::format("step {}: safe fallback control: {}", k, pr.error));
+  if (pr.fallback)
+    note(Level::Warn, fmt::format("step {}: safe fallback control: {}", k, pr.error));
   if (pr.solver_errors > 0) {
     note(Level::Warn, fmt::format("step {}: {} NLopt run(s) failed ({}); their best point still "
                                   "counted",
@@ -569,12 +569,12 @@ void AgentCore::finish_step_unchecked() {
   out_.control = c;
   last_step_ = k;
   if (k % 20 == 0) {
-    const Eigen::VectorXd p = softmax(book_.state().z.segment(layout_.offset(opt_.vehicle),
-                                                              layout_.num_options(opt_.vehicle)));
-    note(Level::Info, fmt::format("step {}: a={:.2f} delta={:.3f} P(booth 1)={:.2f} plan {:.1f} "
-                                  "ms ({:.1f} ms from the state to the control)",
-                                  k, pr.u(ACC), pr.u(STEER), p(0), compute_ms_,
-                                  ms_between(state_time_, t2)));
+    const Eigen::VectorXd p = softmax(
+        book_.state().z.segment(layout_.offset(opt_.vehicle), layout_.num_options(opt_.vehicle)));
+    note(Level::Info,
+         fmt::format("step {}: a={:.2f} delta={:.3f} P(booth 1)={:.2f} plan {:.1f} "
+                     "ms ({:.1f} ms from the state to the control)",
+                     k, pr.u(ACC), pr.u(STEER), p(0), compute_ms_, ms_between(state_time_, t2)));
   }
 }
 

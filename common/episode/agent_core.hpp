@@ -195,7 +195,7 @@ class AgentCore {
   std::vector<OpinionSource> source_;
   std::vector<std::string> owner_;
   std::vector<EndpointKey> owner_participant_;
-  std::vector<bool> solves_;  // its agent takes a share (the world's state)
+  std::vector<bool> solves_;    // its agent takes a share (the world's state)
   std::set<std::string> dead_;  // agents whose liveliness was lost
 
   // the step

@@ -136,11 +136,11 @@ struct SolutionMsg {
   bool ok = false;
   std::string error;
   int iterations = 0;
-  int horizon = 0;  // K
-  std::vector<double> xs;     // x_0 .. x_K, (K + 1) * 4 n
-  std::vector<double> us;     // u_0 .. u_{K-1}, K * 2 n
-  std::vector<double> cost;   // per player, n
-  double social_cost = 0.0;   // their sum, as the solver formed it
+  int horizon = 0;                   // K
+  std::vector<double> xs;            // x_0 .. x_K, (K + 1) * 4 n
+  std::vector<double> us;            // u_0 .. u_{K-1}, K * 2 n
+  std::vector<double> cost;          // per player, n
+  double social_cost = 0.0;          // their sum, as the solver formed it
   std::vector<double> Z0, Z1;        // per player a (4 n)^2 matrix, n * 16 n^2
   std::vector<double> zeta0, zeta1;  // per player a 4 n vector, 4 n^2
 };

@@ -57,8 +57,10 @@ std::optional<std::string> cannot_share(const OptionLayout& layout, const Solver
   const int horizon = solver.horizon;
   const Sizes z = sizes_of(layout, horizon);
   if (z.n > kMaxSharedPlayers) {
-    return "the game has " + std::to_string(z.n) + " players; shared solving carries games of "
-           "at most " + std::to_string(kMaxSharedPlayers);
+    return "the game has " + std::to_string(z.n) +
+           " players; shared solving carries games of "
+           "at most " +
+           std::to_string(kMaxSharedPlayers);
   }
   const std::size_t big = std::max({z.xs(), z.us(), z.Z()});
   if (big > static_cast<std::size_t>(kMaxSolutionDoubles) ||
@@ -119,16 +121,17 @@ DecodedSolution decode_solution(const SolutionMsg& m, const OptionLayout& layout
     out.solution = std::move(s);
     return out;
   }
-  if (m.xs.size() != z.xs() || m.us.size() != z.us() || m.cost.size() != static_cast<std::size_t>(z.n) ||
-      m.Z0.size() != z.Z() || m.Z1.size() != z.Z() || m.zeta0.size() != z.zeta() ||
-      m.zeta1.size() != z.zeta()) {
-    return refuse("its sizes are not those of a " + std::to_string(z.n) + "-player game of horizon " +
-                  std::to_string(horizon));
+  if (m.xs.size() != z.xs() || m.us.size() != z.us() ||
+      m.cost.size() != static_cast<std::size_t>(z.n) || m.Z0.size() != z.Z() ||
+      m.Z1.size() != z.Z() || m.zeta0.size() != z.zeta() || m.zeta1.size() != z.zeta()) {
+    return refuse("its sizes are not those of a " + std::to_string(z.n) +
+                  "-player game of horizon " + std::to_string(horizon));
   }
   for (const auto* v : {&m.xs, &m.us, &m.cost, &m.Z0, &m.Z1, &m.zeta0, &m.zeta1}) {
     if (!all_finite(*v)) return refuse("a number in it is not finite");
   }
-  if (!std::isfinite(m.social_cost) || m.iterations < 0) return refuse("a bad social cost or count");
+  if (!std::isfinite(m.social_cost) || m.iterations < 0)
+    return refuse("a bad social cost or count");
   const int nu = kNu * z.n;
   s.xs.reserve(horizon + 1);
   for (int k = 0; k <= horizon; ++k) {

@@ -43,8 +43,7 @@ const StepRecord& EpisodeStepper::advance(const std::vector<VehicleInput>& in, d
     // a missing or non-finite control never drives a vehicle: the safe one does
     const bool usable = iv.u && iv.u->allFinite();
     if (!usable || iv.fallback) ++fallbacks_;
-    const VehControl uv =
-        usable ? dynamics_[v].clip(*iv.u, x(v), s_.dt) : safe_control(v);
+    const VehControl uv = usable ? dynamics_[v].clip(*iv.u, x(v), s_.dt) : safe_control(v);
     u.segment<kNu>(kNu * v) = uv;
     const int m = layout_.num_options(v), off = layout_.offset(v);
     if (iv.next && iv.next->z.size() == m) {

@@ -48,9 +48,7 @@ class EpisodeStepper {
   VehState x(int v) const { return x_.segment<kNx>(kNx * v); }
   // z_k, z_{k-1} and lambda_k as recorded (NaN for a vehicle nobody spoke for).
   const OpinionState& opinions() const { return o_; }
-  Eigen::VectorXd z(int v) const {
-    return o_.z.segment(layout_.offset(v), layout_.num_options(v));
-  }
+  Eigen::VectorXd z(int v) const { return o_.z.segment(layout_.offset(v), layout_.num_options(v)); }
   double lambda(int v) const { return o_.lambda(v); }
 
   // The documented safe control of vehicle v at x_k.

@@ -44,8 +44,8 @@ class Engine final : public IlqSolver::Engine {
 
  public:
   Engine(const IlqSettings& s, std::vector<PlayerCost> costs)
-      : set_(s), costs_(std::move(costs)), np_(static_cast<int>(costs_.size())),
-        nx_(kNx * np_), K_(s.solver.horizon), ws_(kBlock ? 0 : nx_, kBlock ? 0 : np_) {
+      : set_(s), costs_(std::move(costs)), np_(static_cast<int>(costs_.size())), nx_(kNx * np_),
+        K_(s.solver.horizon), ws_(kBlock ? 0 : nx_, kBlock ? 0 : np_) {
     if (static_cast<int>(set_.vehicles.size()) != np_) {
       throw std::invalid_argument("IlqSolver: " + std::to_string(np_) + " player costs but " +
                                   std::to_string(set_.vehicles.size()) + " vehicle models");
@@ -76,8 +76,8 @@ class Engine final : public IlqSolver::Engine {
   const SubgameSolution& solve(const JointState& x0, const SubgameSolution* warm) override {
     // First operating point: zero controls (cold) or the previous plan shifted
     // (read before out_ is reset: `warm` may be this solver's own last result).
-    const bool use_warm = set_.solver.warm_start && warm && warm->ok &&
-                          static_cast<int>(warm->us.size()) == K_;
+    const bool use_warm =
+        set_.solver.warm_start && warm && warm->ok && static_cast<int>(warm->us.size()) == K_;
     for (int k = 0; k < K_; ++k) {
       for (int i = 0; i < np_; ++i) {
         VehControl u = VehControl::Zero();
@@ -112,8 +112,8 @@ class Engine final : public IlqSolver::Engine {
       if (!lq) {
         if (std::isfinite(best_social)) break;  // keep the best point found so far
         std::snprintf(lq_error_, sizeof lq_error_,
-                      "LQ game step of iteration %d: stage %d: %s (rcond %.3g)", it + 1,
-                      lq.stage, lq.what, lq.rcond);
+                      "LQ game step of iteration %d: stage %d: %s (rcond %.3g)", it + 1, lq.stage,
+                      lq.what, lq.rcond);
         return fail(lq_error_);
       }
       // line search over the step scalings: the lowest social cost wins
@@ -245,7 +245,7 @@ class Engine final : public IlqSolver::Engine {
   std::vector<PlayerCost> costs_;
   std::vector<StageCost> flat_;  // the same costs in flat form, for the loops
   int np_, nx_, K_;
-  std::vector<typename Lq::Stage> stages_;     // dense LQ step (player count not fixed)
+  std::vector<typename Lq::Stage> stages_;    // dense LQ step (player count not fixed)
   std::vector<typename Blk::Stage> bstages_;  // block LQ step
   typename Blk::Workspace bws_;
   std::vector<typename Lq::Solution> sols_;

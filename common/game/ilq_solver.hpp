@@ -20,8 +20,8 @@ namespace og {
 
 struct SubgameSolution {
   bool ok = false;
-  std::string error;     // why ok is false
-  int iterations = 0;    // iLQ iterations run
+  std::string error;             // why ok is false
+  int iterations = 0;            // iLQ iterations run
   std::vector<JointState> xs;    // nominal states x_0 .. x_K (x_0 = the initial state)
   std::vector<JointControl> us;  // nominal controls u_0 .. u_{K-1}
   Eigen::VectorXd cost;          // per player: total nominal stage cost over k = 0..K-1

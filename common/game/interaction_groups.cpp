@@ -42,8 +42,7 @@ struct CutSearch {
 
 }  // namespace
 
-std::vector<std::vector<int>> interaction_groups(const JointState& x, int max_players,
-                                                 double gap) {
+std::vector<std::vector<int>> interaction_groups(const JointState& x, int max_players, double gap) {
   const int n = static_cast<int>(x.size() / kNx);
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);

@@ -24,7 +24,6 @@ namespace og {
 // cut as far apart as possible (ties: the earliest cuts). max_players <= 0:
 // one group of every car. A state that is not finite gives one group of
 // every car too (nothing is solved from it).
-std::vector<std::vector<int>> interaction_groups(const JointState& x, int max_players,
-                                                 double gap);
+std::vector<std::vector<int>> interaction_groups(const JointState& x, int max_players, double gap);
 
 }  // namespace og

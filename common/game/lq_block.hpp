@@ -111,7 +111,9 @@ struct BlockLqGame {
     bool ok = true;
     for (int j = 0; j < NP; ++j) {
       const VehA& A = st.A[j];
-      ok = ok && (A.template leftCols<2>().array() == VehA::Identity().template leftCols<2>().array()).all() &&
+      ok = ok &&
+           (A.template leftCols<2>().array() == VehA::Identity().template leftCols<2>().array())
+               .all() &&
            A(PHI, PHI) == 1.0 && A(V, PHI) == 0.0;
     }
     return ok;
@@ -179,8 +181,8 @@ struct BlockLqGame {
     for (int cc = 0; cc < kNx; ++cc) {
       const int c = kNx * M + cc;
       Eigen::Matrix<double, kNx, 1> acc = MapCV<kNx>(Q.data() + NX * c + r);
-      acc += MapCV<kNx>(w.Pt.data() + r) * w.RP(0, c) +
-             MapCV<kNx>(w.Pt.data() + NX + r) * w.RP(1, c);
+      acc +=
+          MapCV<kNx>(w.Pt.data() + r) * w.RP(0, c) + MapCV<kNx>(w.Pt.data() + NX + r) * w.RP(1, c);
       ft_zf_rows<B>(w.Ft.data(), w.ZF.data() + NX * c, acc, std::make_index_sequence<kRows>{});
       MapV<kNx>(Z.data() + NX * c + r) = acc;
     }
@@ -194,8 +196,8 @@ struct BlockLqGame {
     constexpr int a = kNx * M;
     // (summed in a local: stores into w.ZF could alias the reads of w.F)
     const double* f = w.F.data() + NX * a;
-    w.ZF.col(a + PX) = zf_column<M, Kin ? a + PY : -1>(Zn.data(), f + NX * PX, rows);
-    w.ZF.col(a + PY) = zf_column<M, Kin ? a + PX : -1>(Zn.data(), f + NX * PY, rows);
+    w.ZF.col(a + PX) = zf_column < M, Kin ? a + PY : -1 > (Zn.data(), f + NX * PX, rows);
+    w.ZF.col(a + PY) = zf_column < M, Kin ? a + PX : -1 > (Zn.data(), f + NX * PY, rows);
     w.ZF.col(a + PHI) = zf_column<M, -1>(Zn.data(), f + NX * PHI, rows);
     w.ZF.col(a + V) = zf_column<M, -1>(Zn.data(), f + NX * V, rows);
     upper_blocks<M>(Q, w, Z);
@@ -208,7 +210,8 @@ struct BlockLqGame {
 #if defined(__GNUC__)
   __attribute__((flatten))  // the folds above are one unrolled loop nest
 #endif
-  static void value_update(const MatX& Zn, const MatX& Q, Workspace& w, MatX& Z) {
+  static void
+  value_update(const MatX& Zn, const MatX& Q, Workspace& w, MatX& Z) {
     value_columns<Kin, 0>(Zn, Q, w, Z);
     // the mirror: the blocks below the diagonal, and the lower half of each
     // diagonal block (formed, but its own sums round differently)
@@ -234,7 +237,7 @@ struct BlockLqGame {
   // above (value_update's): the upper blocks alone, column block by block.
   template <int M = 0>
   static double upper_differences(const MatX& Z) {
-    const auto blk = Z.template block<kNx * (M + 1), kNx>(0, kNx * M);
+    const auto blk = Z.template block<kNx*(M + 1), kNx>(0, kNx * M);
     const double d = (blk.array() - blk.array()).sum();
     if constexpr (M + 1 < NP) {
       return d + upper_differences<M + 1>(Z);
@@ -291,9 +294,8 @@ struct BlockLqGame {
         }
         w.S.template block<kNu, kNu>(kNu * i, kNu * i) += st.R[i];
         for (int r = 0; r < kNu; ++r) {
-          w.rhs(kNu * i + r, NX) =
-              single ? st.B[i](kBRow[r], r) * zn(a + kBRow[r])
-                     : sum4(st.B[i].col(r), zn.template segment<kNx>(a));
+          w.rhs(kNu * i + r, NX) = single ? st.B[i](kBRow[r], r) * zn(a + kBRow[r])
+                                          : sum4(st.B[i].col(r), zn.template segment<kNx>(a));
         }
         if (keep_control_gradient) {
           w.rhs.col(NX).template segment<kNu>(kNu * i) += st.r[i];

@@ -29,8 +29,8 @@ namespace og {
 // value was not finite.
 struct LqStatus {
   bool ok = true;
-  int stage = -1;     // the failing stage k
-  double rcond = 0.0; // its reciprocal condition number estimate (1-norm)
+  int stage = -1;      // the failing stage k
+  double rcond = 0.0;  // its reciprocal condition number estimate (1-norm)
   const char* what = "";
   explicit operator bool() const { return ok; }
 };
@@ -165,9 +165,9 @@ struct LqGame {
     MatS Sinv;
     MatS LU;  // scratch of invert_nash_system
     Workspace(int nx, int np)
-        : S(NU * np, NU * np), Y(NU * np, nx), y(NU * np), F(nx, nx), beta(nx), Zn(nx, nx),
-          zn(nx), rhs(NU * np, nx + 1), sol(NU * np, nx + 1), ZB(nx, NU), ZF(nx, nx),
-          RP(NU, nx), Sinv(NU * np, NU * np), LU(NU * np, NU * np) {}
+        : S(NU * np, NU * np), Y(NU * np, nx), y(NU * np), F(nx, nx), beta(nx), Zn(nx, nx), zn(nx),
+          rhs(NU * np, nx + 1), sol(NU * np, nx + 1), ZB(nx, NU), ZF(nx, nx), RP(NU, nx),
+          Sinv(NU * np, NU * np), LU(NU * np, NU * np) {}
   };
 
   // (each buffer set to zeros in place: no uninitialised temporaries copied)

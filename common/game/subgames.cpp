@@ -143,8 +143,8 @@ const SubgameSolution& SubgameSet::solve(int c, const JointState& x) {
 }
 
 void SubgameSet::plan_groups(const JointState& x) {
-  groups_ = interaction_groups(x, spec_.settings.solver.max_players,
-                               spec_.settings.solver.group_gap);
+  groups_ =
+      interaction_groups(x, spec_.settings.solver.max_players, spec_.settings.solver.group_gap);
   groups_planned_ = true;
   x_ = x;
 }

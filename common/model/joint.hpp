@@ -26,9 +26,8 @@ void joint_step(const std::vector<VehicleParams>& params, const XIn& x, const UI
                 XOut&& out) {
   const int n = static_cast<int>(x.size()) / kNx;
   for (int i = 0; i < n; ++i) {
-    out.template segment<kNx>(kNx * i) =
-        vehicle_step(params[i], x.template segment<kNx>(kNx * i),
-                     u.template segment<kNu>(kNu * i), dt);
+    out.template segment<kNx>(kNx * i) = vehicle_step(params[i], x.template segment<kNx>(kNx * i),
+                                                      u.template segment<kNu>(kNu * i), dt);
   }
 }
 

@@ -16,8 +16,8 @@
 namespace og {
 
 // Bounds that keep a scenario's station small enough to plan around.
-inline constexpr int kMaxBooths = 16;       // the IDL's opinion sequences hold 16 options
-inline constexpr int kMaxCircles = 1000;    // listed and generated together
+inline constexpr int kMaxBooths = 16;          // the IDL's opinion sequences hold 16 options
+inline constexpr int kMaxCircles = 1000;       // listed and generated together
 inline constexpr double kMaxCoordinate = 1e5;  // m
 
 struct Circle {
@@ -53,11 +53,11 @@ struct ObstacleRow {
   template <class Report>
   void check(Report& r) const {
     if (!(x_end > x_start)) {
-      r("x_end", "must be greater than x_start (" + r.number(x_start) + "), got " +
-                     r.number(x_end));
+      r("x_end",
+        "must be greater than x_start (" + r.number(x_start) + "), got " + r.number(x_end));
     } else if (std::ceil((x_end - x_start) / x_spacing) > kMaxCircles) {
-      r("x_spacing", "the row would generate more than " + std::to_string(kMaxCircles) +
-                         " circles");
+      r("x_spacing",
+        "the row would generate more than " + std::to_string(kMaxCircles) + " circles");
     }
   }
   // Each centre computed from k (not accumulated), so 50 + 8 * 3.5 is exactly 78.
@@ -83,15 +83,15 @@ inline double circles_margin(const std::vector<Circle>& circles, double px, doub
 }
 
 struct Geometry {
-  double road_y_min = -1.5;        // soft lower road edge
-  double road_y_max = 8.5;         // soft upper road edge
-  std::vector<double> booth_y;     // lane centre of booth b (index 0 = "booth 1")
-  std::vector<Circle> obstacles;   // circles listed one by one
+  double road_y_min = -1.5;       // soft lower road edge
+  double road_y_max = 8.5;        // soft upper road edge
+  std::vector<double> booth_y;    // lane centre of booth b (index 0 = "booth 1")
+  std::vector<Circle> obstacles;  // circles listed one by one
   std::optional<ObstacleRow> obstacle_row;
   std::vector<ObstacleRow> obstacle_rows;
-  double station_x_min = 50.0;     // a car "crosses the station" while px is in
-  double station_x_max = 80.0;     //   [station_x_min, station_x_max]
-  double pass_x = 85.0;            // a car has got past the station once px > pass_x
+  double station_x_min = 50.0;  // a car "crosses the station" while px is in
+  double station_x_max = 80.0;  //   [station_x_min, station_x_max]
+  double pass_x = 85.0;         // a car has got past the station once px > pass_x
   // A car "entered" a station circle when it came closer to the centre than
   // radius - obstacle_tolerance. The booth lanes lie on the circles' edges,
   // so a car tracking its lane within a few centimetres is not an entry.
@@ -113,14 +113,14 @@ struct Geometry {
     v({"booth_y", "lane centre y of each booth (m); booths are numbered from 1 in this order",
        between(1, kMaxBooths), kRequired},
       s.booth_y);
-    v.list({"obstacles", "station circles listed one by one",
-            between(0, kMaxCircles)},
-           s.obstacles, [](Circle&, std::size_t) {});
+    v.list({"obstacles", "station circles listed one by one", between(0, kMaxCircles)}, s.obstacles,
+           [](Circle&, std::size_t) {});
     v({"obstacle_row", "a row of station circles"}, s.obstacle_row);
-    v.list({"obstacle_rows", "several rows of station circles", between(0, 64)},
-           s.obstacle_rows, [](ObstacleRow&, std::size_t) {});
-    v({"station_x_min", "summary: the booth a car used is its lane while x is in "
-                        "[station_x_min, station_x_max] (m)",
+    v.list({"obstacle_rows", "several rows of station circles", between(0, 64)}, s.obstacle_rows,
+           [](ObstacleRow&, std::size_t) {});
+    v({"station_x_min",
+       "summary: the booth a car used is its lane while x is in "
+       "[station_x_min, station_x_max] (m)",
        magnitude(kMaxCoordinate)},
       s.station_x_min);
     v({"station_x_max", "see station_x_min (m)", magnitude(kMaxCoordinate)}, s.station_x_max);
@@ -134,8 +134,8 @@ struct Geometry {
   template <class Report>
   void check(Report& r) const {
     if (!(road_y_min < road_y_max)) {
-      r("road_y_min", "must be less than road_y_max, got " + r.number(road_y_min) + " >= " +
-                          r.number(road_y_max));
+      r("road_y_min", "must be less than road_y_max, got " + r.number(road_y_min) +
+                          " >= " + r.number(road_y_max));
     }
     if (!(station_x_min < station_x_max)) {
       r("station_x_min", "must be less than station_x_max, got " + r.number(station_x_min) +
@@ -145,8 +145,8 @@ struct Geometry {
     const std::vector<Circle> all = all_circles();
     if (all.size() > static_cast<std::size_t>(kMaxCircles)) {
       r("obstacles", "the station has " + std::to_string(all.size()) +
-                         " circles (listed and generated), at most " +
-                         std::to_string(kMaxCircles) + " are allowed");
+                         " circles (listed and generated), at most " + std::to_string(kMaxCircles) +
+                         " are allowed");
     }
   }
 };

@@ -43,9 +43,7 @@ struct VehicleParams {
   // The static box: what a control must lie in to be a control at all.
   VehControl lower() const { return {a_min, delta_min}; }
   VehControl upper() const { return {a_max, delta_max}; }
-  VehControl clip(const VehControl& u) const {
-    return u.cwiseMax(lower()).cwiseMin(upper());
-  }
+  VehControl clip(const VehControl& u) const { return u.cwiseMax(lower()).cwiseMin(upper()); }
   // The box at state x for a step of dt: the static box, with no_reverse
   // its lower acceleration raised as above. What the world applies and
   // what the planners choose from.
@@ -103,8 +101,8 @@ struct VehicleParams {
   template <class Report>
   void check(Report& r) const {
     if (!(a_min < a_max)) {
-      r("a_min", "control box: a_min must be less than a_max, got a_min = " +
-                     r.number(a_min) + ", a_max = " + r.number(a_max));
+      r("a_min", "control box: a_min must be less than a_max, got a_min = " + r.number(a_min) +
+                     ", a_max = " + r.number(a_max));
     }
     if (!(delta_min < delta_max)) {
       r("delta_min", "control box: delta_min must be less than delta_max, got delta_min = " +
@@ -141,8 +139,8 @@ inline VehState vehicle_step(const VehicleParams& p, const VehState& x, const Ve
 // Jacobians of the Euler step: A = d x+ / d x, B = d x+ / d u, with
 // g = vehicle_trig(x, u).
 inline void vehicle_step_jacobians(const VehicleParams& p, const VehState& x,
-                                   const VehControl& /*u: through g*/, double dt,
-                                   const VehTrig& g, VehA& A, VehB& B) {
+                                   const VehControl& /*u: through g*/, double dt, const VehTrig& g,
+                                   VehA& A, VehB& B) {
   const double c = g.c, s = g.s, t = g.t;
   A.setIdentity();
   A(PX, PHI) = -dt * x(V) * s;
@@ -154,8 +152,8 @@ inline void vehicle_step_jacobians(const VehicleParams& p, const VehState& x,
   B(V, ACC) = dt;
   B(PHI, STEER) = dt * x(V) * (1.0 + t * t) / p.wheelbase;
 }
-inline void vehicle_step_jacobians(const VehicleParams& p, const VehState& x,
-                                   const VehControl& u, double dt, VehA& A, VehB& B) {
+inline void vehicle_step_jacobians(const VehicleParams& p, const VehState& x, const VehControl& u,
+                                   double dt, VehA& A, VehB& B) {
   vehicle_step_jacobians(p, x, u, dt, vehicle_trig(x, u), A, B);
 }
 

@@ -37,9 +37,7 @@ Eigen::MatrixXd subgame_values(const SubgameSet& games, const JointState& x, int
 // ------------------------------------------------------------ probabilities
 
 CombinationProbabilities::CombinationProbabilities(const OptionLayout& layout)
-    : layout_(layout),
-      p_(layout.num_combos()),
-      grad_(layout.total(), layout.num_combos()),
+    : layout_(layout), p_(layout.num_combos()), grad_(layout.total(), layout.num_combos()),
       hess_(layout.num_combos(), Eigen::MatrixXd(layout.total(), layout.total())) {}
 
 void CombinationProbabilities::evaluate(const Eigen::VectorXd& z, bool with_hessians) {
@@ -163,8 +161,8 @@ Eigen::MatrixXd standardise_rows(const Eigen::MatrixXd& R, double eps,
 Ginod::Ginod(const OptionLayout& layout, const GinodConfig& cfg, double dt)
     : layout_(layout), cfg_(cfg), dt_(dt) {}
 
-Eigen::VectorXd Ginod::rhs_paper(int i, const Eigen::MatrixXd& rows,
-                                 const Eigen::VectorXd& dz, double lambda) const {
+Eigen::VectorXd Ginod::rhs_paper(int i, const Eigen::MatrixXd& rows, const Eigen::VectorXd& dz,
+                                 double lambda) const {
   return rhs_form(GinodForm::Paper, i, rows, nullptr, dz, lambda, nullptr, nullptr, nullptr);
 }
 
@@ -191,8 +189,8 @@ double paper_group_arg(const OptionLayout& lay, const Eigen::MatrixXd& rows, int
 }  // namespace
 
 Eigen::VectorXd Ginod::rhs_form(GinodForm form, int i, const Eigen::MatrixXd& rows,
-                                const Eigen::VectorXd* b, const Eigen::VectorXd& z,
-                                double lambda, const std::vector<Eigen::MatrixXd>* d_rows,
+                                const Eigen::VectorXd* b, const Eigen::VectorXd& z, double lambda,
+                                const std::vector<Eigen::MatrixXd>* d_rows,
                                 const std::vector<Eigen::VectorXd>* d_b,
                                 Eigen::MatrixXd* d_rhs) const {
   const int mi = layout_.num_options(i);
@@ -205,8 +203,8 @@ Eigen::VectorXd Ginod::rhs_form(GinodForm form, int i, const Eigen::MatrixXd& ro
   Eigen::VectorXd out = -cfg_.damping * zi;
   if (form == GinodForm::Operational) {
     std::vector<Eigen::MatrixXd> dS;
-    const Eigen::MatrixXd S = standardise_rows(rows, cfg_.std_epsilon, deriv ? d_rows : nullptr,
-                                               deriv ? &dS : nullptr);
+    const Eigen::MatrixXd S =
+        standardise_rows(rows, cfg_.std_epsilon, deriv ? d_rows : nullptr, deriv ? &dS : nullptr);
     const Eigen::ArrayXd th = biased ? ((S * z).array() + cfg_.bias + b->array()).tanh().eval()
                                      : ((S * z).array() + cfg_.bias).tanh().eval();
     out += lambda * th.matrix();
@@ -325,8 +323,8 @@ Eigen::VectorXd Ginod::z_step(int i, const Eigen::MatrixXd& rows, const Eigen::V
   return z_step(i, d, z, lambda, d_rows ? dz : nullptr);
 }
 
-Eigen::VectorXd Ginod::z_step(int i, const OpinionDrive& d, const Eigen::VectorXd& z,
-                              double lambda, Eigen::MatrixXd* dz) const {
+Eigen::VectorXd Ginod::z_step(int i, const OpinionDrive& d, const Eigen::VectorXd& z, double lambda,
+                              Eigen::MatrixXd* dz) const {
   const int mi = layout_.num_options(i), oi = layout_.offset(i);
   const Eigen::VectorXd* b = d.bias.size() == mi ? &d.bias : nullptr;
   const std::vector<Eigen::MatrixXd>* drows = dz ? &d.d_rows : nullptr;
@@ -345,8 +343,8 @@ Eigen::VectorXd Ginod::z_step(int i, const OpinionDrive& d, const Eigen::VectorX
   Eigen::MatrixXd D, drhs;
   if (dz) D = Eigen::MatrixXd::Zero(mi, static_cast<Eigen::Index>(d.d_rows.size()));
   for (int m = 0; m < cfg_.substeps; ++m) {
-    const Eigen::VectorXd r = rhs_form(cfg_.form, i, d.rows, b, zw, lambda, drows, db,
-                                       dz ? &drhs : nullptr);
+    const Eigen::VectorXd r =
+        rhs_form(cfg_.form, i, d.rows, b, zw, lambda, drows, db, dz ? &drhs : nullptr);
     if (dz) D += h * (own_jacobian(i, d.rows, b, zw, lambda) * D + drhs);
     zw.segment(oi, mi) += h * r;
   }
@@ -358,8 +356,7 @@ Eigen::VectorXd Ginod::lemma3_z_step(const std::vector<Eigen::MatrixXd>& rows,
                                      const Eigen::VectorXd& z, const Eigen::VectorXd& lambda,
                                      const std::vector<std::vector<Eigen::MatrixXd>>* d_rows,
                                      Eigen::MatrixXd* dz) const {
-  if (!(layout_.num_players() == 2 && layout_.num_options(0) == 2 &&
-        layout_.num_options(1) == 2)) {
+  if (!(layout_.num_players() == 2 && layout_.num_options(0) == 2 && layout_.num_options(1) == 2)) {
     throw std::invalid_argument("lemma3_z_step: defined for two agents with two options");
   }
   const int t = layout_.total();

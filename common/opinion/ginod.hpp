@@ -56,8 +56,8 @@ class CombinationProbabilities {
   explicit CombinationProbabilities(const OptionLayout& layout);
   void evaluate(const Eigen::VectorXd& z, bool with_hessians = true);
 
-  const Eigen::VectorXd& p() const { return p_; }            // per combination
-  const Eigen::MatrixXd& gradient() const { return grad_; }  // total x combos
+  const Eigen::VectorXd& p() const { return p_; }                   // per combination
+  const Eigen::MatrixXd& gradient() const { return grad_; }         // total x combos
   const Eigen::MatrixXd& hessian(int c) const { return hess_[c]; }  // total x total
   const OptionLayout& layout() const { return layout_; }
 
@@ -109,8 +109,8 @@ struct OpinionDrive {
 struct OpinionUpdate {
   Eigen::VectorXd z_next;  // z^i_{k+1}
   double lambda_next = 0.0;
-  double poi = 1.0;        // PoI^i_k
-  bool poi_capped = false; // the price of indecision was held at ginod.poi_cap
+  double poi = 1.0;         // PoI^i_k
+  bool poi_capped = false;  // the price of indecision was held at ginod.poi_cap
 };
 
 class Ginod {
@@ -134,8 +134,8 @@ class Ginod {
   // of z^i (M_i x total) at the opinion z. With d_rows (derivatives of the
   // rows along some directions), d_rhs receives the right-hand side's
   // derivatives along them (M_i x directions), z held fixed.
-  Eigen::VectorXd rhs(int i, const Eigen::MatrixXd& rows, const Eigen::VectorXd& z,
-                      double lambda, const std::vector<Eigen::MatrixXd>* d_rows = nullptr,
+  Eigen::VectorXd rhs(int i, const Eigen::MatrixXd& rows, const Eigen::VectorXd& z, double lambda,
+                      const std::vector<Eigen::MatrixXd>* d_rows = nullptr,
                       Eigen::MatrixXd* d_rhs = nullptr) const;
 
   // The value bias of robust option ginod.value_bias = kappa (0: none):
@@ -180,8 +180,8 @@ class Ginod {
   // -Gamma (x) [[1,-1],[-1,1]], so M is read off them), no division by the
   // deviation. rows[j], d_rows[j][k] as for z_step; returns z_{k+1} of both,
   // dz (4 x directions) its derivatives.
-  Eigen::VectorXd lemma3_z_step(const std::vector<Eigen::MatrixXd>& rows,
-                                const Eigen::VectorXd& z, const Eigen::VectorXd& lambda,
+  Eigen::VectorXd lemma3_z_step(const std::vector<Eigen::MatrixXd>& rows, const Eigen::VectorXd& z,
+                                const Eigen::VectorXd& lambda,
                                 const std::vector<std::vector<Eigen::MatrixXd>>* d_rows,
                                 Eigen::MatrixXd* dz) const;
 
@@ -198,8 +198,7 @@ class Ginod {
   // z-step with the Hessian at zbar (probs_at_zbar) and lambda_k, then the
   // lambda-step.
   OpinionUpdate step(int i, const CombinationProbabilities& probs_at_zbar,
-                     const Eigen::MatrixXd& values, const Eigen::VectorXd& z,
-                     double lambda) const;
+                     const Eigen::MatrixXd& values, const Eigen::VectorXd& z, double lambda) const;
 
  private:
   Eigen::VectorXd rhs_form(GinodForm form, int i, const Eigen::MatrixXd& rows,

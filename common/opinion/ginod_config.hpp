@@ -44,12 +44,12 @@ inline std::span<const EnumName<ValueBiasForm>> enum_names(ValueBiasForm) {
 struct GinodConfig {
   GinodForm form = GinodForm::Operational;
   PoiForm poi_form = PoiForm::Operational;
-  int lookahead = 5;              // L: values compare x with xbar[L]
-  double damping = 0.1;           // d
-  double bias = 0.0;              // b
-  double std_epsilon = 1e-5;      // inside the standardisation sqrt(var + eps)
-  double attention_decay = 0.5;   // m
-  double attention_gain = 0.8;    // rho
+  int lookahead = 5;             // L: values compare x with xbar[L]
+  double damping = 0.1;          // d
+  double bias = 0.0;             // b
+  double std_epsilon = 1e-5;     // inside the standardisation sqrt(var + eps)
+  double attention_decay = 0.5;  // m
+  double attention_gain = 0.8;   // rho
   double lambda0 = 0.0;
   double poi_cap = 10.0;
   double poi_opinion_norm_cutoff = 10.0;  // PoI = 1 while ||z^i|| > this
@@ -57,15 +57,17 @@ struct GinodConfig {
   // robust model (off = the authors' behaviour: value_bias 0, substeps 1)
   double value_bias = 1.0;  // kappa of the value bias (Ginod::value_bias)
   ValueBiasForm value_bias_form = ValueBiasForm::BestRival;
-  int substeps = 10;        // Euler steps of dt / substeps per opinion step
+  int substeps = 10;  // Euler steps of dt / substeps per opinion step
 
   template <class Self, class V>
   static void fields(Self& s, V& v) {
-    v({"form", "operational: the authors' row-standardised form (produced the figures); "
-               "paper: eq. 10, an Euler step about the neutral opinion"},
+    v({"form",
+       "operational: the authors' row-standardised form (produced the figures); "
+       "paper: eq. 10, an Euler step about the neutral opinion"},
       s.form);
-    v({"poi_form", "operational: softmax of standardised values, capped; paper: eq. 11 on raw "
-                   "values"},
+    v({"poi_form",
+       "operational: softmax of standardised values, capped; paper: eq. 11 on raw "
+       "values"},
       s.poi_form);
     v({"lookahead", "L: subgame values compare x with xbar[L] (0 .. solver.horizon - 2)",
        between(0, 1000)},

@@ -18,8 +18,8 @@ inline std::span<const EnumName<Policy>> enum_names(Policy) {
 
 // How the Level-1 planner predicts the opinions one step ahead.
 enum class L1OpinionStep {
-  Ginod,   // the same GiNOD step the agents actually use
-  Lemma3   // the authors' L1 shortcut: Lemma 3's Gamma minus its mean (2 x 2 only)
+  Ginod,  // the same GiNOD step the agents actually use
+  Lemma3  // the authors' L1 shortcut: Lemma 3's Gamma minus its mean (2 x 2 only)
 };
 inline std::span<const EnumName<L1OpinionStep>> enum_names(L1OpinionStep) {
   static constexpr EnumName<L1OpinionStep> k[] = {{"ginod", L1OpinionStep::Ginod},
@@ -54,14 +54,14 @@ struct ModelOptions {
 
 // The robust model's safety layer (planning/safety_filter.hpp).
 struct SafetyConfig {
-  bool enabled = true;             // false: the QMDP control as planned (the authors')
-  int horizon = 25;                // steps of the check (one step of the control, then a backup)
-  double road_margin = 0.3;        // m inside the soft road edges
-  double circle_clearance = -0.2;  // m beyond a circle's radius (negative: that much overlap
-                                   //   allowed; the booth lanes lie on the circles' edges)
-  double car_distance = 4.0;       // m to every other car
+  bool enabled = true;               // false: the QMDP control as planned (the authors')
+  int horizon = 25;                  // steps of the check (one step of the control, then a backup)
+  double road_margin = 0.3;          // m inside the soft road edges
+  double circle_clearance = -0.2;    // m beyond a circle's radius (negative: that much overlap
+                                     //   allowed; the booth lanes lie on the circles' edges)
+  double car_distance = 4.0;         // m to every other car
   double backup_heading_gain = 2.0;  // the backup steers delta = -gain * phi
-  int grid = 11;                   // candidates per control axis when the plan fails the check
+  int grid = 11;                     // candidates per control axis when the plan fails the check
   // the road check also counts the room a full-lock turn back to heading 0
   // needs from the horizon's last state (false: the horizon's states only)
   bool turn_room = true;
@@ -135,8 +135,7 @@ struct PlannerConfig {
     v({"safety_horizon", "safety check: steps (one of the control, then the braking backup)",
        between(1, 100)},
       s.safety.horizon);
-    v({"safety_road_margin", "safety check: metres to stay inside the road edges",
-       magnitude(10.0)},
+    v({"safety_road_margin", "safety check: metres to stay inside the road edges", magnitude(10.0)},
       s.safety.road_margin);
     v({"safety_circle_clearance",
        "safety check: metres to keep beyond a station circle's radius (negative: overlap allowed)",
@@ -158,7 +157,8 @@ struct PlannerConfig {
       s.safety.turn_room);
     v({"safety_lane_backup",
        "robust: the safety check's backups also include holding the speed and changing to the "
-       "lane of the booth the car is heading for as quickly as the steering allows (a car in the station "
+       "lane of the booth the car is heading for as quickly as the steering allows (a car in the "
+       "station "
        "a little off its lane cannot pass the next circle by turning back to heading 0); false = "
        "braking and turning back to heading 0 only"},
       s.safety.lane_backup);
@@ -174,8 +174,7 @@ struct PlannerConfig {
        "safety_car_distance while it drives out",
        non_negative(10.0)},
       s.safety.way_slack);
-    v({"safety_car_floor",
-       "right of way: the distance (m) the slack never takes a car below",
+    v({"safety_car_floor", "right of way: the distance (m) the slack never takes a car below",
        non_negative(100.0)},
       s.safety.car_floor);
     v({"safety_drive_off",
@@ -196,8 +195,7 @@ struct PlannerConfig {
        "robust: near the station plan with the subgame of everyone's most likely option only, "
        "not the opinion-weighted mixture; false = the authors' mixture throughout"},
       s.commit);
-    v({"commit_distance", "commit: how far before geometry.station_x_min (m)",
-       non_negative(1e4)},
+    v({"commit_distance", "commit: how far before geometry.station_x_min (m)", non_negative(1e4)},
       s.commit_distance);
     v({"reachable_only",
        "robust: the planners weigh only combinations of booths each car can still reach before "

@@ -19,8 +19,8 @@ JointState QmdpPlanner::step_others(const JointState& x, const SubgameSolution& 
   JointState out = x;
   for (int j = 0; j < layout_.num_players(); ++j) {
     if (j == ego) continue;
-    out.segment<kNx>(kNx * j) = vehicle_step(s_.vehicles[j], x.segment<kNx>(kNx * j),
-                                             g.us[k].segment<kNu>(kNu * j), s_.dt);
+    out.segment<kNx>(kNx * j) =
+        vehicle_step(s_.vehicles[j], x.segment<kNx>(kNx * j), g.us[k].segment<kNu>(kNu * j), s_.dt);
   }
   return out;
 }
@@ -38,8 +38,7 @@ struct QmdpPlanner::L0Model {
 QmdpPlanner::QmdpPlanner(const QmdpSettings& s, const OptionLayout& layout)
     : s_(s), layout_(layout),
       safety_(s.planner.safety, s.circles, s.road_y_min, s.road_y_max, s.vehicles, s.dt),
-      ginod_(layout_, s.ginod, s.dt),
-      q_(s.options.value_half ? 0.5 : 1.0) {
+      ginod_(layout_, s.ginod, s.dt), q_(s.options.value_half ? 0.5 : 1.0) {
   if (static_cast<int>(s_.vehicles.size()) != layout_.num_players()) {
     throw std::invalid_argument("QmdpPlanner: " + std::to_string(layout_.num_players()) +
                                 " players but " + std::to_string(s_.vehicles.size()) +
@@ -69,8 +68,7 @@ QmdpPlanner::QmdpPlanner(const QmdpSettings& s, const OptionLayout& layout)
 }
 
 bool QmdpPlanner::committed(int ego, const JointState& x) const {
-  return s_.planner.commit &&
-         x(kNx * ego + PX) >= s_.station_x_min - s_.planner.commit_distance;
+  return s_.planner.commit && x(kNx * ego + PX) >= s_.station_x_min - s_.planner.commit_distance;
 }
 
 VehControl QmdpPlanner::safe_control(int ego, const VehState& x) const {
@@ -105,8 +103,8 @@ OptionMask QmdpPlanner::reachable(const JointState& x) const {
   if (!s_.planner.reach.enabled || s_.option_lanes.empty() || !x.allFinite()) {
     return OptionMask();
   }
-  return reachable_options(layout_, x, s_.option_lanes, s_.vehicles, s_.circles,
-                           s_.planner.reach, s_.dt);
+  return reachable_options(layout_, x, s_.option_lanes, s_.vehicles, s_.circles, s_.planner.reach,
+                           s_.dt);
 }
 
 void QmdpPlanner::restrict_mixture(const OptionMask& reachable, Eigen::VectorXd& P,
@@ -189,8 +187,7 @@ double QmdpPlanner::l0_objective(int ego, const PlanningInput& in, const VehCont
 }
 
 Eigen::VectorXd QmdpPlanner::predict_opinions(int ego, const PlanningInput& in,
-                                              const JointState& x1,
-                                              Eigen::MatrixXd* dz1_dy) const {
+                                              const JointState& x1, Eigen::MatrixXd* dz1_dy) const {
   const SubgameSet& games = *in.games;
   const int n = layout_.num_players(), t = layout_.total(), e = kNx * ego;
   const int L = s_.ginod.lookahead;
@@ -361,8 +358,8 @@ PlanResult QmdpPlanner::plan_l0(int ego, const PlanningInput& in) const {
   auto f = [&](const VehControl& u, VehControl* g) { return l0_eval(m, u, g); };
   const VehicleParams& p = s_.vehicles[ego];
   const VehControl lo = p.lower(m.xe, s_.dt), hi = p.upper();
-  std::vector<VehControl> starts{p.clip(m.ubar), VehControl::Zero(),
-                                 lo, hi, {lo(0), hi(1)}, {hi(0), lo(1)}};
+  std::vector<VehControl> starts{p.clip(m.ubar), VehControl::Zero(), lo, hi,
+                                 {lo(0), hi(1)}, {hi(0), lo(1)}};
   return minimise<kNu>(ego, m.xe, f, starts);
 }
 

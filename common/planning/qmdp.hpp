@@ -42,11 +42,11 @@ struct QmdpSettings {
 
 // What an agent knows when it plans step k.
 struct PlanningInput {
-  const SubgameSet* games = nullptr;               // solved at x
-  JointState x;                                    // x_k
-  Eigen::VectorXd z;                               // z_k, stacked
-  Eigen::VectorXd zbar;                            // z_{k-1} (z_0 at k = 0)
-  Eigen::VectorXd lambda;                          // lambda_k per agent
+  const SubgameSet* games = nullptr;                     // solved at x
+  JointState x;                                          // x_k
+  Eigen::VectorXd z;                                     // z_k, stacked
+  Eigen::VectorXd zbar;                                  // z_{k-1} (z_0 at k = 0)
+  Eigen::VectorXd lambda;                                // lambda_k per agent
   const CombinationProbabilities* probs_z = nullptr;     // at z
   const CombinationProbabilities* probs_zbar = nullptr;  // at zbar, with Hessians
   // the options each car can still reach (QmdpPlanner::reachable); empty: all
@@ -106,8 +106,7 @@ class QmdpPlanner {
   // The mixture weights P restricted to the combinations of options that
   // `reachable` allows and renormalised, with their gradient G (total x
   // combos) if given; unchanged when it allows every combination.
-  void restrict_mixture(const OptionMask& reachable, Eigen::VectorXd& P,
-                        Eigen::MatrixXd* G) const;
+  void restrict_mixture(const OptionMask& reachable, Eigen::VectorXd& P, Eigen::MatrixXd* G) const;
 
   // The objectives, exposed for tests; grad may be null.
   double l0_objective(int ego, const PlanningInput& in, const VehControl& u,

@@ -12,8 +12,8 @@
 // circle's radius until the car is past the last circle, with the circles
 // moved reach_margin metres toward the car (slack, so that a car gives up a
 // booth while another one is still open to it). A car with no booth reachable
-// with that slack gets those reachable without it. The planners then weigh only combinations of reachable
-// options (planning/qmdp.hpp).
+// with that slack gets those reachable without it. The planners then weigh only combinations of
+// reachable options (planning/qmdp.hpp).
 #pragma once
 
 #include <Eigen/Core>
@@ -41,7 +41,6 @@ bool lane_reachable(const VehicleParams& p, const VehState& x, double lane_y,
 OptionMask reachable_options(const OptionLayout& layout, const JointState& x,
                              const std::vector<std::vector<double>>& option_lanes,
                              const std::vector<VehicleParams>& vehicles,
-                             const std::vector<Circle>& circles, const ReachConfig& cfg,
-                             double dt);
+                             const std::vector<Circle>& circles, const ReachConfig& cfg, double dt);
 
 }  // namespace og

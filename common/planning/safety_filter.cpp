@@ -13,9 +13,8 @@ double brake_to_stop(const VehicleParams& p, double v, double dt) {
 }
 }  // namespace
 
-SafetyFilter::SafetyFilter(const SafetyConfig& cfg, std::vector<Circle> circles,
-                           double road_y_min, double road_y_max,
-                           std::vector<VehicleParams> vehicles, double dt)
+SafetyFilter::SafetyFilter(const SafetyConfig& cfg, std::vector<Circle> circles, double road_y_min,
+                           double road_y_max, std::vector<VehicleParams> vehicles, double dt)
     : cfg_(cfg), circles_(std::move(circles)), y_min_(road_y_min), y_max_(road_y_max),
       vehicles_(std::move(vehicles)), dt_(dt) {}
 
@@ -60,8 +59,7 @@ SafetyFilter::Others SafetyFilter::predict_others(int ego, const JointState& x) 
   return o;
 }
 
-double SafetyFilter::margin(int ego, const JointState& x, const VehControl& u,
-                            double lane) const {
+double SafetyFilter::margin(int ego, const JointState& x, const VehControl& u, double lane) const {
   const Check c = check(ego, x, predict_others(ego, x), u, lane);
   return std::max(c.moving, c.brake);
 }
@@ -116,8 +114,7 @@ SafetyFilter::Check SafetyFilter::check(int ego, const JointState& x, const Othe
   return c;
 }
 
-SafetyFilter::Result SafetyFilter::filter(int ego, const JointState& x,
-                                          const VehControl& u_desired,
+SafetyFilter::Result SafetyFilter::filter(int ego, const JointState& x, const VehControl& u_desired,
                                           const VehControl& w, double lane) const {
   // Three tiers: a control after which the car can keep its speed and turn
   // back along the road (or, with the lane backup, change to a booth lane)
@@ -145,8 +142,8 @@ SafetyFilter::Result SafetyFilter::filter(int ego, const JointState& x,
   const int na = std::max(cfg_.grid, 2), nd = std::max(cfg_.grid, 2);
   double best_turn = std::numeric_limits<double>::infinity();
   double best_edge = best_turn, best_brake = best_turn;
-  Result by_turn{u_desired, want.moving, SafetyAction::Turn}, by_edge = by_turn,
-      by_brake = by_turn, by_margin = by_turn;
+  Result by_turn{u_desired, want.moving, SafetyAction::Turn}, by_edge = by_turn, by_brake = by_turn,
+                                                              by_margin = by_turn;
   by_edge.action = SafetyAction::Edge;
   by_brake.action = SafetyAction::Brake;
   by_margin.action = SafetyAction::LeastBad;

@@ -8,8 +8,8 @@
 // the room to turn back along it at full lock once the horizon ends) and
 // away from the other cars
 // (predicted at constant speed and heading; with right_of_way, a car that
-// must give way to the ego predicted braking to a stop, see below). Otherwise the nearest control of a grid over the box
-// (in the planner's W metric) that passes is used; failing that, the nearest
+// must give way to the ego predicted braking to a stop, see below). Otherwise the nearest control
+// of a grid over the box (in the planner's W metric) that passes is used; failing that, the nearest
 // that passes with the road margin used up (to the soft edges themselves: a
 // car stopped near an edge and turned toward it could otherwise only brake,
 // for good); failing that, where no control keeps the road edges because
@@ -51,7 +51,7 @@ enum class SafetyAction : std::uint8_t {
 inline constexpr int kSafetyActions = 7;
 inline const char* safety_action_name(SafetyAction a) {
   static constexpr const char* k[kSafetyActions] = {"kept",  "turn",      "lane",   "edge",
-                                                     "brake", "least_bad", "recover"};
+                                                    "brake", "least_bad", "recover"};
   const int i = static_cast<int>(a);
   return i >= 0 && i < kSafetyActions ? k[i] : "unknown";
 }
@@ -68,8 +68,7 @@ class SafetyFilter {
   // The worst margin (m; >= 0: safe) of control u for vehicle ego at x: over
   // the horizon, min of circle, road and car margins, after the backup that
   // keeps the most.
-  double margin(int ego, const JointState& x, const VehControl& u,
-                double lane = kNoLane) const;
+  double margin(int ego, const JointState& x, const VehControl& u, double lane = kNoLane) const;
 
   struct Result {
     VehControl u;
@@ -96,9 +95,7 @@ class SafetyFilter {
     double circle = std::numeric_limits<double>::infinity();
     double car = std::numeric_limits<double>::infinity();
     // the worst of all, with road_margin metres kept inside the edges
-    double strict(double road_margin) const {
-      return std::min({road - road_margin, circle, car});
-    }
+    double strict(double road_margin) const { return std::min({road - road_margin, circle, car}); }
     // the worst of the station's and the road's (known exactly; the other
     // cars' margin rests on a guess of their motion)
     double fixed(double road_margin) const { return std::min(road - road_margin, circle); }
@@ -121,8 +118,8 @@ class SafetyFilter {
   // the speed and changing to the lane the car is heading for as quickly as
   // the steering box allows.
   enum class Backup { Brake, Turn, Lane };
-  Margins margin_with(int ego, const JointState& x, const Others& o, const VehControl& u,
-                      Backup b, double lane) const;
+  Margins margin_with(int ego, const JointState& x, const Others& o, const VehControl& u, Backup b,
+                      double lane) const;
   // What the filter needs of one control: the best of the backups that keep
   // the car moving (turning, or to a lane), with the road margin and without
   // it; the braking backup; and the rank where none passes.

@@ -31,19 +31,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr double kCarLength = 4.5;    // snapshot rectangle, m
+constexpr double kCarLength = 4.5;  // snapshot rectangle, m
 constexpr double kCarWidth = 2.0;
 constexpr double kSnapshotEvery = 2.0;  // s
 constexpr int kCanvasWidth = 1600;
-constexpr int kTopPanelPx = 400;      // height of the road panel
-constexpr int kTitlePx = 40;          // multiplot title
-constexpr int kAgentRowsPx = 560;     // shared by the agent rows (2 agents: 1000 px in all)
+constexpr int kTopPanelPx = 400;   // height of the road panel
+constexpr int kTitlePx = 40;       // multiplot title
+constexpr int kAgentRowsPx = 560;  // shared by the agent rows (2 agents: 1000 px in all)
 constexpr int kMinAgentRowPx = 220;
 
-const char* const kCarColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#e6a000",
-                                   "#17becf", "#7f7f7f"};
-const char* const kBoothColours[] = {"#ff7f0e", "#9467bd", "#8c564b", "#e377c2",
-                                     "#bcbd22", "#2ca02c"};
+const char* const kCarColours[] = {"#1f77b4", "#d62728", "#2ca02c",
+                                   "#e6a000", "#17becf", "#7f7f7f"};
+const char* const kBoothColours[] = {"#ff7f0e", "#9467bd", "#8c564b",
+                                     "#e377c2", "#bcbd22", "#2ca02c"};
 
 const char* car_colour(int i) { return kCarColours[i % std::size(kCarColours)]; }
 const char* booth_colour(int b) { return kBoothColours[b % std::size(kBoothColours)]; }
@@ -187,8 +187,7 @@ std::string build_script(const fs::path& dir, const fs::path& png, const Scenari
       const double hl = kCarLength / 2, hw = kCarWidth / 2;
       const double corners[5][2] = {{hl, hw}, {-hl, hw}, {-hl, -hw}, {hl, -hw}, {hl, hw}};
       for (const auto& p : corners) {
-        sf << num(x(PX) + c * p[0] - sn * p[1]) << ' ' << num(x(PY) + sn * p[0] + c * p[1])
-           << '\n';
+        sf << num(x(PX) + c * p[0] - sn * p[1]) << ' ' << num(x(PY) + sn * p[0] + c * p[1]) << '\n';
       }
       sf << '\n';
     }
@@ -290,8 +289,8 @@ std::string build_script(const fs::path& dir, const fs::path& png, const Scenari
       << num(xmax - 1.0) << "," << num(g.booth_y[b] + 0.45) << " right tc rgb '"
       << booth_colour(static_cast<int>(b)) << "'\n";
   }
-  o << "set arrow 1 from " << num(s.costs.px_lb) << "," << num(ymin) << " to "
-    << num(s.costs.px_lb) << "," << num(ymax) << " nohead dt 3 lc rgb '#808080'\n"
+  o << "set arrow 1 from " << num(s.costs.px_lb) << "," << num(ymin) << " to " << num(s.costs.px_lb)
+    << "," << num(ymax) << " nohead dt 3 lc rgb '#808080'\n"
     << "set label 50 'px_lb' at " << num(s.costs.px_lb + 0.5) << "," << num(ymin + 0.4)
     << " tc rgb '#808080'\n";
   o << "plot " << gq(circles.string())
@@ -301,8 +300,7 @@ std::string build_script(const fs::path& dir, const fs::path& png, const Scenari
     << "  " << num(g.road_y_max) << " with lines lc rgb 'black' lw 2.5 notitle";
   for (std::size_t b = 0; b < g.booth_y.size(); ++b) {
     o << ", \\\n  " << num(g.booth_y[b]) << " with lines dt 2 lw 1.5 lc rgb '"
-      << booth_colour(static_cast<int>(b)) << "' "
-      << (b == 0 ? "title 'booth lanes'" : "notitle");
+      << booth_colour(static_cast<int>(b)) << "' " << (b == 0 ? "title 'booth lanes'" : "notitle");
   }
   for (int i = 0; i < n; ++i) {
     std::string car = "car " + std::to_string(i + 1) + " (" + to_string(s.vehicles[i].policy) + ")";
@@ -332,8 +330,8 @@ std::string build_script(const fs::path& dir, const fs::path& png, const Scenari
     const int m = static_cast<int>(s.vehicles[i].options.size());
     const fs::path& file = agent_files[i];
     const double y0 = (H - kTitlePx - kTopPanelPx - (i + 1) * row_px) / H;
-    const std::string who = "car " + std::to_string(i + 1) + " (" +
-                            to_string(s.vehicles[i].policy) + ")";
+    const std::string who =
+        "car " + std::to_string(i + 1) + " (" + to_string(s.vehicles[i].policy) + ")";
     const bool bottom = i == n - 1;
     o << "set xrange [0:" << num(t_end) << "]\n"
       << (bottom ? "set xlabel 't [s]'\n" : "unset xlabel\n");
@@ -348,8 +346,7 @@ std::string build_script(const fs::path& dir, const fs::path& png, const Scenari
     }
 
     // opinions z
-    o << "set origin 0," << num(y0) << "\nset size " << num(col_w) << "," << num(row_px / H)
-      << "\n"
+    o << "set origin 0," << num(y0) << "\nset size " << num(col_w) << "," << num(row_px / H) << "\n"
       << "set title " << gq(who + ": opinion z   (line colour = booth, as in the road panel)")
       << "\n"
       << "set autoscale y\nset ylabel 'z'\n"
@@ -390,8 +387,8 @@ std::string build_script(const fs::path& dir, const fs::path& png, const Scenari
       << "set autoscale y\nset ylabel 'attention lambda'\n"
       << "set y2tics\nset ytics nomirror\nset y2label 'PoI'\n"
       << "plot " << gq(file.string()) << " using 1:" << 2 + 2 * m
-      << " axes x1y1 with lines lw 2 lc rgb '#000000' title 'lambda', \\\n  "
-      << gq(file.string()) << " using 1:" << 3 + 2 * m
+      << " axes x1y1 with lines lw 2 lc rgb '#000000' title 'lambda', \\\n  " << gq(file.string())
+      << " using 1:" << 3 + 2 * m
       << " axes x1y2 with lines lw 1.5 dt 4 lc rgb '#d62728' title 'PoI (right axis)'\n"
       << "unset y2tics\nunset y2label\nset ytics mirror\n";
   }

@@ -73,11 +73,10 @@ static void opinion_and_booth(const Scenario& s, const EpisodeRecord& r, int i, 
       lost = k;
     }
   }
-  o.booth_reason = lost >= 0 ? "booth " + std::to_string(lane + 1) +
-                                   " out of reach from step " + std::to_string(lost) +
-                                   " (planner.reach_margin)"
-                             : "booth " + std::to_string(lane + 1) +
-                                   " in reach; the planners took another";
+  o.booth_reason =
+      lost >= 0 ? "booth " + std::to_string(lane + 1) + " out of reach from step " +
+                      std::to_string(lost) + " (planner.reach_margin)"
+                : "booth " + std::to_string(lane + 1) + " in reach; the planners took another";
 }
 
 // ---------------------------------------------------------------------------
@@ -97,7 +96,8 @@ std::vector<std::string> trajectory_columns(const Scenario& s) {
     cols.push_back(agent + "lambda");
     cols.push_back(agent + "poi");
   }
-  for (int i = 0; i < s.num_vehicles(); ++i) cols.push_back("car" + std::to_string(i + 1) + "_filter");
+  for (int i = 0; i < s.num_vehicles(); ++i)
+    cols.push_back("car" + std::to_string(i + 1) + "_filter");
   return cols;
 }
 
@@ -125,8 +125,8 @@ void TrajectoryWriter::fail(const std::string& what) {
   // last whole row (shrinking needs no space), so what was recorded stays valid
   std::error_code ec;
   std::filesystem::resize_file(path_, good_bytes_, ec);
-  throw std::runtime_error("cannot write " + what + " to trajectory file '" + path_ + "': " +
-                           (err ? std::strerror(err) : "write failed") + " (" +
+  throw std::runtime_error("cannot write " + what + " to trajectory file '" + path_ +
+                           "': " + (err ? std::strerror(err) : "write failed") + " (" +
                            std::to_string(rows_) + " steps on disk)");
 }
 
@@ -138,7 +138,8 @@ void TrajectoryWriter::write(const StepRecord& row) {
       row.poi.size() != n || (!row.safety.empty() && row.safety.size() != n)) {
     throw std::invalid_argument("trajectory '" + path_ + "': step " + std::to_string(row.step) +
                                 " does not have one state, control, opinion, attention and PoI "
-                                "per vehicle (" + std::to_string(vehicles_) + " vehicles)");
+                                "per vehicle (" +
+                                std::to_string(vehicles_) + " vehicles)");
   }
   std::string line = std::to_string(row.step);
   line += ',';
@@ -232,8 +233,8 @@ EpisodeSummary summarize(const Scenario& s, const EpisodeRecord& r) {
   for (std::size_t k = 0; k < states.size(); ++k) {
     const std::vector<VehState>* xs = states[k];
     // the state's index: a recorded step's own number, or one past the last step
-    const int at = k < r.steps.size() ? r.steps[k].step
-                                      : (r.steps.empty() ? 0 : r.steps.back().step + 1);
+    const int at =
+        k < r.steps.size() ? r.steps[k].step : (r.steps.empty() ? 0 : r.steps.back().step + 1);
     for (int i = 0; i < n; ++i) {
       const VehState& x = (*xs)[i];
       VehicleOutcome& o = sum.vehicles[i];
@@ -314,8 +315,7 @@ void write_summary_json(const std::string& path, const EpisodeSummary& sum) {
   for (const VehicleOutcome& o : sum.vehicles) {
     json v;
     v["booth"] = o.booth ? json(*o.booth) : json(nullptr);
-    v["final_state"] = {o.final_state(PX), o.final_state(PY), o.final_state(PHI),
-                        o.final_state(V)};
+    v["final_state"] = {o.final_state(PX), o.final_state(PY), o.final_state(PHI), o.final_state(V)};
     v["policy"] = to_string(o.policy);
     v["passed"] = o.passed;
     v["entered_obstacle"] = o.entered_obstacle;
@@ -340,9 +340,8 @@ void write_summary_json(const std::string& path, const EpisodeSummary& sum) {
   j["obstacle_entered"] = sum.obstacle_entered;
   j["passed_all"] = sum.passed_all;
   j["opinion_formed_step"] = std::move(formed);
-  j["step_time_ms"] = {{"median", sum.step_ms_median},
-                       {"p99", sum.step_ms_p99},
-                       {"max", sum.step_ms_max}};
+  j["step_time_ms"] = {
+      {"median", sum.step_ms_median}, {"p99", sum.step_ms_p99}, {"max", sum.step_ms_max}};
   j["poi_capped"] = sum.poi_capped;
   j["filter_changes"] = sum.filter_changes;
   j["partial"] = sum.partial;
@@ -356,8 +355,8 @@ void write_summary_json(const std::string& path, const EpisodeSummary& sum) {
   }
   for (const auto& [name, value] : sum.extra_counters) {
     // counts stay integers in the file; non-finite values become null
-    const bool integral = std::isfinite(value) && value == std::floor(value) &&
-                          std::abs(value) < 9.0e15;
+    const bool integral =
+        std::isfinite(value) && value == std::floor(value) && std::abs(value) < 9.0e15;
     j[name] = integral ? json(static_cast<long long>(value)) : json(value);
   }
 
@@ -383,7 +382,6 @@ void write_summary_json(const std::string& path, const EpisodeSummary& sum) {
     throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "'");
   }
 }
-
 
 // ---------------------------------------------------------------------------
 // Progress

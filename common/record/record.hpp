@@ -21,16 +21,16 @@ namespace og {
 struct StepRecord {
   int step = 0;
   double t = 0.0;
-  std::vector<VehState> x;          // per vehicle
-  std::vector<VehControl> u;        // per vehicle, applied at this step
-  std::vector<Eigen::VectorXd> z;   // per agent, M_i entries
-  std::vector<double> lambda;       // per agent
-  std::vector<double> poi;          // per agent
+  std::vector<VehState> x;         // per vehicle
+  std::vector<VehControl> u;       // per vehicle, applied at this step
+  std::vector<Eigen::VectorXd> z;  // per agent, M_i entries
+  std::vector<double> lambda;      // per agent
+  std::vector<double> poi;         // per agent
   // per vehicle: what its safety filter did with the planned control
   // (SafetyAction of planning/safety_filter.hpp); -1: no filter, not
   // reported, or the world's safe control. Empty: -1 for every vehicle.
   std::vector<int> safety;
-  double plan_ms = 0.0;             // planning compute time of this step (all agents)
+  double plan_ms = 0.0;  // planning compute time of this step (all agents)
 };
 
 struct EpisodeRecord {
@@ -40,14 +40,14 @@ struct EpisodeRecord {
 };
 
 struct VehicleOutcome {
-  std::optional<int> booth;       // 1-based booth lane while crossing the station's x range
+  std::optional<int> booth;  // 1-based booth lane while crossing the station's x range
   VehState final_state = VehState::Zero();
   Policy policy = Policy::L0;
-  bool passed = false;            // final px > geometry.pass_x
+  bool passed = false;             // final px > geometry.pass_x
   std::optional<int> passed_step;  // first state index k (t = k dt) with px > geometry.pass_x
-  bool entered_obstacle = false;  // deeper than geometry.obstacle_tolerance into a circle
-  double max_penetration = 0.0;   // m, deepest point inside any circle (0: never inside)
-  bool left_road = false;         // outside [road_y_min, road_y_max] at some step
+  bool entered_obstacle = false;   // deeper than geometry.obstacle_tolerance into a circle
+  double max_penetration = 0.0;    // m, deepest point inside any circle (0: never inside)
+  bool left_road = false;          // outside [road_y_min, road_y_max] at some step
   std::optional<int> opinion_formed_step;  // first step with max softmax(z) > threshold
   // steps at which the safety filter replaced the planned control, by
   // SafetyAction (index 0, kept, counts the steps it let the plan pass)
@@ -67,7 +67,7 @@ inline constexpr double kNoPairDistance = 1.0e9;
 
 struct EpisodeSummary {
   std::string scenario;
-  int steps = 0;                // number of recorded steps (== scenario steps unless partial)
+  int steps = 0;  // number of recorded steps (== scenario steps unless partial)
   double dt = 0.0;
   std::vector<VehicleOutcome> vehicles;
   double min_distance = 0.0;    // kNoPairDistance with fewer than two cars

@@ -34,11 +34,11 @@ struct OptionSpec {
 
   template <class Self, class V>
   static void fields(Self& s, V& v) {
-    v({"booth", "the booth, numbered from 1 in geometry.booth_y's order", between(0, kMaxBooths - 1),
-       kRequired | kOneBased},
+    v({"booth", "the booth, numbered from 1 in geometry.booth_y's order",
+       between(0, kMaxBooths - 1), kRequired | kOneBased},
       s.booth);
-    v({"weight", "lane weight w (see costs.lane_form for which way it points)",
-       non_negative(1e6), kRequired},
+    v({"weight", "lane weight w (see costs.lane_form for which way it points)", non_negative(1e6),
+       kRequired},
       s.weight);
   }
 };
@@ -49,7 +49,7 @@ struct VehicleSpec {
   std::vector<OptionSpec> options;  // M_i entries
   std::vector<double> z0;           // initial opinion, M_i entries
   Policy policy = Policy::L0;
-  VehicleParams dynamics;           // the top-level `vehicle` unless overridden
+  VehicleParams dynamics;  // the top-level `vehicle` unless overridden
 
   template <class Self, class V>
   static void fields(Self& s, V& v) {

@@ -171,7 +171,9 @@ struct CheckReport {
 };
 
 template <class T>
-concept Checked = requires(const T& t, CheckReport& r) { t.check(r); };
+concept Checked = requires(const T& t, CheckReport& r) {
+  t.check(r);
+};
 
 template <class T>
 struct is_optional : std::false_type {};
@@ -180,7 +182,10 @@ struct is_optional<std::optional<T>> : std::true_type {};
 
 // clang-format off (clang-format 14 breaks a requires-expression's line)
 template <class T>
-concept FixedVector = requires { T::RowsAtCompileTime; } && (T::RowsAtCompileTime > 0);
+concept FixedVector = requires {
+  T::RowsAtCompileTime;
+}
+&&(T::RowsAtCompileTime > 0);
 // clang-format on
 
 // ---------------------------------------------------------------------------
@@ -190,9 +195,9 @@ concept FixedVector = requires { T::RowsAtCompileTime; } && (T::RowsAtCompileTim
 double parse_double(const Reporter& rep, const YAML::Node& n, const std::string& path) {
   if (!n.IsScalar()) rep.field(path, "expected a number, got " + describe_kind(n), n);
   const std::string& text = n.Scalar();
-  static const std::set<std::string> kNonFinite = {".inf", "+.inf", "-.inf", ".Inf", "+.Inf",
-                                                   "-.Inf", ".INF", "+.INF", "-.INF", ".nan",
-                                                   ".NaN", ".NAN"};
+  static const std::set<std::string> kNonFinite = {".inf",  "+.inf", "-.inf", ".Inf",
+                                                   "+.Inf", "-.Inf", ".INF",  "+.INF",
+                                                   "-.INF", ".nan",  ".NaN",  ".NAN"};
   if (kNonFinite.count(text)) {
     rep.field(path, "must be a finite number, got '" + text + "'", n);
   }
@@ -213,7 +218,8 @@ double parse_double(const Reporter& rep, const YAML::Node& n, const std::string&
 template <class I>
 I parse_integer(const Reporter& rep, const YAML::Node& n, const std::string& path,
                 const char* what) {
-  if (!n.IsScalar()) rep.field(path, std::string("expected ") + what + ", got " + describe_kind(n), n);
+  if (!n.IsScalar())
+    rep.field(path, std::string("expected ") + what + ", got " + describe_kind(n), n);
   std::string_view digits = n.Scalar();
   if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
   I v = 0;
@@ -246,7 +252,8 @@ class Reader {
   Reader(Reporter& rep, const YAML::Node& node, std::string path)
       : rep_(rep), node_(node), path_(std::move(path)) {
     if (!node.IsMap()) {
-      if (path_.empty()) rep_.fail("expected a mapping at the top level, got " + describe_kind(node));
+      if (path_.empty())
+        rep_.fail("expected a mapping at the top level, got " + describe_kind(node));
       rep_.field(path_, "expected a mapping, got " + describe_kind(node), node);
     }
     for (const auto& kv : node) {
@@ -298,8 +305,7 @@ class Reader {
   }
 
   template <class T>
-  static void read_section_of(Reporter& rep, const YAML::Node& n, const std::string& path,
-                              T& out) {
+  static void read_section_of(Reporter& rep, const YAML::Node& n, const std::string& path, T& out) {
     Reader r(rep, n, path);
     visit_fields(out, r);
     r.finish();
@@ -314,7 +320,8 @@ class Reader {
   std::optional<YAML::Node> take(const Field& f, const std::string& path) {
     known_.insert(f.key);
     if (!keys_.count(f.key)) {
-      if (f.flags & kRequired) rep_.fail("missing required field '" + path + "'" + line_suffix(node_));
+      if (f.flags & kRequired)
+        rep_.fail("missing required field '" + path + "'" + line_suffix(node_));
       return std::nullopt;
     }
     const YAML::Node n = node_[f.key];
@@ -331,17 +338,21 @@ class Reader {
     if (!f.range.contains(v)) rep_.field(path, range_violation(f.range, v), n);
   }
 
-  void check_length(const Field& f, std::size_t size, const std::string& path,
-                    const YAML::Node& n, const char* what) {
+  void check_length(const Field& f, std::size_t size, const std::string& path, const YAML::Node& n,
+                    const char* what) {
     const double len = static_cast<double>(size);
     if (f.range.contains(len)) return;
     if (size == 0) rep_.field(path, "must not be empty", n);
     if (len < f.range.lo) {
-      rep_.field(path, "must have at least " + short_double(f.range.lo) + " " + what + ", got " +
-                           std::to_string(size), n);
+      rep_.field(path,
+                 "must have at least " + short_double(f.range.lo) + " " + what + ", got " +
+                     std::to_string(size),
+                 n);
     }
-    rep_.field(path, "must have at most " + short_double(f.range.hi) + " " + what + ", got " +
-                         std::to_string(size), n);
+    rep_.field(path,
+               "must have at most " + short_double(f.range.hi) + " " + what + ", got " +
+                   std::to_string(size),
+               n);
   }
 
   template <class T>
@@ -358,8 +369,8 @@ class Reader {
       const long long stored = (f.flags & kOneBased) ? v - 1 : v;
       if (!f.range.contains(static_cast<double>(stored))) {
         Range shown = f.range;
-        if (f.flags & kOneBased) shown = {f.range.lo + 1, f.range.hi + 1, f.range.lo_open,
-                                          f.range.hi_open};
+        if (f.flags & kOneBased)
+          shown = {f.range.lo + 1, f.range.hi + 1, f.range.lo_open, f.range.hi_open};
         rep_.field(path, range_violation(shown, static_cast<double>(v)), n);
       }
       out = static_cast<int>(stored);
@@ -372,8 +383,9 @@ class Reader {
           const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
                           (c >= '0' && c <= '9') || c == '_' || c == '.' || c == '-';
           if (!ok) {
-            rep_.field(path, "may hold only letters, digits, '_', '.' and '-', got '" +
-                                 printable(out) + "'", n);
+            rep_.field(
+                path,
+                "may hold only letters, digits, '_', '.' and '-', got '" + printable(out) + "'", n);
           }
         }
       }
@@ -430,7 +442,8 @@ class Reader {
 
 class Canon {
  public:
-  explicit Canon(std::string& text, std::string prefix = "") : text_(text), prefix_(std::move(prefix)) {}
+  explicit Canon(std::string& text, std::string prefix = "")
+      : text_(text), prefix_(std::move(prefix)) {}
 
   template <class T>
   void operator()(const Field& f, const T& v) {
@@ -492,7 +505,8 @@ class Canon {
 
 class Reference {
  public:
-  explicit Reference(std::string& out, std::string prefix = "") : out_(out), prefix_(std::move(prefix)) {}
+  explicit Reference(std::string& out, std::string prefix = "")
+      : out_(out), prefix_(std::move(prefix)) {}
 
   template <class T>
   void operator()(const Field& f, const T& v) {
@@ -534,7 +548,8 @@ class Reference {
   template <class T>
   static std::string value_text(const Field& f, const T& v) {
     if constexpr (std::is_same_v<T, double>) return short_double(v);
-    else if constexpr (std::is_same_v<T, int>) return std::to_string((f.flags & kOneBased) ? v + 1 : v);
+    else if constexpr (std::is_same_v<T, int>)
+      return std::to_string((f.flags & kOneBased) ? v + 1 : v);
     else if constexpr (std::is_same_v<T, std::uint64_t>) return std::to_string(v);
     else if constexpr (std::is_same_v<T, bool>) return v ? "true" : "false";
     else if constexpr (std::is_same_v<T, std::string>) return "'" + v + "'";
@@ -604,15 +619,14 @@ void check_across(const Scenario& s, const Reporter& rep) {
     }
     const VehicleParams& d = v.dynamics;
     if (!(s.planner.fallback.accel >= d.a_min && s.planner.fallback.accel <= d.a_max)) {
-      rep.field("planner.fallback_accel",
-                "must lie in the control box of every vehicle; " + v.name + "'s is [" +
-                    short_double(d.a_min) + ", " + short_double(d.a_max) + "], got " +
-                    short_double(s.planner.fallback.accel));
+      rep.field("planner.fallback_accel", "must lie in the control box of every vehicle; " +
+                                              v.name + "'s is [" + short_double(d.a_min) + ", " +
+                                              short_double(d.a_max) + "], got " +
+                                              short_double(s.planner.fallback.accel));
     }
     combos *= static_cast<long long>(v.options.size());
     if (combos > kMaxCombinations) {
-      rep.field("vehicles", "the option counts give more than " +
-                                std::to_string(kMaxCombinations) +
+      rep.field("vehicles", "the option counts give more than " + std::to_string(kMaxCombinations) +
                                 " subgames (the product over the vehicles of their options)");
     }
   }
@@ -629,7 +643,8 @@ void check_across(const Scenario& s, const Reporter& rep) {
   if (s.options.swap_nominal_index && !(n == 2 && options_of(0) == options_of(1))) {
     rep.field("options.swap_nominal_index",
               "is defined for two vehicles with the same number of options (departure 5 swaps "
-              "their two indices); this scenario has " + std::to_string(n) + " vehicles");
+              "their two indices); this scenario has " +
+                  std::to_string(n) + " vehicles");
   }
   if (s.options.l1_opinion_step == L1OpinionStep::Lemma3 &&
       !(n == 2 && options_of(0) == 2 && options_of(1) == 2)) {
@@ -646,10 +661,11 @@ void check_across(const Scenario& s, const Reporter& rep) {
   if (s.ginod.form == GinodForm::Paper) {
     for (int i = 1; i < n; ++i) {
       if (options_of(i) != options_of(0)) {
-        rep.field("ginod.form", "'paper' matches options across vehicles by index, so every "
-                                "vehicle needs the same number of options (" + s.vehicles[0].name +
-                                    " has " + std::to_string(options_of(0)) + ", " +
-                                    s.vehicles[i].name + " " + std::to_string(options_of(i)) + ")");
+        rep.field("ginod.form",
+                  "'paper' matches options across vehicles by index, so every "
+                  "vehicle needs the same number of options (" +
+                      s.vehicles[0].name + " has " + std::to_string(options_of(0)) + ", " +
+                      s.vehicles[i].name + " " + std::to_string(options_of(i)) + ")");
       }
     }
   }
@@ -660,8 +676,10 @@ Scenario parse_scenario(const YAML::Node& root, Reporter& rep) {
   Reader::read_section_of(rep, root, "", s);
   if (!rep.present("geometry.obstacles") && !rep.present("geometry.obstacle_row") &&
       !rep.present("geometry.obstacle_rows")) {
-    rep.fail("missing required field 'geometry.obstacles' (or 'geometry.obstacle_row' / "
-             "'geometry.obstacle_rows')" + line_suffix(root["geometry"]));
+    rep.fail(
+        "missing required field 'geometry.obstacles' (or 'geometry.obstacle_row' / "
+        "'geometry.obstacle_rows')" +
+        line_suffix(root["geometry"]));
   }
   check_across(s, rep);
   return s;

@@ -4,8 +4,7 @@
 
 namespace og {
 
-Simulator::Simulator(const Scenario& s, int threads)
-    : episode_(s), planner_(planning_problem(s)) {
+Simulator::Simulator(const Scenario& s, int threads) : episode_(s), planner_(planning_problem(s)) {
   planner_.set_threads(threads);
 }
 

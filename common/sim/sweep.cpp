@@ -2,8 +2,8 @@
 
 #include <atomic>
 #include <cstdio>
-#include <fstream>
 #include <exception>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -104,7 +104,8 @@ void write_sweep_csv(const std::string& path, const Scenario& s,
     out.flush();
     if (!out) throw std::runtime_error("failed writing " + tmp);
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename to " + path);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw std::runtime_error("cannot rename to " + path);
 }
 
 std::string sweep_report(const Scenario& s, const std::vector<SweepRow>& rows) {

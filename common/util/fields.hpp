@@ -75,7 +75,7 @@ enum FieldFlags : unsigned {
 struct Field {
   const char* key;
   const char* doc;
-  Range range = {};   // numbers: the value; lists and strings: the length
+  Range range = {};  // numbers: the value; lists and strings: the length
   unsigned flags = kOptional;
 };
 
@@ -123,7 +123,9 @@ struct ProbeVisitor {
 
 // T is a section: a struct with a field list.
 template <class T>
-concept Section = requires(T& t, detail::ProbeVisitor& v) { T::fields(t, v); };
+concept Section = requires(T& t, detail::ProbeVisitor& v) {
+  T::fields(t, v);
+};
 
 // Walks a section's field list with a visitor (const or not).
 template <class T, class V>

@@ -24,8 +24,8 @@ class PeriodEstimate {
       double per_step = (ms - last_ms_) / static_cast<double>(step - last_step_);
       if (period_ms_ > 0.0 && per_step > kMaxRise * period_ms_) per_step = kMaxRise * period_ms_;
       if (per_step > 0.0) {
-        period_ms_ = period_ms_ > 0.0 ? (1.0 - kWeight) * period_ms_ + kWeight * per_step
-                                      : per_step;
+        period_ms_ =
+            period_ms_ > 0.0 ? (1.0 - kWeight) * period_ms_ + kWeight * per_step : per_step;
       }
     }
     if (step > last_step_) {
@@ -34,9 +34,7 @@ class PeriodEstimate {
     }
   }
   // A new episode: its steps start again.
-  void restart() {
-    last_step_ = -1;
-  }
+  void restart() { last_step_ = -1; }
   // The estimate (ms per step); 0 until two states were seen.
   double period_ms() const { return period_ms_; }
 

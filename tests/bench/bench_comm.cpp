@@ -298,15 +298,15 @@ std::vector<EpisodeResult> lockstep_episodes(const og::Scenario& s, const std::s
   }
   fs::create_directories(out + "/logs");
   const std::string d = std::to_string(domain);
-  const pid_t w = spawn({world, "--scenario", scenario, "--out", out + "/record", "--clock",
-                         "lockstep", "--domain", d, "--episodes", std::to_string(episodes),
-                         "--join-timeout", "30"},
-                        out + "/logs/world.log");
+  const pid_t w =
+      spawn({world, "--scenario", scenario, "--out", out + "/record", "--clock", "lockstep",
+             "--domain", d, "--episodes", std::to_string(episodes), "--join-timeout", "30"},
+            out + "/logs/world.log");
   if (w < 0) return res;
   std::vector<pid_t> agents;
   for (int v = 1; v <= s.num_vehicles(); ++v) {
-    std::vector<std::string> a = {agent, "--scenario", scenario, "--vehicle", std::to_string(v),
-                                  "--domain", d};
+    std::vector<std::string> a = {
+        agent, "--scenario", scenario, "--vehicle", std::to_string(v), "--domain", d};
     if (episodes > 1) a.push_back("--stay");
     const pid_t p = spawn(a, out + "/logs/car" + std::to_string(v) + ".log");
     if (p < 0) return res;
@@ -382,8 +382,9 @@ int main(int argc, char** argv) {
   app.add_option("--timeout", timeout_s, "seconds the lockstep episodes may take in all")
       ->check(CLI::PositiveNumber);
   app.add_option("--bin", bin, "build directory with world/og_world and agents/og_agent");
-  app.add_option("--out", out, "where the episode's record and logs go (default: a temporary "
-                               "directory, removed unless something failed)");
+  app.add_option("--out", out,
+                 "where the episode's record and logs go (default: a temporary "
+                 "directory, removed unless something failed)");
   app.add_flag("--keep", keep, "keep the episode's record and logs");
   app.add_flag("--raw-only", raw_only, "only the raw round trip");
   CLI11_PARSE(app, argc, argv);
@@ -407,11 +408,14 @@ int main(int argc, char** argv) {
     out = tmpl;
   }
 
-  std::printf("og_bench_comm: scenario '%s' (%d vehicles), Fast DDS, loopback UDP, "
-              "2 processes\n", s.name.c_str(), s.num_vehicles());
-  std::printf("(a) raw round trip: %d + %d warm-up, og_msgs::WorldState, og/state QoS "
-              "(reliable, keep-last 1, transient-local), domain %d ...\n",
-              round_trips, warmup, domain);
+  std::printf(
+      "og_bench_comm: scenario '%s' (%d vehicles), Fast DDS, loopback UDP, "
+      "2 processes\n",
+      s.name.c_str(), s.num_vehicles());
+  std::printf(
+      "(a) raw round trip: %d + %d warm-up, og_msgs::WorldState, og/state QoS "
+      "(reliable, keep-last 1, transient-local), domain %d ...\n",
+      round_trips, warmup, domain);
   std::fflush(stdout);
   const RawResult raw = raw_round_trip(s, domain, round_trips, warmup);
   stop_children();
@@ -427,8 +431,10 @@ int main(int argc, char** argv) {
   std::printf("    one way (p50 / 2): %.1f us\n", raw.us.p50 / 2);
   if (raw_only) return 0;
 
-  std::printf("(b) distributed lockstep: og_world + %d og_agent, %d episode(s), domain %d, "
-              "records in %s ...\n", s.num_vehicles(), episodes, domain + 1, out.c_str());
+  std::printf(
+      "(b) distributed lockstep: og_world + %d og_agent, %d episode(s), domain %d, "
+      "records in %s ...\n",
+      s.num_vehicles(), episodes, domain + 1, out.c_str());
   std::fflush(stdout);
   const std::vector<EpisodeResult> eps =
       lockstep_episodes(s, scenario, bin, domain + 1, episodes, timeout_s, out);
@@ -443,11 +449,12 @@ int main(int argc, char** argv) {
       continue;
     }
     overheads.push_back(e.overhead_ms);
-    std::printf("    episode %zu: %d steps, step wall median %.3f ms, slowest agent's planning "
-                "median %.3f ms, overhead median %.3f ms (fallbacks %d, rejected %d, "
-                "collision %s)\n",
-                i + 1, e.steps, e.wall_ms, e.plan_ms, e.overhead_ms, e.fallbacks, e.rejected,
-                e.collision ? "yes" : "no");
+    std::printf(
+        "    episode %zu: %d steps, step wall median %.3f ms, slowest agent's planning "
+        "median %.3f ms, overhead median %.3f ms (fallbacks %d, rejected %d, "
+        "collision %s)\n",
+        i + 1, e.steps, e.wall_ms, e.plan_ms, e.overhead_ms, e.fallbacks, e.rejected,
+        e.collision ? "yes" : "no");
   }
   if (!ok) {
     std::fprintf(stderr, "og_bench_comm: the lockstep episode failed; logs kept in %s/logs/\n",
@@ -456,9 +463,10 @@ int main(int argc, char** argv) {
   }
   const double over_us = stats(overheads).p50 * 1000.0;
   const double ratio = over_us / raw.us.p50;
-  std::printf("result: lockstep overhead per step %.1f us  vs  raw round trip p50 %.1f us "
-              "(p90 %.1f us): ratio %.2f (target <= 3): %s\n",
-              over_us, raw.us.p50, raw.us.p90, ratio, ratio <= 3.0 ? "met" : "NOT met");
+  std::printf(
+      "result: lockstep overhead per step %.1f us  vs  raw round trip p50 %.1f us "
+      "(p90 %.1f us): ratio %.2f (target <= 3): %s\n",
+      over_us, raw.us.p50, raw.us.p90, ratio, ratio <= 3.0 ? "met" : "NOT met");
   if (temp_out && !keep) {
     std::error_code ec;
     fs::remove_all(out, ec);

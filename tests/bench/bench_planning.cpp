@@ -10,9 +10,9 @@
 //   BM_FourCarStep      and 2 threads (og_sim --threads), and four cars
 #include <benchmark/benchmark.h>
 
-#include "planning/agent_planner.hpp"
 #include "episode/problem.hpp"
 #include "episode/shared_solving.hpp"
+#include "planning/agent_planner.hpp"
 #include "scenario/scenario.hpp"
 
 namespace {
@@ -20,7 +20,6 @@ namespace {
 og::Scenario load(const char* name) {
   return og::load_scenario_file(std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + name);
 }
-
 
 // A state in the interesting part of the episode: lane costs active, close
 // to the station, the cars 4 m apart laterally.
@@ -49,9 +48,9 @@ void BM_SubgameSolve(benchmark::State& st) {
   }
   st.SetItemsProcessed(st.iterations() * games.num_combos());
   // seconds per subgame (printed with an SI prefix: "1.1m" is 1.1 ms)
-  st.counters["s_per_subgame"] = benchmark::Counter(
-      games.num_combos(),
-      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  st.counters["s_per_subgame"] =
+      benchmark::Counter(games.num_combos(), benchmark::Counter::kIsIterationInvariantRate |
+                                                 benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_SubgameSolve)->Unit(benchmark::kMillisecond);
 
@@ -103,7 +102,8 @@ void BM_AgentStepShared(benchmark::State& st) {
   others.solve_all(x);
   std::vector<og::SolutionMsg> received;
   for (int c = 0; c < layout.num_combos(); ++c) {
-    if (og::solver_of(c, sharers) != 0) received.push_back(og::encode_solution(others.solution(c), layout, c));
+    if (og::solver_of(c, sharers) != 0)
+      received.push_back(og::encode_solution(others.solution(c), layout, c));
   }
   og::AgentPlanner p(og::planning_problem(s));
   for (auto _ : st) {

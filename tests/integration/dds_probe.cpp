@@ -21,20 +21,20 @@
 // Exit status: 0 when it ran its time (whatever it saw), 2 on bad arguments,
 // 3 when the participant could not be created (the report says so).
 #include <CLI/CLI.hpp>
-#include <fastdds/dds/domain/DomainParticipantListener.hpp>
-#include <fastdds/dds/log/Log.hpp>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <fstream>
 #include <iostream>
 #include <map>
-#include <mutex>
-#include <set>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -258,9 +258,9 @@ int main(int argc, char** argv) {
     Forged f;
     f.topic = t;
     f.kind = kinds[t];
-    f.partition = f.kind == TopicKind::State ? std::string(og::dds::kWorldPartition)
-                                             : og::dds::vehicle_partition(
-                                                   partition_of > 0 ? partition_of : vehicle);
+    f.partition = f.kind == TopicKind::State
+                      ? std::string(og::dds::kWorldPartition)
+                      : og::dds::vehicle_partition(partition_of > 0 ? partition_of : vehicle);
     f.n = std::make_unique<WriterMatches>(own);
     try {
       f.w = p->make_writer(f.kind, f.partition, f.n.get());
@@ -277,8 +277,7 @@ int main(int argc, char** argv) {
   long long last_step = -1;
   unsigned long long episode = 0;
   std::string world_id;
-  const auto t_end =
-      std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  const auto t_end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   while (!g_stop && std::chrono::steady_clock::now() < t_end) {
     if (state_r) {
       std::vector<fdds::SampleInfo> infos;
@@ -412,12 +411,9 @@ int main(int argc, char** argv) {
   rep["authenticated"] = auth.authenticated.load();
   rep["unauthenticated"] = auth.unauthenticated.load();
   rep["discovered"] = auth.discovered.load();
-  rep["state"] = {{"subscribed", state_r != nullptr},
-                  {"samples", state_samples},
-                  {"matched_max", state_n.max()},
-                  {"own_samples", own_state_samples},
-                  {"last_step", last_step},
-                  {"world_id", world_id}};
+  rep["state"] = {{"subscribed", state_r != nullptr}, {"samples", state_samples},
+                  {"matched_max", state_n.max()},     {"own_samples", own_state_samples},
+                  {"last_step", last_step},           {"world_id", world_id}};
   rep["agent_id"] = agent_id;
   int sum = 0;
   nlohmann::json ws = nlohmann::json::object();

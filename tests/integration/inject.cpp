@@ -83,13 +83,14 @@ int main(int argc, char** argv) {
     c.accel(a);
     c.steer(d);
     c.idl_version(og_msgs::CONTRACT_VERSION);
-    if (ctrl_w->write(&c)) ++sent; else ++refused;
+    if (ctrl_w->write(&c)) ++sent;
+    else ++refused;
   };
-  control(owner, ep, k, nan, 0.0);         // NaN
-  control(owner, ep, k, 0.0, inf);         // Inf
-  control(owner, ep, k, 5.0, 0.0);         // outside the box
-  control(owner, ep, k - 1, 0.0, 0.0);     // a step that passed
-  control(owner, ep + 1, k, 0.0, 0.0);     // another episode
+  control(owner, ep, k, nan, 0.0);               // NaN
+  control(owner, ep, k, 0.0, inf);               // Inf
+  control(owner, ep, k, 5.0, 0.0);               // outside the box
+  control(owner, ep, k - 1, 0.0, 0.0);           // a step that passed
+  control(owner, ep + 1, k, 0.0, 0.0);           // another episode
   control("intruder-unknown", ep, k, 0.0, 0.0);  // unknown agent id
 
   auto announce = [&](fdds::DataWriter* w, const std::string& id, uint32_t vehicle,
@@ -102,7 +103,8 @@ int main(int argc, char** argv) {
     a.scenario_digest(digest);
     a.publishes_opinion(false);
     a.idl_version(og_msgs::CONTRACT_VERSION);
-    if (w->write(&a)) ++sent; else ++refused;
+    if (w->write(&a)) ++sent;
+    else ++refused;
   };
   announce(ann_w1, "intruder-claim", 1, og::scenario_digest(s));  // a second claim on vehicle 1
   announce(ann_w2, "intruder-digest", 2, "0000000000000000");     // another scenario
@@ -118,12 +120,13 @@ int main(int argc, char** argv) {
     o.attention(lambda);
     o.poi(1.0);
     o.idl_version(og_msgs::CONTRACT_VERSION);
-    if (op_w->write(&o)) ++sent; else ++refused;
+    if (op_w->write(&o)) ++sent;
+    else ++refused;
   };
-  opinion({nan, 0.0}, 0.5);                   // NaN
-  opinion({0.1, -0.1}, inf);                  // Inf
-  opinion({0.1, 0.2, 0.3, 0.4, 0.5}, 0.5);    // more entries than the vehicle has options
-  opinion(std::vector<double>(17, 0.0), 0.5); // longer than the IDL bound (16)
+  opinion({nan, 0.0}, 0.5);                    // NaN
+  opinion({0.1, -0.1}, inf);                   // Inf
+  opinion({0.1, 0.2, 0.3, 0.4, 0.5}, 0.5);     // more entries than the vehicle has options
+  opinion(std::vector<double>(17, 0.0), 0.5);  // longer than the IDL bound (16)
 
   // let reliable delivery finish before the participant goes
   std::this_thread::sleep_for(std::chrono::milliseconds(500));

@@ -87,8 +87,13 @@ int json_check(const std::string& file, const std::string& key, const std::strin
   bool ok = false;
   if (cur->is_number() && want.is_number()) {
     const double a = cur->get<double>(), b = want.get<double>();
-    ok = op == "==" ? a == b : op == "!=" ? a != b : op == "<" ? a < b : op == "<=" ? a <= b
-       : op == ">" ? a > b : op == ">=" ? a >= b : false;
+    ok = op == "=="   ? a == b
+         : op == "!=" ? a != b
+         : op == "<"  ? a < b
+         : op == "<=" ? a <= b
+         : op == ">"  ? a > b
+         : op == ">=" ? a >= b
+                      : false;
   } else if (op == "==" || op == "!=") {
     ok = (*cur == want) == (op == "==");
   }
@@ -138,7 +143,8 @@ int csv_rows(const std::string& file, long n) {
       return 1;
     }
   }
-  if (static_cast<long>(seen.size()) != n || (n > 0 && (*seen.begin() != 0 || *seen.rbegin() != n - 1))) {
+  if (static_cast<long>(seen.size()) != n ||
+      (n > 0 && (*seen.begin() != 0 || *seen.rbegin() != n - 1))) {
     std::fprintf(stderr, "%s: %zu distinct steps, expected 0..%ld\n", file.c_str(), seen.size(),
                  n - 1);
     return 1;

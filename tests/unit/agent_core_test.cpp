@@ -25,9 +25,7 @@ struct FakeClock {
   AgentCore::Now source() {
     return [this] { return t; };
   }
-  void advance(double millis) {
-    t += std::chrono::duration_cast<AgentClock::duration>(ms(millis));
-  }
+  void advance(double millis) { t += std::chrono::duration_cast<AgentClock::duration>(ms(millis)); }
 };
 
 // Vehicle v's (0-based) participant as a transport would key it: the first
@@ -38,8 +36,7 @@ EndpointKey key(int v, int entity) {
   k[15] = static_cast<std::uint8_t>(entity);
   return k;
 }
-constexpr int kAnnounceWriter = 1, kAnnounceInstance = 2, kOpinionWriter = 3,
-              kSolutionWriter = 4;
+constexpr int kAnnounceWriter = 1, kAnnounceInstance = 2, kOpinionWriter = 3, kSolutionWriter = 4;
 
 bool noted(const std::vector<AgentNote>& notes, const std::string& part) {
   for (const AgentNote& n : notes) {

@@ -240,8 +240,8 @@ struct TermCases<Square> {
     const Square lane{.arg = Entry::state(PY), .ref = 7.0, .gate_px = 30.0};
     const VectorXd xl = two_cars(34.0, 4.6, 0.05, 3.0, 26.0, 1.2, 0.0, 3.1);
     const VehControl ul(0.1, 0.02);
-    out.push_back({lane, xl, ul, 0, "lane, px 34 (active)", true, (4.6 - 7.0) * (4.6 - 7.0),
-                   1e-14});
+    out.push_back(
+        {lane, xl, ul, 0, "lane, px 34 (active)", true, (4.6 - 7.0) * (4.6 - 7.0), 1e-14});
     out.push_back({lane, xl, ul, 1, "lane, px 26 (inactive)", false, 0.0, 0.0});
     return out;
   }
@@ -266,8 +266,7 @@ struct TermCases<ExpBarrier> {
         {upper, xu, VehControl(0.2, -0.03), 1, "road_upper, py 9.6", true, std::exp(1.1 * 1.1),
          1e-12},
         {upper, xu, VehControl(0.2, -0.03), 0, "road_upper, py 7.0", false, 0.0, 0.0},
-        {vmin, xv, VehControl(-0.5, 0.0), 0, "min_speed, v 1.2", true, std::exp(0.8 * 0.8),
-         1e-12},
+        {vmin, xv, VehControl(-0.5, 0.0), 0, "min_speed, v 1.2", true, std::exp(0.8 * 0.8), 1e-12},
         {vmin, xv, VehControl(-0.5, 0.0), 1, "min_speed, v 2.7", false, 0.0, 0.0},
     };
   }
@@ -469,10 +468,9 @@ TEST(Obstacles, SortedSearchEqualsThePlainSumBitForBit) {
     for (const Circle& c : circles) {
       const Eigen::Vector2d diff = p - Eigen::Vector2d(c.cx, c.cy);
       const double d2 = diff.squaredNorm();
-      value += d2 >= c.radius * c.radius ? 1.0
-                                         : term_math::inside_penalty(std::sqrt(d2), c.radius,
-                                                                     1e300)
-                                               .f;
+      value += d2 >= c.radius * c.radius
+                   ? 1.0
+                   : term_math::inside_penalty(std::sqrt(d2), c.radius, 1e300).f;
       const double d = diff.norm();
       const Scalar3 g = term_math::inside_penalty(d, c.radius, 1e300);
       acc += g.f;
@@ -594,7 +592,6 @@ TEST(PlayerCost, E1QuadratiseMatchesFiniteDifferences) {
     }
   }
 }
-
 
 TEST(PlayerCost, RewardFormAddsTheSameCentringTermForEveryBooth) {
   Scenario s = load_scenario_file(scenario_path("e1_homogeneous.yaml"));
@@ -727,8 +724,8 @@ TEST(StageCost, QuadratiseMatchesFiniteDifferences) {
     for (int t = 0; t < 6; ++t) {
       VectorXd x(nx);
       for (int i = 0; i < n; ++i) {
-        x.segment<kNx>(kNx * i) << 35.0 + 5.0 * i + U(gen), 3.0 + 2.0 * i + U(gen),
-            0.2 * U(gen), 1.5 + 0.3 * U(gen);
+        x.segment<kNx>(kNx * i) << 35.0 + 5.0 * i + U(gen), 3.0 + 2.0 * i + U(gen), 0.2 * U(gen),
+            1.5 + 0.3 * U(gen);
       }
       const Circle& c = circles[(3 * t) % circles.size()];
       x(PX) = c.cx + 0.6 * c.radius * U(gen);  // car 0 inside a circle
@@ -749,9 +746,9 @@ TEST(StageCost, QuadratiseMatchesFiniteDifferences) {
         const StackedFn fn = [&](const VectorXd& y) {
           return sc.value(y.head(nx), VehControl(y.tail<kNu>()), self);
         };
-        compare_with_fd(fn, stack(x, u), grad, hess,
-                        std::string(f) + " sample " + std::to_string(t) + " player " +
-                            std::to_string(self));
+        compare_with_fd(
+            fn, stack(x, u), grad, hess,
+            std::string(f) + " sample " + std::to_string(t) + " player " + std::to_string(self));
       }
     }
   }

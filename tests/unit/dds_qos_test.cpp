@@ -22,8 +22,8 @@ TEST(DdsQos, ProfilesFileMatchesBuiltInDefaults) {
   from_file.profiles_file = source_path("deploy/dds/profiles.xml");
   Participant a(plain, "qos_builtin");
   Participant b(from_file, "qos_profiles");
-  for (TopicKind t : {TopicKind::Announce, TopicKind::State, TopicKind::Control,
-                      TopicKind::Opinion, TopicKind::Solution}) {
+  for (TopicKind t : {TopicKind::Announce, TopicKind::State, TopicKind::Control, TopicKind::Opinion,
+                      TopicKind::Solution}) {
     SCOPED_TRACE(topic_name(t));
     const fdds::DataWriterQos wa = a.writer_qos(t), wb = b.writer_qos(t);
     const fdds::DataReaderQos ra = a.reader_qos(t), rb = b.reader_qos(t);

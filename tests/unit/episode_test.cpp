@@ -58,7 +58,7 @@ TEST(EpisodeStepper, StepsThePhysicsAndRecordsStepK) {
   EXPECT_EQ(row.x[0], VehState(x0.head<4>()));
   EXPECT_EQ(row.u[0], VehControl(0.5, 0.05));
   EXPECT_EQ(row.z[0], Eigen::VectorXd(z0.head(2)));  // z_k, not z_{k+1}
-  EXPECT_EQ(row.poi[0], 2.5);                         // PoI_k comes with z_{k+1}
+  EXPECT_EQ(row.poi[0], 2.5);                        // PoI_k comes with z_{k+1}
   // x_1 is the joint Euler step with each vehicle's own dynamics
   JointControl u(4);
   u << 0.5, 0.05, 0.0, 0.0;
@@ -75,8 +75,8 @@ TEST(EpisodeStepper, MissingOrNonFiniteControlsGetTheSafeControl) {
   const Scenario s = load_shipped("e1_homogeneous.yaml");
   EpisodeStepper ep(s);
   std::vector<VehicleInput> in = zero_inputs(ep);
-  in[0].u.reset();                                     // nothing arrived
-  in[1].u = VehControl(std::nan(""), 0.0);             // a NaN never drives a vehicle
+  in[0].u.reset();                          // nothing arrived
+  in[1].u = VehControl(std::nan(""), 0.0);  // a NaN never drives a vehicle
   const VehControl safe0 = ep.safe_control(0), safe1 = ep.safe_control(1);
   EXPECT_EQ(safe0, safe_control(s.vehicles[0].dynamics, s.planner.fallback, ep.x(0), s.dt));
   const StepRecord row = ep.advance(in, 0.0);
@@ -359,8 +359,8 @@ TEST(Announcers, BoundedAndKnowsWhoComesBack) {
   EXPECT_EQ(book.size(), 2u);
   // the world registered participant 1 for vehicle 0
   EXPECT_TRUE(speaks_for(0, key(1, 0), 0, key(1, 9)));
-  EXPECT_FALSE(speaks_for(0, key(1, 0), 0, key(7, 9)));  // the twin
-  EXPECT_FALSE(speaks_for(0, key(1, 0), 1, key(1, 9)));  // another partition
+  EXPECT_FALSE(speaks_for(0, key(1, 0), 0, key(7, 9)));          // the twin
+  EXPECT_FALSE(speaks_for(0, key(1, 0), 1, key(1, 9)));          // another partition
   EXPECT_FALSE(speaks_for(0, EndpointKey{}, 0, EndpointKey{}));  // nobody registered
   const auto lost = book.lost(key(7, 2), true);
   ASSERT_EQ(lost.size(), 1u);

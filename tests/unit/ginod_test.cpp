@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "game/subgames.hpp"
 #include "episode/problem.hpp"
+#include "game/subgames.hpp"
 #include "scenario/scenario.hpp"
 
 #include "support.hpp"
@@ -854,7 +854,6 @@ TEST(SubgameValue, IsTheQuadraticValueModelWithAMatchingGradient) {
     }
   }
 }
-
 
 // ------------------------------------------------------------ robust model
 

@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "cost/player_cost.hpp"
+#include "episode/problem.hpp"
 #include "game/ilq_solver.hpp"
 #include "model/joint.hpp"
-#include "episode/problem.hpp"
 #include "scenario/scenario.hpp"
 
 #include "support.hpp"

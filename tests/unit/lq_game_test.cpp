@@ -442,7 +442,7 @@ TEST(LqGameFailure, EmptyHorizonIsTrivial) {
 // fully dense blocks; random symmetric Q_i, positive R_i.
 template <int NP>
 std::vector<typename BlockLqGame<NP>::Stage> random_block_stages(int K, bool vehicle_like,
-                                                                   unsigned seed) {
+                                                                 unsigned seed) {
   using G = BlockLqGame<NP>;
   std::mt19937 gen(seed);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
@@ -498,8 +498,9 @@ void expect_block_equals_dense(bool vehicle_like, bool keep, unsigned seed) {
     for (int i = 0; i < NP; ++i) {
       EXPECT_TRUE(close(s1[k].P[i], s2[k].P[i])) << what << ": P, stage " << k << " player " << i;
       EXPECT_TRUE(close(s1[k].alpha[i], s2[k].alpha[i])) << what << ": alpha, stage " << k;
-      EXPECT_TRUE(close(s1[k].Z[i], s2[k].Z[i])) << what << ": Z, stage " << k << " player " << i
-                                                 << "\n" << (s1[k].Z[i] - s2[k].Z[i]);
+      EXPECT_TRUE(close(s1[k].Z[i], s2[k].Z[i]))
+          << what << ": Z, stage " << k << " player " << i << "\n"
+          << (s1[k].Z[i] - s2[k].Z[i]);
       EXPECT_TRUE(close(s1[k].zeta[i], s2[k].zeta[i])) << what << ": zeta, stage " << k;
       // the block form's Z is exactly symmetric
       EXPECT_TRUE(s2[k].Z[i] == s2[k].Z[i].transpose() || k == K - 1 || !vehicle_like)

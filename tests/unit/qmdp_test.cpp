@@ -28,7 +28,6 @@ using test::load_shipped;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-
 VectorXd vec(std::initializer_list<double> v) {
   VectorXd out(static_cast<int>(v.size()));
   int i = 0;
@@ -451,8 +450,8 @@ TEST(Plan, SafeControlBrakesWithoutReversingAndSteersBack) {
   u = q.safe_control(0, VehState(0, 0, -1.0, 3.0));
   EXPECT_DOUBLE_EQ(u(STEER), s.vehicle.delta_max);
   // the planner's safe control is the model's (one definition)
-  EXPECT_EQ(u, safe_control(s.vehicles[0].dynamics, s.planner.fallback, VehState(0, 0, -1.0, 3.0),
-                            s.dt));
+  EXPECT_EQ(
+      u, safe_control(s.vehicles[0].dynamics, s.planner.fallback, VehState(0, 0, -1.0, 3.0), s.dt));
   // slow car: never below standstill within one step
   for (double v : {0.0, 0.05, 0.1, 0.19}) {
     const VehState x(0, 0, 0, v);
@@ -520,7 +519,6 @@ TEST(NominalCombo, UbarOfPlayerTwoComesFromTheSwappedSubgame) {
       p->q().l0_objective(1, p->in, u, nullptr) - p2->q().l0_objective(1, p2->in, u, nullptr);
   EXPECT_NEAR(got, want, 1e-9 * (1.0 + std::abs(p->q().l0_objective(1, p->in, u, nullptr))));
 }
-
 
 // ------------------------------------------------------------ robust model
 
@@ -597,11 +595,9 @@ TEST(SafetyFilter, WhereNothingPassesItKeepsOutOfTheStationRatherThanDodgeACar) 
   const SafetyFilter f(cfg, circles, -1.5, 8.5, vp, 0.2);
   JointState x(8);
   x << 46.787, 4.2566, 0.0747, 0.0, 36.403, -0.0203, 0.0335, 2.953;
-  auto depth = [&](const JointState& s) {
-    return -circles_margin(circles, s(PX), s(PY), 0.0);
-  };
+  auto depth = [&](const JointState& s) { return -circles_margin(circles, s(PX), s(PY), 0.0); };
   const double start = depth(x);
-  ASSERT_GT(start, 0.1);  // the start is in the lanes' clearance
+  ASSERT_GT(start, 0.1);                               // the start is in the lanes' clearance
   ASSERT_LT(f.margin(0, x, VehControl::Zero()), 0.0);  // standing does not pass either
   const VehControl w(5.0, 5.0);
   double deepest = start;
@@ -634,8 +630,8 @@ TEST(SafetyFilter, ACarStoppedAtTheEdgeTurnedTowardItDrivesOn) {
     x = joint_step(vp, x, f.filter(0, x, VehControl(0.5, -0.1), w).u, 0.2);
     highest = std::max(highest, x(PY));
   }
-  EXPECT_GT(x(PX), 52.0);          // it moved on
-  EXPECT_LT(highest, 8.5);         // without leaving the road
+  EXPECT_GT(x(PX), 52.0);             // it moved on
+  EXPECT_LT(highest, 8.5);            // without leaving the road
   EXPECT_LT(std::abs(x(PHI)), 0.05);  // and turned back along it
 }
 

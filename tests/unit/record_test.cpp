@@ -51,8 +51,10 @@ vehicles:
     z0: [0, 0]
     policy: L1
   - x0: [-3, -0.2, 0, 3]
-    options: )" + opts2 + R"(
-    z0: )" + z2 + R"(
+    options: )" +
+         opts2 + R"(
+    z0: )" +
+         z2 + R"(
     policy: L0
 )";
 }
@@ -108,11 +110,10 @@ EpisodeRecord crossing_record(const Scenario& s) {
 
 TEST(Trajectory, TwoCarsGiveTheDocumentedColumnsInOrder) {
   const std::vector<std::string> expected = {
-      "step",       "t",          "car1_px",       "car1_py",    "car1_phi",   "car1_v",
-      "car1_a",     "car1_delta", "car2_px",       "car2_py",    "car2_phi",   "car2_v",
-      "car2_a",     "car2_delta", "agent1_z1",     "agent1_z2",  "agent1_lambda",
-      "agent1_poi", "agent2_z1",  "agent2_z2",     "agent2_lambda", "agent2_poi",
-      "car1_filter", "car2_filter"};
+      "step",      "t",          "car1_px",       "car1_py",    "car1_phi",      "car1_v",
+      "car1_a",    "car1_delta", "car2_px",       "car2_py",    "car2_phi",      "car2_v",
+      "car2_a",    "car2_delta", "agent1_z1",     "agent1_z2",  "agent1_lambda", "agent1_poi",
+      "agent2_z1", "agent2_z2",  "agent2_lambda", "agent2_poi", "car1_filter",   "car2_filter"};
   EXPECT_EQ(trajectory_columns(two_cars()), expected);
 }
 
@@ -142,8 +143,9 @@ TEST(Trajectory, WriterRoundTripsValues) {
     Eigen::VectorXd z1(2), z2(2);
     z1 << 1.0 / 3.0 + k, -1e-300;
     z2 << 0.1, 12345.678901234567;
-    StepRecord r = make_row(k, s.dt, {VehState(std::acos(-1.0), 2.0 / 3.0, -0.1, 3.0 + k),
-                                      VehState(5.0, 1e-17, 0.0, 2.9999999999999996)},
+    StepRecord r = make_row(k, s.dt,
+                            {VehState(std::acos(-1.0), 2.0 / 3.0, -0.1, 3.0 + k),
+                             VehState(5.0, 1e-17, 0.0, 2.9999999999999996)},
                             {z1, z2});
     r.lambda = {0.7, std::exp(1.0)};
     r.poi = {1.0, 9.999999999999998};
@@ -452,9 +454,9 @@ TEST(SummaryJson, HasEveryKey) {
 
   std::ifstream in(file);
   const nlohmann::json j = nlohmann::json::parse(in);
-  for (const char* key : {"scenario", "steps", "dt", "vehicles", "min_distance", "collision",
-                          "road_departure", "obstacle_entered", "passed_all",
-                          "opinion_formed_step", "step_time_ms", "partial"}) {
+  for (const char* key :
+       {"scenario", "steps", "dt", "vehicles", "min_distance", "collision", "road_departure",
+        "obstacle_entered", "passed_all", "opinion_formed_step", "step_time_ms", "partial"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_EQ(j["scenario"], "record_test");
@@ -462,9 +464,8 @@ TEST(SummaryJson, HasEveryKey) {
   EXPECT_DOUBLE_EQ(j["dt"].get<double>(), 0.2);
   ASSERT_EQ(j["vehicles"].size(), 2u);
   for (const auto& v : j["vehicles"]) {
-    for (const char* key :
-         {"booth", "final_state", "policy", "passed", "passed_step", "entered_obstacle",
-          "left_road"}) {
+    for (const char* key : {"booth", "final_state", "policy", "passed", "passed_step",
+                            "entered_obstacle", "left_road"}) {
       EXPECT_TRUE(v.contains(key)) << key;
     }
     EXPECT_EQ(v["final_state"].size(), 4u);
@@ -530,9 +531,9 @@ EpisodeRecord synthetic_episode(const Scenario& s) {
     Eigen::VectorXd z1(2), z2(2);
     z1 << 0.01 + 1.5 * s1, -0.01 - 1.5 * s1;
     z2 << -0.01 - 1.5 * s2, 0.01 + 1.5 * s2;
-    StepRecord r = make_row(k, s.dt, {VehState(x1, y1, std::atan(phi1), 3.0),
-                                      VehState(x2, y2, std::atan(phi2), 3.0)},
-                            {z1, z2});
+    StepRecord r = make_row(
+        k, s.dt, {VehState(x1, y1, std::atan(phi1), 3.0), VehState(x2, y2, std::atan(phi2), 3.0)},
+        {z1, z2});
     r.lambda = {3.0 * std::exp(-std::pow(t - 9.0, 2) / 4.0),
                 4.0 * std::exp(-std::pow(t - 7.0, 2) / 3.0)};
     r.poi = {1.0 + 5.0 * std::exp(-std::pow(t - 8.5, 2) / 3.0),
@@ -587,12 +588,12 @@ TEST(Plot, FailureReturnsFalseAndNeverThrows) {
   const Scenario s = two_cars();
   std::string error;
   bool ok = true;
-  EXPECT_NO_THROW(ok = plot_episode("/nonexistent-dir-og/episode.png", s, crossing_record(s),
-                                    &error));
+  EXPECT_NO_THROW(
+      ok = plot_episode("/nonexistent-dir-og/episode.png", s, crossing_record(s), &error));
   EXPECT_FALSE(ok);
   EXPECT_FALSE(error.empty());
-  EXPECT_NO_THROW(ok = plot_episode((test_dir("plot_empty") / "e.png").string(), s,
-                                    EpisodeRecord{}, &error));
+  EXPECT_NO_THROW(
+      ok = plot_episode((test_dir("plot_empty") / "e.png").string(), s, EpisodeRecord{}, &error));
   EXPECT_FALSE(ok);
 }
 

@@ -79,9 +79,9 @@ TEST(Referee, RejectsWhatIsNotTheOwnersOrNotThisStep) {
   Referee r(s, true, 1);
   r.begin_episode(7);
   r.on_announcement(announcement(s, "a1", 1), 0, key(1), key(2));
-  r.on_control(control("nobody", 1, 7, 0, 0, 0), 0, key(9));   // unknown id
-  r.on_control(control("a1", 1, 8, 0, 0, 0), 0, key(2, 7));       // another episode
-  r.on_control(control("a1", 1, 7, 3, 0, 0), 0, key(2, 7));       // a future step
+  r.on_control(control("nobody", 1, 7, 0, 0, 0), 0, key(9));  // unknown id
+  r.on_control(control("a1", 1, 8, 0, 0, 0), 0, key(2, 7));   // another episode
+  r.on_control(control("a1", 1, 7, 3, 0, 0), 0, key(2, 7));   // a future step
   r.on_control(control("a1", 1, 7, 0, std::nan(""), 0), 0, key(2, 7));
   r.on_control(control("a1", 1, 7, 0, 0, 0), 1, key(2, 7));  // from car 2's partition
   EXPECT_EQ(r.counters().rejected_samples, 5);
@@ -166,13 +166,13 @@ TEST(Referee, OpinionsOnlyForStepsKAndKPlusOneAndInRange) {
   };
   opinion(2147483647, 0.1, 0.1);  // far future: never resumed from
   opinion(7, 0.1, 0.1);
-  opinion(4, 0.1, 0.1);           // passed
-  opinion(6, 1e300, 0.1);         // magnitudes no dynamics produce
+  opinion(4, 0.1, 0.1);    // passed
+  opinion(6, 1e300, 0.1);  // magnitudes no dynamics produce
   opinion(6, 0.1, 1e300);
   EXPECT_EQ(r.counters().rejected_samples, 5);
   EXPECT_FALSE(r.slot(0).own.has_value());
-  opinion(6, 0.3, 0.2);           // k + 1: accepted
-  opinion(5, 0.2, 0.2);           // k: accepted
+  opinion(6, 0.3, 0.2);  // k + 1: accepted
+  opinion(5, 0.2, 0.2);  // k: accepted
   EXPECT_EQ(r.counters().rejected_samples, 5);
   ASSERT_TRUE(r.slot(0).own.has_value());
   EXPECT_EQ(r.slot(0).own_step, 6);

@@ -39,7 +39,8 @@ std::string label(const char* text, T value) {
 
 std::string outcome(const EpisodeSummary& s) {
   std::string o = "booths";
-  for (const VehicleOutcome& v : s.vehicles) o += v.booth ? label(" ", *v.booth) : std::string(" -");
+  for (const VehicleOutcome& v : s.vehicles)
+    o += v.booth ? label(" ", *v.booth) : std::string(" -");
   o += label(", min distance ", s.min_distance);
   return o;
 }
@@ -56,8 +57,8 @@ int bang_bang_flips(const EpisodeRecord& r, int car, const VehicleParams& p) {
   int flips = 0;
   for (std::size_t k = 1; k < r.steps.size(); ++k) {
     const double a = r.steps[k - 1].u[car](STEER), b = r.steps[k].u[car](STEER);
-    const bool at_bounds = (a == p.delta_min && b == p.delta_max) ||
-                           (a == p.delta_max && b == p.delta_min);
+    const bool at_bounds =
+        (a == p.delta_min && b == p.delta_max) || (a == p.delta_max && b == p.delta_min);
     flips += at_bounds;
   }
   return flips;
@@ -98,9 +99,8 @@ std::string describe_start(const Scenario& s) {
   std::string d;
   for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
     const VehState& x0 = s.vehicles[i].x0;
-    d += label("car ", i + 1) + " at (" + std::to_string(x0(PX)) + ", " +
-         std::to_string(x0(PY)) + ") phi " + std::to_string(x0(PHI)) + " v " +
-         std::to_string(x0(V)) + ", z0 (";
+    d += label("car ", i + 1) + " at (" + std::to_string(x0(PX)) + ", " + std::to_string(x0(PY)) +
+         ") phi " + std::to_string(x0(PHI)) + " v " + std::to_string(x0(V)) + ", z0 (";
     for (double z : s.vehicles[i].z0) d += std::to_string(z) + " ";
     d += "); ";
   }
@@ -180,8 +180,7 @@ std::string random_anywhere(Scenario& s, std::mt19937_64& gen) {
 }
 
 // `count` of random_anywhere's starts on `file`, each safe and live.
-void expect_random_anywhere_safe_and_live(const std::string& file, std::uint64_t seed,
-                                          int count) {
+void expect_random_anywhere_safe_and_live(const std::string& file, std::uint64_t seed, int count) {
   const Scenario base = load_shipped(file);
   std::mt19937_64 gen(seed);
   for (int k = 0; k < count; ++k) {
@@ -227,7 +226,8 @@ double braking_approach(const Scenario& s) {
       if (d >= best_d) continue;
       best_d = d;
       const double rel = ((a(V) * std::cos(a(PHI)) - b(V) * std::cos(b(PHI))) * dx +
-                          (a(V) * std::sin(a(PHI)) - b(V) * std::sin(b(PHI))) * dy) / d;
+                          (a(V) * std::sin(a(PHI)) - b(V) * std::sin(b(PHI))) * dy) /
+                         d;
       const double brake = -s.vehicles[i].dynamics.a_min - s.vehicles[j].dynamics.a_min;
       worst = rel > 0.0 ? rel * rel / (2.0 * brake) : 0.0;
     }
@@ -261,9 +261,7 @@ Scenario level_pair(const std::string& file, double x, double y_mid, double gap,
   return s;
 }
 
-std::string describe_level(const Scenario& s) {
-  return s.name + " " + describe_start(s);
-}
+std::string describe_level(const Scenario& s) { return s.name + " " + describe_start(s); }
 
 TEST(RobustLevel, TwoCarsStoppedFaceToFaceDriveOffOneAfterTheOther) {
   // planner.safety_right_of_way: level at x = 10, 4.1 m apart, each headed
@@ -312,8 +310,8 @@ TEST(RobustLevel, LevelConvergingStartsAreSafeAndLive) {
   // other, 2-4 m/s, neutral opinions, on E1's and E2's robust files; a
   // third of the draws exact mirror images (equal headings and speeds)
   std::mt19937_64 gen(20261221);
-  std::uniform_real_distribution<double> gap(4.1, 5.5), mid(2.7, 4.3), h(0.0, 0.15),
-      v(2.0, 4.0), coin(0.0, 1.0);
+  std::uniform_real_distribution<double> gap(4.1, 5.5), mid(2.7, 4.3), h(0.0, 0.15), v(2.0, 4.0),
+      coin(0.0, 1.0);
   std::vector<Scenario> starts;
   for (int k = 0; k < 40; ++k) {
     const std::string file = k % 2 ? "e2_heterogeneous_robust.yaml" : "e1_homogeneous_robust.yaml";
@@ -325,8 +323,8 @@ TEST(RobustLevel, LevelConvergingStartsAreSafeAndLive) {
   }
   const std::vector<EpisodeResult> r = run_all(starts);
   for (std::size_t k = 0; k < starts.size(); ++k) {
-    expect_safe_and_live(r[k].summary, "start " + std::to_string(k) + ": " +
-                                           describe_level(starts[k]));
+    expect_safe_and_live(r[k].summary,
+                         "start " + std::to_string(k) + ": " + describe_level(starts[k]));
   }
 }
 
@@ -349,8 +347,8 @@ TEST(RobustThreeCars, ThreeCarsLevelAreSafeAndLive) {
                                level_three(10.0, 0.0, 0.12, 3.5)};
   const std::vector<EpisodeResult> r = run_all(starts);
   for (std::size_t k = 0; k < starts.size(); ++k) {
-    expect_safe_and_live(r[k].summary, "start " + std::to_string(k) + ": " +
-                                           describe_start(starts[k]));
+    expect_safe_and_live(r[k].summary,
+                         "start " + std::to_string(k) + ": " + describe_start(starts[k]));
   }
 }
 
@@ -393,8 +391,8 @@ TEST(RobustThreeCars, StartsCloserThanTheFilterDistanceMoveApartAndGetThrough) {
   }
   const std::vector<EpisodeResult> r = run_all(starts);
   for (std::size_t k = 0; k < starts.size(); ++k) {
-    const std::string w = "start " + std::to_string(k) + ":" + what[k] + "; " +
-                          describe_start(starts[k]);
+    const std::string w =
+        "start " + std::to_string(k) + ":" + what[k] + "; " + describe_start(starts[k]);
     expect_safe_and_live(r[k].summary, w);
     EXPECT_GE(r[k].summary.min_distance, start_distance(starts[k]) -
                                              starts[k].planner.safety.way_slack -
@@ -479,8 +477,7 @@ TEST(RobustE2, ACarThatComesDownIntoItsLaneLateStillGetsThrough) {
   Scenario s = load_shipped("e2_heterogeneous_robust.yaml");
   set_car(s.vehicles[0], VehState(3.033, 6.97, -0.195, 1.707), Policy::L1, 30.5, 29.2,
           {0.0, -1.582});
-  set_car(s.vehicles[1], VehState(8.879, 0.831, 0.192, 5.642), Policy::L1, 56.5, 26.0,
-          {0.0, 0.0});
+  set_car(s.vehicles[1], VehState(8.879, 0.831, 0.192, 5.642), Policy::L1, 56.5, 26.0, {0.0, 0.0});
   ASSERT_TRUE(s.planner.safety.lane_backup);  // the robust default
   const EpisodeResult on = Simulator(s).run();
   expect_safe_and_live(on.summary, "safety_lane_backup on");
@@ -668,15 +665,15 @@ TEST(RobustReach, ACarKeepsTheBoothsItCanReachAndAllWhenItCanReachNone) {
   const OptionMask m = reachable_options(lay, x, p.qmdp.option_lanes, p.qmdp.vehicles,
                                          p.qmdp.circles, s.planner.reach, s.dt);
   ASSERT_EQ(m.size(), 4);
-  EXPECT_TRUE(m(0));   // car 1, booth 1 (its lane)
-  EXPECT_FALSE(m(1));  // car 1, booth 2
+  EXPECT_TRUE(m(0));          // car 1, booth 1 (its lane)
+  EXPECT_FALSE(m(1));         // car 1, booth 2
   EXPECT_TRUE(m(2) && m(3));  // car 2 reaches neither: the check says nothing
   // a booth reachable only without the margin still counts when it is the
   // car's only one: car 1 at y = 5, between the two limits for booth 1
   const double open = last_reachable_x(5.0, 7.0, 0.0);
   x.segment<kNx>(0) = VehState(open - 2.0, 5.0, 0.0, 3.0);
-  ASSERT_FALSE(lane_reachable(s.vehicle, x.segment<kNx>(0), 7.0, p.qmdp.circles,
-                              s.planner.reach, s.planner.reach.margin, s.dt));
+  ASSERT_FALSE(lane_reachable(s.vehicle, x.segment<kNx>(0), 7.0, p.qmdp.circles, s.planner.reach,
+                              s.planner.reach.margin, s.dt));
   const OptionMask m2 = reachable_options(lay, x, p.qmdp.option_lanes, p.qmdp.vehicles,
                                           p.qmdp.circles, s.planner.reach, s.dt);
   EXPECT_TRUE(m2(0));

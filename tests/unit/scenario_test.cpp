@@ -14,8 +14,8 @@
 namespace og {
 namespace {
 
-using test::scenario_path;
 using test::load_shipped;
+using test::scenario_path;
 
 using ::testing::HasSubstr;
 
@@ -109,8 +109,7 @@ void expect_paper_common(const Scenario& s) {
   // solver and opinion dynamics (model.md sections 4, 5)
   EXPECT_EQ(s.solver.horizon, 15);
   EXPECT_EQ(s.solver.iterations, 36);
-  EXPECT_EQ(s.solver.step_scalings,
-            (std::vector<double>{0.01, 0.5075, 1.005, 1.5025, 2.0}));
+  EXPECT_EQ(s.solver.step_scalings, (std::vector<double>{0.01, 0.5075, 1.005, 1.5025, 2.0}));
   EXPECT_FALSE(s.solver.warm_start);
   EXPECT_EQ(s.ginod.form, GinodForm::Operational);
   EXPECT_EQ(s.ginod.poi_form, PoiForm::Operational);
@@ -272,10 +271,10 @@ TEST(ScenarioLoad, OptionalCostAndGeometryFieldsAreReadListedCirclesFirst) {
   std::string yaml = edit("  d_prox: 7.0\n",
                           "  d_prox: 7.0\n  lane_form: reward\n  reward_width: 2.0\n"
                           "  w_heading: 2.0\n  v_min: 1.5\n");
-  yaml = std::string(yaml).replace(
-      yaml.find("  obstacle_row:"), std::string("  obstacle_row:").size(),
-      "  road_y_min: -2\n  road_y_max: 9\n  pass_x: 90\n"
-      "  obstacles: [{cx: 10, cy: 1, radius: 0.5}]\n  obstacle_row:");
+  yaml =
+      std::string(yaml).replace(yaml.find("  obstacle_row:"), std::string("  obstacle_row:").size(),
+                                "  road_y_min: -2\n  road_y_max: 9\n  pass_x: 90\n"
+                                "  obstacles: [{cx: 10, cy: 1, radius: 0.5}]\n  obstacle_row:");
   const Scenario s = load_scenario_string(yaml);
   EXPECT_EQ(s.costs.lane_form, LaneCostForm::Reward);
   EXPECT_EQ(s.costs.reward_width, 2.0);
@@ -291,10 +290,10 @@ TEST(ScenarioLoad, OptionalCostAndGeometryFieldsAreReadListedCirclesFirst) {
 }
 
 TEST(ScenarioLoad, SeveralObstacleRowsGenerateTheirCirclesInOrder) {
-  const std::string yaml = edit(
-      "  obstacle_row: {x_start: 50, x_spacing: 3.5, x_end: 80, y: 3.5, radius: 3.5}",
-      "  obstacle_rows:\n    - {x_start: 0, x_spacing: 1, x_end: 3, y: 1, radius: 0.4}\n"
-      "    - {x_start: 0, x_spacing: 2, x_end: 3, y: 2, radius: 0.4}");
+  const std::string yaml =
+      edit("  obstacle_row: {x_start: 50, x_spacing: 3.5, x_end: 80, y: 3.5, radius: 3.5}",
+           "  obstacle_rows:\n    - {x_start: 0, x_spacing: 1, x_end: 3, y: 1, radius: 0.4}\n"
+           "    - {x_start: 0, x_spacing: 2, x_end: 3, y: 2, radius: 0.4}");
   const Scenario s = load_scenario_string(yaml);
   ASSERT_EQ(s.geometry.all_circles().size(), 5u);  // x = 0, 1, 2 and x = 0, 2
   EXPECT_EQ(s.geometry.all_circles()[3].cy, 2.0);
@@ -360,8 +359,7 @@ TEST(ScenarioErrors, InfinityAndNaNAreRefused) {
               HasSubstr("field 'costs.d_prox': must be a finite number"));
   EXPECT_THAT(load_error(edit("d_prox: 7.0", "d_prox: nan")),
               HasSubstr("field 'costs.d_prox': must be a finite number"));
-  EXPECT_THAT(load_error(edit("d_prox: 7.0", "d_prox: 1e999")),
-              HasSubstr("field 'costs.d_prox'"));
+  EXPECT_THAT(load_error(edit("d_prox: 7.0", "d_prox: 1e999")), HasSubstr("field 'costs.d_prox'"));
 }
 
 TEST(ScenarioErrors, ValuesOutOfRangeAreRefusedWithTheRange) {
@@ -457,20 +455,22 @@ TEST(ScenarioErrors, OptionsForOneShapeOfTheGameAreRefusedElsewhere) {
                                     "vehicles"));
   }
   EXPECT_THAT(load_error(kMinimal + "options: {l1_opinion_step: lemma3}\n"), HasSubstr(""));
-  const std::string third = "  - x0: [10, 1, 0, 3]\n    options: [{booth: 1, weight: 15}, {booth: "
-                            "2, weight: 15}]\n    z0: [0, 0]\n    policy: L0\n";
+  const std::string third =
+      "  - x0: [10, 1, 0, 3]\n    options: [{booth: 1, weight: 15}, {booth: "
+      "2, weight: 15}]\n    z0: [0, 0]\n    policy: L0\n";
   EXPECT_THAT(load_error(kMinimal + third + "options: {l1_opinion_step: lemma3}\n"),
               HasSubstr("field 'options.l1_opinion_step': 'lemma3' is defined for two vehicles"));
   EXPECT_THAT(load_error(kMinimal + third + "options: {swap_nominal_index: true}\n"),
               HasSubstr("field 'options.swap_nominal_index'"));
-  const std::string one_option = edit("      - {booth: 1, weight: 15}\n      - {booth: 2, weight: 15}\n"
-                                      "    z0: [-0.01, 0.01]",
-                                      "      - {booth: 1, weight: 15}\n    z0: [-0.01]");
+  const std::string one_option = edit(
+      "      - {booth: 1, weight: 15}\n      - {booth: 2, weight: 15}\n"
+      "    z0: [-0.01, 0.01]",
+      "      - {booth: 1, weight: 15}\n    z0: [-0.01]");
   EXPECT_THAT(load_error(one_option + "ginod: {form: paper}\n"),
               HasSubstr("field 'ginod.form': 'paper' matches options across vehicles by index"));
   EXPECT_EQ(load_error(one_option), "");
   EXPECT_EQ(load_error(kMinimal + "options: {swap_nominal_index: true, l1_opinion_step: lemma3}\n"
-                       "ginod: {form: paper, value_bias: 0, substeps: 1}\n"),
+                                  "ginod: {form: paper, value_bias: 0, substeps: 1}\n"),
             "");
   EXPECT_THAT(load_error(kMinimal + "options: {l1_opinion_step: lemma3}\n"),
               HasSubstr("'lemma3' is the authors' one-step shortcut"));
@@ -482,8 +482,9 @@ TEST(ScenarioErrors, CountsAndMagnitudesHaveBounds) {
   EXPECT_THAT(load_error(edit("dt: 0.2", "dt: 1e12")), HasSubstr("field 'dt': must be at most 1"));
   EXPECT_THAT(load_error(kMinimal + "symmetry: {sigma: 1e308}\n"),
               HasSubstr("field 'symmetry.sigma': must be at most 1"));
-  EXPECT_THAT(load_error(edit("radius: 3.5}", "radius: 3.5}\n  obstacle_rows: [{x_start: 0, "
-                                              "x_spacing: 0.001, x_end: 100000, y: 0, radius: 1}]")),
+  EXPECT_THAT(load_error(edit("radius: 3.5}",
+                              "radius: 3.5}\n  obstacle_rows: [{x_start: 0, "
+                              "x_spacing: 0.001, x_end: 100000, y: 0, radius: 1}]")),
               HasSubstr("field 'geometry.obstacle_rows[0].x_spacing': the row would generate more "
                         "than 1000 circles"));
   std::string many = "  booth_y: [";
@@ -501,18 +502,18 @@ TEST(ScenarioErrors, NamesAreIdentifiers) {
 }
 
 TEST(ScenarioLoad, PerVehicleDynamicsStartFromTheSharedDefault) {
-  const Scenario s = load_scenario_string(
-      kMinimal + "vehicle: {wheelbase: 2.5, a_max: 1.5}\n",
-      "t.yaml");
+  const Scenario s =
+      load_scenario_string(kMinimal + "vehicle: {wheelbase: 2.5, a_max: 1.5}\n", "t.yaml");
   EXPECT_EQ(s.vehicles[0].dynamics.wheelbase, 2.5);
   EXPECT_EQ(s.vehicles[1].dynamics.a_max, 1.5);
   const Scenario t = load_scenario_string(
-      edit("    policy: L1\n", "    policy: L1\n    dynamics: {wheelbase: 6.0, delta_max: 0.05}\n") +
+      edit("    policy: L1\n",
+           "    policy: L1\n    dynamics: {wheelbase: 6.0, delta_max: 0.05}\n") +
       "vehicle: {wheelbase: 2.5}\n");
   EXPECT_EQ(t.vehicles[0].dynamics.wheelbase, 2.5);
-  EXPECT_EQ(t.vehicles[1].dynamics.wheelbase, 6.0);   // its own
+  EXPECT_EQ(t.vehicles[1].dynamics.wheelbase, 6.0);  // its own
   EXPECT_EQ(t.vehicles[1].dynamics.delta_max, 0.05);
-  EXPECT_EQ(t.vehicles[1].dynamics.a_min, -2.0);      // the default's
+  EXPECT_EQ(t.vehicles[1].dynamics.a_min, -2.0);  // the default's
   EXPECT_EQ(t.dynamics()[1].wheelbase, 6.0);
   EXPECT_THAT(load_error(edit("    policy: L1\n", "    policy: L1\n    dynamics: {a_min: 2}\n")),
               HasSubstr("field 'vehicles[1].dynamics.a_min': control box"));
