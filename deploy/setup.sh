@@ -19,6 +19,7 @@ packages=(
   gnuplot-nox                                # episode.png
   iproute2 openssl util-linux procps         # namespaces, security, taskset, ps
   python3                                    # the documentation link check (tests/unit/doc_links.sh)
+  clang-format                               # the format check (tests/unit/format.sh)
 )
 
 missing=()

@@ -58,7 +58,7 @@ sanitizer_tier() {
     ASAN_OPTIONS=detect_leaks=1:new_delete_type_mismatch=0 \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
       ctest --output-on-failure -j 2 --timeout 900 -L '^unit$' \
-        -E '^(doc_links|doc_links_self_test|scripts_help|layers|layers_self_test)$')
+        -E '^(doc_links|doc_links_self_test|scripts_help|layers|layers_self_test|format|format_self_test)$')
 }
 
 "$root/deploy/setup.sh"

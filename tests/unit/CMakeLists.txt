@@ -56,6 +56,11 @@ add_test(NAME doc_links COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/doc_links.sh ${
 add_test(NAME doc_links_self_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/doc_links.sh --self-test)
 set_tests_properties(doc_links doc_links_self_test PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
 
+# format: every tracked C/C++ file as clang-format (.clang-format) leaves it
+add_test(NAME format COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME format_self_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format.sh --self-test)
+set_tests_properties(format format_self_test PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
+
 # episode/agent_core: the GiNOD agent's protocol without a transport, on a fake clock
 og_unit_test(test_agent_core agent_core_test.cpp)
 target_link_libraries(test_agent_core PRIVATE og_sim_core)
