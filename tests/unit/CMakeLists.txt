@@ -17,7 +17,7 @@ if(NOT OG_SANITIZE)
 endif()
 og_unit_test(test_ilq ilq_test.cpp)
 target_link_libraries(test_ilq PRIVATE og_episode)
-# game/: the solved subgames are local feedback Nash equilibria (no player
+# game/: converged subgames are local feedback Nash equilibria (no player
 # gains by a small deviation of its own)
 og_unit_test(test_nash nash_test.cpp)
 target_link_libraries(test_nash PRIVATE og_sim_core)

@@ -77,13 +77,12 @@
 #include "model/joint.hpp"
 #include "scenario/scenario.hpp"
 #include "sim/simulator.hpp"
+#include "support.hpp"
 
 namespace og {
 namespace {
 
-std::string scenario_path(const std::string& file) {
-  return std::string(OG_SOURCE_DIR) + "/deploy/scenarios/" + file;
-}
+using test::scenario_path;
 
 // One solved game: its players' dynamics and costs and the solver's nominal
 // path (a whole subgame, or one interaction group's game).
@@ -138,8 +137,8 @@ Strategies strategies_about(const SolvedGame& g) {
   for (auto& so : s.sol) Lq::resize_solution(so, nx, np);
   Lq::Workspace ws(nx, np);
   const LqStatus status = Lq::solve(stages, s.sol, g.settings.keep_control_gradient, ws);
-  EXPECT_TRUE(status.ok) << g.name << ": LQ game about the solution: stage " << status.stage
-                         << ": " << status.what;
+  EXPECT_TRUE(status.ok) << g.name << ": LQ game about the solution: stage " << status.stage << ": "
+                         << status.what;
   for (int k = 0; k < K; ++k) {
     for (int i = 0; i < np; ++i) {
       const VehControl a =
@@ -300,10 +299,11 @@ GameFinding check_local_nash(const SolvedGame& g, std::mt19937_64& rng, bool dia
       line += buf;
     }
   }
-  std::printf("[ nash ] %s: %d iterations, max|alpha| %.3g (Nash residual %.3g), largest "
-              "improvement %.3g = %.3g of the spread%s\n",
-              g.name.c_str(), g.iterations, out.max_alpha, out.nash_alpha, out.worst_abs,
-              out.worst_rel, line.c_str());
+  std::printf(
+      "[ nash ] %s: %d iterations, max|alpha| %.3g (Nash residual %.3g), largest "
+      "improvement %.3g = %.3g of the spread%s\n",
+      g.name.c_str(), g.iterations, out.max_alpha, out.nash_alpha, out.worst_abs, out.worst_rel,
+      line.c_str());
   return out;
 }
 
@@ -317,12 +317,11 @@ std::vector<SolvedGame> solved_games(const Scenario& s, const JointState& x,
   EXPECT_TRUE(games.solve_all(x)) << games.failures();
   const OptionLayout& layout = games.layout();
   const std::vector<std::vector<int>> groups =
-      games.grouped() ? games.groups()
-                      : std::vector<std::vector<int>>{[&] {
-                          std::vector<int> all(layout.num_players());
-                          for (int i = 0; i < layout.num_players(); ++i) all[i] = i;
-                          return all;
-                        }()};
+      games.grouped() ? games.groups() : std::vector<std::vector<int>>{[&] {
+        std::vector<int> all(layout.num_players());
+        for (int i = 0; i < layout.num_players(); ++i) all[i] = i;
+        return all;
+      }()};
   std::vector<SolvedGame> out;
   const int K = s.solver.horizon;
   for (const std::vector<int>& members : groups) {
@@ -356,7 +355,8 @@ std::vector<SolvedGame> solved_games(const Scenario& s, const JointState& x,
       g.cost.resize(m);
       for (int a = 0; a < m; ++a) {
         const int i = members[a];
-        for (int k = 0; k <= K; ++k) g.xs[k].segment<kNx>(kNx * a) = sol.xs[k].segment<kNx>(kNx * i);
+        for (int k = 0; k <= K; ++k)
+          g.xs[k].segment<kNx>(kNx * a) = sol.xs[k].segment<kNx>(kNx * i);
         for (int k = 0; k < K; ++k) g.us[k].segment<kNu>(kNu * a) = sol.us[k].segment<kNu>(kNu * i);
         g.cost(a) = sol.cost(i);
       }
@@ -428,10 +428,11 @@ GameFinding check_all(const Scenario& s, const JointState& x, const std::string&
     worst.nash_alpha = std::max(worst.nash_alpha, f.nash_alpha);
     worst.iterations = std::max(worst.iterations, f.iterations);
   }
-  std::printf("[ nash ] %s %s: over its games: largest improvement %.3g = %.3g of the spread, "
-              "max|alpha| %.3g, Nash residual %.3g, most iterations %d\n",
-              s.name.c_str(), where.c_str(), worst.worst_abs, worst.worst_rel, worst.max_alpha,
-              worst.nash_alpha, worst.iterations);
+  std::printf(
+      "[ nash ] %s %s: over its games: largest improvement %.3g = %.3g of the spread, "
+      "max|alpha| %.3g, Nash residual %.3g, most iterations %d\n",
+      s.name.c_str(), where.c_str(), worst.worst_abs, worst.worst_rel, worst.max_alpha,
+      worst.nash_alpha, worst.iterations);
   return worst;
 }
 
@@ -501,9 +502,10 @@ TEST(LocalNash, ShippedConfigurationGainsAreMeasured) {
   for (const char* file : {"e1_homogeneous.yaml", "three_cars.yaml", "five_cars_robust.yaml"}) {
     const Scenario s = load_scenario_file(scenario_path(file));
     const GameFinding f = check_all(s, initial_state(s), "k=0 (shipped solver)", true);
-    std::printf("[ nash ] shipped %s: largest unilateral improvement %.3g (%.3g of the spread), "
-                "max|alpha| %.3g\n",
-                s.name.c_str(), f.worst_abs, f.worst_rel, f.nash_alpha);
+    std::printf(
+        "[ nash ] shipped %s: largest unilateral improvement %.3g (%.3g of the spread), "
+        "max|alpha| %.3g\n",
+        s.name.c_str(), f.worst_abs, f.worst_rel, f.nash_alpha);
   }
 }
 
