@@ -23,6 +23,11 @@ set(OG_SYSTEM_TESTS_test_groups
 function(og_unit_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE GTest::gtest_main)
+  # the sanitizer build: the test files themselves at -O0 (they compile about
+  # a third faster; the libraries they check stay at -O1)
+  if(OG_SANITIZE)
+    target_compile_options(${name} PRIVATE -O0)
+  endif()
   target_compile_definitions(${name} PRIVATE
     OG_SOURCE_DIR="${PROJECT_SOURCE_DIR}" OG_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_dependencies(og_unit_tests ${name})
