@@ -45,8 +45,6 @@ const char* const kCarColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#e6a000",
 const char* const kBoothColours[] = {"#ff7f0e", "#9467bd", "#8c564b", "#e377c2",
                                      "#bcbd22", "#2ca02c"};
 
-const char* car_colour(int i) { return kCarColours[i % std::size(kCarColours)]; }
-const char* booth_colour(int b) { return kBoothColours[b % std::size(kBoothColours)]; }
 
 // A gnuplot single-quoted string: no escapes except '' for a quote.
 std::string gq(const std::string& s) {
@@ -406,6 +404,9 @@ bool fail(std::string* error, const std::string& msg) {
 }
 
 }  // namespace
+
+const char* car_colour(int i) { return kCarColours[i % std::size(kCarColours)]; }
+const char* booth_colour(int b) { return kBoothColours[b % std::size(kBoothColours)]; }
 
 bool gnuplot_available() { return find_executable(OG_GNUPLOT, nullptr); }
 

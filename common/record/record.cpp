@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -184,6 +185,73 @@ void TrajectoryWriter::write(const StepRecord& row) {
   if (!out_) fail("step " + std::to_string(row.step));
   good_bytes_ += line.size();
   ++rows_;
+}
+
+EpisodeRecord read_trajectory(const std::string& path, const Scenario& s) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot open trajectory file '" + path + "'");
+  const std::vector<std::string> cols = trajectory_columns(s);
+  std::string expected;
+  for (const std::string& c : cols) expected += (expected.empty() ? "" : ",") + c;
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error("trajectory file '" + path + "' is empty");
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line != expected) {
+    throw std::runtime_error("trajectory file '" + path + "': its header is not that of scenario '" +
+                             s.name + "' (" + std::to_string(s.num_vehicles()) +
+                             " vehicles; a record of another scenario?)");
+  }
+  const int n = s.num_vehicles();
+  EpisodeRecord rec;
+  std::vector<double> cells;
+  for (int lineno = 2; std::getline(in, line); ++lineno) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    auto bad = [&](const std::string& why) {
+      return std::runtime_error("trajectory file '" + path + "' line " + std::to_string(lineno) +
+                                ": " + why);
+    };
+    if (static_cast<int>(rec.steps.size()) >= kMaxSteps) throw bad("more than kMaxSteps rows");
+    cells.clear();
+    const char* p = line.c_str();
+    for (;;) {
+      char* end = nullptr;
+      errno = 0;
+      const double v = std::strtod(p, &end);
+      if (end == p || (errno == ERANGE && std::abs(v) > 1.0) || !std::isfinite(v) || (*end != ',' && *end != '\0')) {
+        throw bad("cell " + std::to_string(cells.size() + 1) + " is not a finite number");
+      }
+      cells.push_back(v);
+      if (*end == '\0') break;
+      p = end + 1;
+    }
+    if (cells.size() != cols.size()) {
+      throw bad(std::to_string(cells.size()) + " cells, the header has " +
+                std::to_string(cols.size()));
+    }
+    StepRecord r;
+    std::size_t c = 0;
+    const double step = cells[c++];
+    if (step < 0 || step > kMaxSteps || step != std::floor(step)) throw bad("step is not a step");
+    r.step = static_cast<int>(step);
+    r.t = cells[c++];
+    r.x.resize(n);
+    r.u.resize(n);
+    for (int i = 0; i < n; ++i) {
+      for (int k = 0; k < kNx; ++k) r.x[i](k) = cells[c++];
+      for (int k = 0; k < kNu; ++k) r.u[i](k) = cells[c++];
+    }
+    for (int i = 0; i < n; ++i) {
+      const auto m = static_cast<Eigen::Index>(s.vehicles[i].options.size());
+      r.z.emplace_back(m);
+      for (Eigen::Index j = 0; j < m; ++j) r.z.back()(j) = cells[c++];
+      r.lambda.push_back(cells[c++]);
+      r.poi.push_back(cells[c++]);
+    }
+    for (int i = 0; i < n; ++i) r.safety.push_back(static_cast<int>(cells[c++]));
+    rec.steps.push_back(std::move(r));
+  }
+  return rec;
 }
 
 // ---------------------------------------------------------------------------

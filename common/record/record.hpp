@@ -118,6 +118,13 @@ class TrajectoryWriter {
 
 std::vector<std::string> trajectory_columns(const Scenario& s);
 
+// Reads back a trajectory.csv that TrajectoryWriter wrote for scenario s (by
+// og_world or og_sim): one StepRecord per row, every number as written
+// (full precision). Reads at most kMaxSteps rows. Throws std::runtime_error
+// naming the file (and the line) when it cannot be opened, its header is not
+// s's columns, or a row has a cell that is not a number or the wrong count.
+EpisodeRecord read_trajectory(const std::string& path, const Scenario& s);
+
 // summary.json, written to a temporary file and renamed into place. Throws
 // std::runtime_error when it cannot be written, std::invalid_argument when an
 // extra counter's name clashes with a fixed key.
@@ -129,6 +136,11 @@ void write_summary_json(const std::string& path, const EpisodeSummary& sum);
 // (or on stderr when error is null). Never throws.
 bool plot_episode(const std::string& png_path, const Scenario& s, const EpisodeRecord& r,
                   std::string* error = nullptr);
+
+// The colours of episode.png ("#rrggbb"), which the bridge's views share:
+// car i's (0-based) and booth b's (0-based, booth b + 1).
+const char* car_colour(int i);
+const char* booth_colour(int b);
 
 // Whether the gnuplot executable plot_episode uses (OG_GNUPLOT) can be found.
 bool gnuplot_available();

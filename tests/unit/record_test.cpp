@@ -177,6 +177,76 @@ TEST(Trajectory, WriterRoundTripsValues) {
   EXPECT_FALSE(std::getline(in, line)) << "one line per row, nothing more";
 }
 
+TEST(Trajectory, ReaderReadsBackWhatTheWriterWrote) {
+  const Scenario s = two_cars();
+  const fs::path file = test_dir("reader") / "trajectory.csv";
+  std::vector<StepRecord> rows;
+  for (int k = 0; k < 4; ++k) {
+    Eigen::VectorXd z1(2), z2(2);
+    z1 << 1.0 / 3.0 + k, -1e-300;
+    z2 << 0.1 * k, 12345.678901234567;
+    StepRecord r = make_row(k, s.dt, {VehState(std::acos(-1.0) + k, 2.0 / 3.0, -0.1, 3.0 + k),
+                                      VehState(5.0, 1e-17, 0.0, 2.9999999999999996)},
+                            {z1, z2});
+    r.lambda = {0.7, std::exp(1.0)};
+    r.poi = {1.0, 9.999999999999998};
+    r.safety = {k, -1};
+    rows.push_back(r);
+  }
+  {
+    TrajectoryWriter w(file.string(), s);
+    for (const StepRecord& r : rows) w.write(r);
+  }
+  const EpisodeRecord back = read_trajectory(file.string(), s);
+  ASSERT_EQ(back.steps.size(), rows.size());
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const StepRecord& a = rows[k];
+    const StepRecord& b = back.steps[k];
+    EXPECT_EQ(b.step, a.step);
+    EXPECT_EQ(b.t, a.t);
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_EQ(b.x[i], a.x[i]) << "step " << k << " car " << i + 1;
+      EXPECT_EQ(b.u[i], a.u[i]);
+      EXPECT_EQ(b.z[i], a.z[i]);
+      EXPECT_EQ(b.lambda[i], a.lambda[i]);
+      EXPECT_EQ(b.poi[i], a.poi[i]);
+      EXPECT_EQ(b.safety[i], a.safety[i]);
+    }
+  }
+}
+
+TEST(Trajectory, ReaderRefusesAnotherScenarioAndBadCellsNamingTheLine) {
+  const Scenario s = two_cars();
+  const fs::path dir = test_dir("reader_bad");
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  std::string header;
+  for (const auto& c : trajectory_columns(s)) header += (header.empty() ? "" : ",") + c;
+  const std::string good_row =
+      "0,0,1,2,0,3,0,0,1,2,0,3,0,0,0.5,0.5,1,1,0.5,0.5,1,1,0,0";
+  ASSERT_NO_THROW(read_trajectory(write("good.csv", header + "\n" + good_row + "\n"), s));
+  auto message = [&](const std::string& path) {
+    try {
+      read_trajectory(path, s);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_THAT(message((dir / "missing.csv").string()), HasSubstr("cannot open"));
+  EXPECT_THAT(message(write("header.csv", "step,t,car1_px\n0,0,1\n")), HasSubstr("header"));
+  std::string cell = good_row;
+  cell.replace(cell.find(",1,2,"), 5, ",x,2,");
+  EXPECT_THAT(message(write("cell.csv", header + "\n" + good_row + "\n" + cell + "\n")),
+              HasSubstr("line 3: cell 3 is not a finite number"));
+  EXPECT_THAT(message(write("short.csv", header + "\n0,0,1\n")), HasSubstr("line 2: 3 cells"));
+  EXPECT_THAT(message(write("inf.csv", header + "\n" + good_row.substr(0, 4) + "inf" +
+                                           good_row.substr(5) + "\n")),
+              HasSubstr("not a finite number"));
+}
+
 TEST(Summary, SaysWhenTheBoothDiffersFromTheOpinionAndWhy) {
   const Scenario s = two_cars();
   EpisodeRecord rec = crossing_record(s);
