@@ -19,7 +19,12 @@ packages=(
   gnuplot-nox                                # episode.png
   iproute2 openssl util-linux procps         # namespaces, security, taskset, ps
   python3                                    # the documentation link check (tests/unit/doc_links.sh)
+  libwebsocketpp-dev libasio-dev             # og_bridge's WebSocket server (header only)
+  nodejs chromium                            # the bridge tests: a Foxglove client, a headless browser
 )
+# npm (the bridge tests' packages): Debian's, unless a nodejs from elsewhere
+# brought its own
+command -v npm >/dev/null || packages+=(npm)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -51,3 +51,9 @@ target_link_libraries(test_groups PRIVATE og_sim_core)
 add_test(NAME doc_links COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/doc_links.sh ${PROJECT_SOURCE_DIR})
 add_test(NAME doc_links_self_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/doc_links.sh --self-test)
 set_tests_properties(doc_links doc_links_self_test PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
+
+# world/bridge: the Foxglove protocol and the scene's messages without a socket
+if(TARGET og_bridge_core)
+  og_unit_test(test_bridge bridge_test.cpp)
+  target_link_libraries(test_bridge PRIVATE og_bridge_core)
+endif()

@@ -1,0 +1,17 @@
+# Writes OUT, a C++ file defining og::bridge::view_html() as the text of IN.
+# The page is cut into raw-string pieces so no piece is too long a literal.
+file(READ "${IN}" page)
+string(FIND "${page}" ")ogpage\"" clash)
+if(NOT clash EQUAL -1)
+  message(FATAL_ERROR "${IN} contains the raw-string delimiter )ogpage\"")
+endif()
+string(LENGTH "${page}" n)
+set(body "")
+set(i 0)
+while(i LESS n)
+  string(SUBSTRING "${page}" ${i} 8000 piece)
+  string(APPEND body "  s += R\"ogpage(${piece})ogpage\";\n")
+  math(EXPR i "${i} + 8000")
+endwhile()
+file(WRITE "${OUT}.tmp" "// generated from view.html by embed_html.cmake\n#include <string>\n\nnamespace og::bridge {\nconst std::string& view_html() {\n  static const std::string page = [] {\n    std::string s;\n${body}    return s;\n  }();\n  return page;\n}\n}  // namespace og::bridge\n")
+file(RENAME "${OUT}.tmp" "${OUT}")
