@@ -484,4 +484,18 @@ fdds::DataReader* Participant::make_reader(TopicKind t, const std::string& parti
   return r;
 }
 
+fdds::DataReader* Participant::make_reader(TopicKind t, const std::string& partition,
+                                           fdds::DataReaderListener* l, int depth) {
+  fdds::DataReaderQos q = reader_qos(t);
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = depth;
+  fdds::ResourceLimitsQosPolicy& r = q.resource_limits();
+  r.max_samples_per_instance = depth;
+  r.max_samples = r.max_instances * depth;
+  r.allocated_samples = std::min(r.max_samples, 16);
+  auto* reader = subscriber(partition)->create_datareader(topics_[static_cast<int>(t)], q, l);
+  if (!reader) throw DdsError(std::string("cannot create a reader on ") + topic_name(t));
+  return reader;
+}
+
 }  // namespace og::dds

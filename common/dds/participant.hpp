@@ -103,6 +103,11 @@ class Participant {
                                 fdds::DataWriterListener* l = nullptr);
   fdds::DataReader* make_reader(TopicKind t, const std::string& partition,
                                 fdds::DataReaderListener* l = nullptr);
+  // The same with a history of `depth` samples per instance instead of the
+  // topic's: an observer that must see every sample of a keep-last-1 topic
+  // (og_bridge on og/state) even when it takes them a few samples late.
+  fdds::DataReader* make_reader(TopicKind t, const std::string& partition,
+                                fdds::DataReaderListener* l, int depth);
 
   fdds::DomainParticipant* raw() { return participant_; }
 

@@ -67,6 +67,10 @@ struct VehicleSeen {
 
 }  // namespace
 
+// og/state samples the bridge keeps per world: every step of a lockstep
+// episode even while the bridge is descheduled for this many steps
+constexpr int kStateDepth = 64;
+
 int run_live(Bridge& b, const Scenario& s, const dds::DdsOptions& opt,
              const std::atomic<bool>& stop, LiveStats& stats) {
   const int n = s.num_vehicles();
@@ -78,8 +82,9 @@ int run_live(Bridge& b, const Scenario& s, const dds::DdsOptions& opt,
   std::vector<std::unique_ptr<dds::Notifier>> opinion_n, control_n;
   std::vector<dds::fdds::DataReader*> opinion_r, control_r;
   // readers only: the bridge is an observer like any external tool
+  // every state, also one taken late: a deeper history than the topic's 1
   dds::fdds::DataReader* state_r = p.make_reader(dds::TopicKind::State, dds::kWorldPartition,
-                                                 &state_n);
+                                                 &state_n, kStateDepth);
   for (int v = 0; v < n; ++v) {
     const std::string part = dds::vehicle_partition(v + 1);
     opinion_n.push_back(std::make_unique<dds::Notifier>(wake));

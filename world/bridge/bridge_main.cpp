@@ -82,6 +82,10 @@ int main(int argc, char** argv) {
   app.add_option("--queue", ws.queue_messages,
                  "messages queued per client; past it the oldest is dropped (counted)")
       ->check(CLI::Range(1, 100000));
+  app.add_option("--client-buffer", ws.max_buffered_bytes,
+                 "bytes handed to a client's socket and not yet sent, at most (default 1 MiB); "
+                 "also the socket's send buffer when given")
+      ->check(CLI::Range(4096, 1 << 26));
   app.add_option("--replay", replay, "serve this trajectory.csv (og_world's or og_sim's) instead "
                                      "of the live episode");
   app.add_option("--rate", ro.rate, "replay: simulated seconds per wall second (default 1)")
@@ -95,6 +99,9 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   og::dds::add_dds_options(app, dds);
   CLI11_PARSE(app, argc, argv);
+  if (app.count("--client-buffer") > 0) {
+    ws.socket_send_buffer = static_cast<int>(ws.max_buffered_bytes);
+  }
   if (!parse_listen(listen, ws.address, ws.port)) {
     std::fprintf(stderr, "og_bridge: --listen '%s' is not ADDR:PORT\n", listen.c_str());
     return 2;

@@ -94,6 +94,12 @@ WsServer::WsServer(const WsServerOptions& opt, WsHandlers handlers)
   d.srv.set_max_message_size(opt.max_incoming_bytes);
   d.srv.set_max_http_body_size(opt.max_incoming_bytes);
 
+  if (opt.socket_send_buffer > 0) {
+    d.srv.set_socket_init_handler([&d](Hdl, asio::ip::tcp::socket& sock) {
+      asio::error_code ignored;
+      sock.set_option(asio::socket_base::send_buffer_size(d.opt.socket_send_buffer), ignored);
+    });
+  }
   d.srv.set_validate_handler([&d](Hdl hdl) {
     const Server::connection_ptr con = d.srv.get_con_from_hdl(hdl);
     bool full;

@@ -30,6 +30,7 @@ struct WsServerOptions {
   int max_clients = 8;                     // further WebSocket clients are refused (HTTP 503)
   std::size_t queue_messages = 256;        // per client, waiting for the socket
   std::size_t max_buffered_bytes = 1 << 20;  // per client, handed to the socket, not yet sent
+  int socket_send_buffer = 0;  // SO_SNDBUF of each client's socket (0: the system's, autotuned)
   std::size_t max_incoming_bytes = 64 * 1024;  // a larger client message closes the connection
 };
 
