@@ -113,3 +113,22 @@ set_tests_properties(soak_short PROPERTIES LABELS system TIMEOUT 1200)
 # subset: a row per run with plausible values, agreeing with its sweep.csv
 og_process_test(report_quick report_quick.sh)
 set_tests_properties(report_quick PROPERTIES LABELS system)
+
+# og_bridge (world/bridge): the node packages of tests/integration/bridge
+# (a real Foxglove client, the Foxglove schemas, a JSON-schema validator, a
+# headless browser driver) installed from the npm registry into the build
+# tree first; then the bridge beside a lockstep E1 under load and with bad
+# samples, a replay with the browser page in headless Chromium, and beside
+# E1 in real time (timing-sensitive, so alone)
+if(TARGET og_bridge)
+  add_test(NAME bridge_npm_setup
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bridge/npm_setup.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(bridge_npm_setup PROPERTIES FIXTURES_SETUP bridge_npm
+    SKIP_RETURN_CODE 77 TIMEOUT 700 LABELS integration)
+  og_process_test(bridge_live bridge_live.sh 64)
+  og_process_test(bridge_replay bridge_replay.sh)
+  og_process_test(bridge_realtime bridge_realtime.sh 65)
+  set_tests_properties(bridge_live bridge_replay bridge_realtime PROPERTIES
+    FIXTURES_REQUIRED bridge_npm)
+  set_tests_properties(bridge_realtime PROPERTIES RUN_SERIAL TRUE LABELS system TIMEOUT 900)
+endif()
