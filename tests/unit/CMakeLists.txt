@@ -76,3 +76,9 @@ target_link_libraries(test_agent_core PRIVATE og_sim_core)
 add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh ${PROJECT_SOURCE_DIR})
 add_test(NAME layers_self_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh --self-test ${PROJECT_SOURCE_DIR})
 set_tests_properties(layers layers_self_test PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
+
+# world/bridge: the Foxglove protocol and the scene's messages without a socket
+if(TARGET og_bridge_core)
+  og_unit_test(test_bridge bridge_test.cpp)
+  target_link_libraries(test_bridge PRIVATE og_bridge_core)
+endif()
