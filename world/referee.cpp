@@ -20,6 +20,8 @@ Referee::Referee(const Scenario& s, bool lockstep, unsigned contract_version)
   own_.resize(n);
   pending_.resize(n);
   opinions_.resize(n);
+  forfeited_.resize(n);
+  invalid_.resize(n);
 }
 
 void Referee::begin_episode(unsigned long long episode) {
@@ -28,6 +30,8 @@ void Referee::begin_episode(unsigned long long episode) {
   for (auto& c : controls_) c.clear();
   for (auto& p : plan_ms_) p.clear();
   for (auto& o : opinions_) o.clear();
+  for (auto& f : forfeited_) f.clear();
+  for (auto& b : invalid_) b = InvalidOpinions{};
   for (auto& o : own_) o = OwnOpinion{};
   counters_ = Counters{};
 }
@@ -269,28 +273,28 @@ void Referee::on_opinion(const OpinionMsg& o, int from, const EndpointKey& write
                   std::to_string(v + 1) + " it does not drive");
   }
   const int m = layout_.num_options(v);
-  if (static_cast<int>(o.z.size()) != m) {
-    return reject("opinion from agent '" + id + "' has " + std::to_string(o.z.size()) +
-                  " entries, vehicle " + std::to_string(v + 1) + " has " + std::to_string(m) +
-                  " options");
+  if (const std::string why = opinion_value_problem(o, m); !why.empty()) {
+    // From the vehicle's owner, for a step the protocol can still ask for:
+    // the vehicle's opinion for that step is missing, at once (the step is
+    // not held up waiting for it), and the offence counted against the agent.
+    if (!o.modelled && o.step >= step_ && o.step <= step_ + 1) {
+      const int step = static_cast<int>(o.step);
+      const auto have = opinions_[v].find(step);
+      // the first own sample of a step decides: a valid one already in stays
+      if (have == opinions_[v].end() || have->second.modelled) forfeited_[v].insert(step);
+      InvalidOpinions& bad = invalid_[v];
+      if (bad.agent != id) bad = InvalidOpinions{id, 0};
+      ++bad.count;
+      ++counters_.invalid_opinions;
+    }
+    return reject("opinion from agent '" + id + "' for vehicle " + std::to_string(v + 1) + " " +
+                  why + (o.modelled ? "" : ": its opinion counts as missing for the step"));
   }
   StoredOpinion smp;
   smp.sample.z = Eigen::Map<const Eigen::VectorXd>(o.z.data(), m);
   smp.sample.lambda = o.lambda;
   smp.sample.poi = o.poi;
   smp.modelled = o.modelled;
-  if (!smp.sample.z.allFinite() || !std::isfinite(smp.sample.lambda) ||
-      !std::isfinite(smp.sample.poi)) {
-    return reject("opinion from agent '" + id + "' holds a non-finite number");
-  }
-  if (smp.sample.z.cwiseAbs().maxCoeff() > kMaxOpinionMagnitude ||
-      std::abs(smp.sample.lambda) > kMaxAttentionMagnitude ||
-      std::abs(smp.sample.poi) > kMaxPoiMagnitude) {
-    return reject("opinion from agent '" + id +
-                  "' out of range (|z| <= " + std::to_string(kMaxOpinionMagnitude) +
-                  ", |lambda| <= " + std::to_string(kMaxAttentionMagnitude) +
-                  ", |PoI| <= " + std::to_string(kMaxPoiMagnitude) + ")");
-  }
   // only the steps the protocol can ask for: k and k + 1
   if (o.step < step_) {
     if (!lockstep_) return;  // real time: late, and of no use any more
@@ -302,6 +306,9 @@ void Referee::on_opinion(const OpinionMsg& o, int from, const EndpointKey& write
                   " (now " + std::to_string(step_) + ")");
   }
   const int step = static_cast<int>(o.step);
+  // the owner forfeited this step with an invalid sample: it stays missing
+  // (whatever it sends for the step later), as it does for every agent
+  if (!smp.modelled && forfeited_[v].count(step)) return;
   if (!smp.modelled && step > own_[v].step) own_[v] = OwnOpinion{smp.sample, step};
   auto& slot = opinions_[v];
   const auto have = slot.find(step);
@@ -328,7 +335,7 @@ bool Referee::ready(int& opinion_publishers) const {
     if (owner_[v].empty()) return false;
     if (!agents_.at(owner_[v]).publishes_opinion) continue;
     ++opinion_publishers;
-    if (!opinions_[v].count(0)) return false;
+    if (!opinions_[v].count(0) && !forfeited_[v].count(0)) return false;
   }
   return true;
 }
@@ -341,7 +348,9 @@ bool Referee::step_complete(int k) const {
     const bool present = !owner_[v].empty();
     if (present && !controls_[v].count(k)) return false;
     const bool own = present && agents_.at(owner_[v]).publishes_opinion;
-    if ((own || any_ginod) && !opinions_[v].count(k + 1)) return false;
+    if ((own || any_ginod) && !opinions_[v].count(k + 1) && !forfeited_[v].count(k + 1)) {
+      return false;
+    }
   }
   return true;
 }
@@ -397,6 +406,7 @@ void Referee::end_step(int k) {
     // keep only what later steps can still ask for
     controls_[v].erase(controls_[v].begin(), controls_[v].lower_bound(k));
     opinions_[v].erase(opinions_[v].begin(), opinions_[v].lower_bound(k));
+    forfeited_[v].erase(forfeited_[v].begin(), forfeited_[v].lower_bound(k));
   }
 }
 

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,16 @@ struct Counters {
   int clamped_controls = 0;  // controls outside the box by rounding (<= 1e-6), clamped and used
   int late_controls = 0;     // real time: controls that arrived after their step
   int rejection_logs_suppressed = 0;  // rejections counted but not logged (rate limit)
+  // a vehicle's owner's own opinions that failed the value checks (size,
+  // finite, range): each makes the vehicle's opinion for its step missing
+  int invalid_opinions = 0;
+};
+
+// The invalid own opinions of one vehicle, and the agent that sent them (the
+// last one, if its owner changed).
+struct InvalidOpinions {
+  std::string agent;
+  int count = 0;
 };
 
 // At most this many rejected samples are logged per second; the rest are
@@ -85,6 +96,8 @@ class Referee {
 
   SlotView slot(int v) const;
   const Counters& counters() const { return counters_; }
+  // per vehicle (0-based): the invalid own opinions its owner sent this episode
+  const std::vector<InvalidOpinions>& invalid_opinions() const { return invalid_; }
 
  private:
   struct Agent {
@@ -134,6 +147,10 @@ class Referee {
   std::vector<std::map<int, Control>> controls_;        // per vehicle: step -> control
   std::vector<std::map<int, double>> plan_ms_;          // per vehicle: step -> agent's compute time
   std::vector<std::map<int, StoredOpinion>> opinions_;  // per vehicle: step -> opinion
+  // per vehicle: the steps whose own opinion its owner forfeited with an
+  // invalid sample (not waited for, and not taken later)
+  std::vector<std::set<int>> forfeited_;
+  std::vector<InvalidOpinions> invalid_;
   struct OwnOpinion {  // the last opinion a vehicle's own agent published
     OpinionSample sample;
     int step = -1;

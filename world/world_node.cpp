@@ -305,6 +305,12 @@ EpisodeSummary WorldNode::write_summary(bool completed, const std::string& abort
   sum.extra_counters.emplace_back("clamped_controls", c.clamped_controls);
   sum.extra_counters.emplace_back("late_controls", c.late_controls);
   sum.extra_counters.emplace_back("rejection_logs_suppressed", c.rejection_logs_suppressed);
+  sum.extra_counters.emplace_back("invalid_opinions", c.invalid_opinions);
+  for (std::size_t i = 0; i < sum.vehicles.size(); ++i) {
+    const InvalidOpinions& bad = referee_.invalid_opinions()[i];
+    sum.vehicles[i].invalid_opinions = bad.count;
+    sum.vehicles[i].invalid_opinion_agent = bad.agent;
+  }
   if (opt_.lockstep && !step_wall_ms_.empty()) {
     // per-step communication overhead: wall time minus the slowest agent's compute
     std::vector<double> over(step_wall_ms_.size());
@@ -353,6 +359,13 @@ int WorldNode::finish(bool completed, const std::string& reason) {
         "rejected samples {}",
         sum.min_distance, sum.collision, episode_.fallbacks(), c.deadline_misses,
         c.rejected_samples);
+    for (int i = 0; i < n; ++i) {
+      const InvalidOpinions& bad = referee_.invalid_opinions()[i];
+      if (bad.count > 0) {
+        spdlog::warn("car {}: its agent '{}' sent {} invalid opinion(s), each counted as missing",
+                     i + 1, bad.agent, bad.count);
+      }
+    }
     spdlog::info("record: {}, {}, {}", (dir / "trajectory.csv").string(),
                  (dir / "summary.json").string(), (dir / "episode.png").string());
   }

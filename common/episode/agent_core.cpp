@@ -246,19 +246,17 @@ void AgentCore::on_opinion(const OpinionMsg& m, int from, const EndpointKey& wri
                               v + 1, owner_[v], m.agent_id));
   }
   const int mv = layout_.num_options(v);
-  if (static_cast<int>(m.z.size()) != mv) {
+  if (const std::string why = opinion_value_problem(m, mv); !why.empty()) {
+    // from the vehicle's own agent: its opinion for the step is missing now,
+    // not after a timeout; the cost is its sender's, not this agent's
+    book_.forfeit(v, static_cast<int>(m.step));
+    ++counts_.invalid_opinions;
     return reject(Rejected::Opinion,
-                  fmt::format("an opinion of vehicle {} with {} entries (expected {})", v + 1,
-                              m.z.size(), mv));
+                  fmt::format("the opinion of vehicle {} for step {} from its agent '{}' {}: "
+                              "counted as missing",
+                              v + 1, m.step, owner_[v], why));
   }
   const Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(m.z.data(), mv);
-  if (!z.allFinite() || !std::isfinite(m.lambda)) {
-    return reject(Rejected::Opinion, fmt::format("a non-finite opinion of vehicle {}", v + 1));
-  }
-  if (z.cwiseAbs().maxCoeff() > kMaxOpinionMagnitude ||
-      std::abs(m.lambda) > kMaxAttentionMagnitude) {
-    return reject(Rejected::Opinion, fmt::format("an opinion of vehicle {} out of range", v + 1));
-  }
   book_.receive(v, static_cast<int>(m.step), z, m.lambda);
 }
 
@@ -279,7 +277,7 @@ void AgentCore::publish_opinion(int vehicle, int step, const OpinionUpdate& u, b
 bool AgentCore::opinions_in() const {
   for (int j = 0; j < s_.num_vehicles(); ++j) {
     if (j != opt_.vehicle && source_[j] == OpinionSource::OwnAgent &&
-        !book_.has(j, planning_step_)) {
+        !book_.settled(j, planning_step_)) {
       return false;
     }
   }

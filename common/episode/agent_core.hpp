@@ -96,6 +96,9 @@ struct SharingCounts {
   long long received = 0;    // solutions taken from the others
   long long taken_over = 0;  // subgames of others' shares solved here (late or gone)
   long long alone = 0;       // steps with nobody to share with
+  // own opinions of other vehicles' agents that failed the value checks
+  // (each the vehicle's opinion missing for its step: OpinionBook::forfeit)
+  long long invalid_opinions = 0;
 };
 
 class AgentCore {

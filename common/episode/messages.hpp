@@ -4,8 +4,11 @@
 // transport needs only a new conversion.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -114,6 +117,33 @@ struct OpinionMsg {
   double lambda = 0.0;
   double poi = 1.0;
 };
+
+// What is wrong with an opinion's values for a vehicle of `options` options:
+// "" when nothing, else the reason (to follow "the opinion of ..."). One rule
+// for every receiver: the world's referee and the agents. Where the sample
+// comes from (who signed it, which step) is the receiver's to check.
+inline std::string opinion_value_problem(const OpinionMsg& m, int options) {
+  if (static_cast<int>(m.z.size()) != options) {
+    return "has " + std::to_string(m.z.size()) + " entries, the vehicle " +
+           std::to_string(options) + " options";
+  }
+  double largest = 0.0;
+  for (const double zi : m.z) {
+    if (!std::isfinite(zi)) return "holds a non-finite z";
+    largest = std::max(largest, std::abs(zi));
+  }
+  if (!std::isfinite(m.lambda) || !std::isfinite(m.poi)) {
+    return "holds a non-finite attention or price of indecision";
+  }
+  if (largest > kMaxOpinionMagnitude || std::abs(m.lambda) > kMaxAttentionMagnitude ||
+      std::abs(m.poi) > kMaxPoiMagnitude) {
+    char why[96];
+    std::snprintf(why, sizeof why, "is out of range (|z| <= %g, |lambda| <= %g, |PoI| <= %g)",
+                  kMaxOpinionMagnitude, kMaxAttentionMagnitude, kMaxPoiMagnitude);
+    return why;
+  }
+  return "";
+}
 
 // A subgame's solution as one agent publishes it for the others (shared
 // subgame solving, episode/shared_solving.hpp): the nominal plan, the value

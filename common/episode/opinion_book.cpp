@@ -3,7 +3,8 @@
 namespace og {
 
 OpinionBook::OpinionBook(const Scenario& s, int self)
-    : s_(s), layout_(option_layout(s)), self_(self), received_(s.num_vehicles()) {}
+    : s_(s), layout_(option_layout(s)), self_(self), received_(s.num_vehicles()),
+      forfeited_(s.num_vehicles()) {}
 
 void OpinionBook::start() {
   o_ = initial_opinion_state(s_);
@@ -32,14 +33,24 @@ bool OpinionBook::resume(int k, const std::vector<std::optional<OpinionSample>>&
   o_.z = z;
   o_.zbar = z;
   o_.lambda = lambda;
-  for (auto& r : received_) r.erase(r.begin(), r.lower_bound(k));
+  drop_before(k);
   z_pred_ = o_.z;
   lambda_pred_ = o_.lambda;
   return used_own;
 }
 
 void OpinionBook::receive(int v, int step, const Eigen::VectorXd& z, double lambda) {
+  if (forfeited_[v].count(step)) return;
   received_[v][step] = Sample{z, lambda};
+}
+
+void OpinionBook::forfeit(int v, int step) {
+  if (!has(v, step)) forfeited_[v].insert(step);
+}
+
+void OpinionBook::drop_before(int k) {
+  for (auto& r : received_) r.erase(r.begin(), r.lower_bound(k));
+  for (auto& f : forfeited_) f.erase(f.begin(), f.lower_bound(k));
 }
 
 bool OpinionBook::has(int v, int step) const { return received_[v].count(step) > 0; }
@@ -61,7 +72,7 @@ void OpinionBook::advance(int k, bool exact_only) {
   o_.zbar = o_.z;
   o_.z = z;
   o_.lambda = lambda;
-  for (auto& r : received_) r.erase(r.begin(), r.lower_bound(k));
+  drop_before(k);
   z_pred_ = o_.z;
   lambda_pred_ = o_.lambda;
 }
@@ -73,6 +84,7 @@ void OpinionBook::predicted(int v, const OpinionUpdate& u) {
 
 void OpinionBook::clear() {
   for (auto& r : received_) r.clear();
+  for (auto& f : forfeited_) f.clear();
   o_ = OpinionState{};
   z_pred_.resize(0);
   lambda_pred_.resize(0);

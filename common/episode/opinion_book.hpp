@@ -7,6 +7,7 @@
 
 #include <map>
 #include <optional>
+#include <set>
 #include <vector>
 
 #include "episode/stepper.hpp"
@@ -28,9 +29,18 @@ class OpinionBook {
   bool resume(int k, const std::vector<std::optional<OpinionSample>>& recorded,
               const std::optional<OpinionSample>& own_last);
 
-  // Another agent's own opinion z^v_step, lambda^v_step (checked by the caller).
+  // Another agent's own opinion z^v_step, lambda^v_step (checked by the
+  // caller). Ignored for a step already forfeited.
   void receive(int v, int step, const Eigen::VectorXd& z, double lambda);
   bool has(int v, int step) const;
+  // Vehicle v's owner sent an invalid opinion for `step`: its opinion for the
+  // step is missing (advance() does for it what it does for any missing
+  // opinion), and a later sample for the step is not taken. The first own
+  // sample of a step decides: a valid one already in stays.
+  void forfeit(int v, int step);
+  // Nothing more is to come for vehicle v at `step`: its sample is in, or it
+  // was forfeited.
+  bool settled(int v, int step) const { return has(v, step) || forfeited_[v].count(step) > 0; }
 
   // Step k after step k - 1: z_{k-1} <- z_k, and z_k of every agent from its
   // sample for k, or (exact_only false: real time) its newest sample before
@@ -57,6 +67,8 @@ class OpinionBook {
     double lambda = 0.0;
   };
   std::vector<std::map<int, Sample>> received_;  // per vehicle: step -> sample
+  std::vector<std::set<int>> forfeited_;         // per vehicle: steps forfeited
+  void drop_before(int k);
 };
 
 }  // namespace og

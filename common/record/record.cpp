@@ -399,6 +399,9 @@ void write_summary_json(const std::string& path, const EpisodeSummary& sum) {
     v["filter_actions"] = std::move(actions);
     v["opinion_booth"] = o.opinion_booth ? json(*o.opinion_booth) : json(nullptr);
     v["booth_reason"] = o.booth_reason.empty() ? json(nullptr) : json(o.booth_reason);
+    v["invalid_opinions"] = o.invalid_opinions;
+    v["invalid_opinion_agent"] =
+        o.invalid_opinion_agent.empty() ? json(nullptr) : json(o.invalid_opinion_agent);
     vehicles.push_back(std::move(v));
     formed.push_back(o.opinion_formed_step ? json(*o.opinion_formed_step) : json(nullptr));
   }

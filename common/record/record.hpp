@@ -59,6 +59,11 @@ struct VehicleOutcome {
   std::optional<int> opinion_booth;
   // where booth and opinion_booth differ: why (empty where they agree)
   std::string booth_reason;
+  // the world process: own opinions of this car's agent that failed the
+  // value checks (each counted as the car's opinion missing for its step),
+  // and that agent's id ("" when none)
+  int invalid_opinions = 0;
+  std::string invalid_opinion_agent;
 };
 
 // min_distance of an episode with fewer than two cars (no pair to measure):

@@ -27,10 +27,16 @@ og_process_test(lockstep_equivalence_e1_alone lockstep_equivalence.sh e1_homogen
 og_process_test(lockstep_equivalence_five_cars_groups lockstep_equivalence.sh
   five_cars_robust.yaml 61 groups)
 og_process_test(external_agent external_agent.sh 34)
-og_process_test(realtime_e1 realtime.sh 35)
+# E1 in real time: where og_bridge is built, bridge_realtime (below) runs this
+# episode with the bridge and a client watching and checks the same, so the
+# real-time run is not made twice
+if(NOT TARGET og_bridge)
+  og_process_test(realtime_e1 realtime.sh 35)
+  set_tests_properties(realtime_e1 PROPERTIES RUN_SERIAL TRUE LABELS system TIMEOUT 900)
+endif()
 og_process_test(separate_hosts_netns netns_hosts.sh 36)
 # timing-sensitive: never beside another test
-set_tests_properties(realtime_e1 separate_hosts_netns PROPERTIES RUN_SERIAL TRUE)
+set_tests_properties(separate_hosts_netns PROPERTIES RUN_SERIAL TRUE)
 
 # DDS Security (deploy/security): a probe participant that subscribes and
 # forges samples with any identity, and the secure runs. Domains 50-59.
@@ -48,6 +54,10 @@ set_tests_properties(secure_e1 secure_rogue_rejected secure_partition_denied
 # faults and bad input
 add_executable(og_inject inject.cpp)
 target_link_libraries(og_inject PRIVATE og_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
+# a vehicle's owner that sends only invalid opinions (bad_owner.sh)
+add_executable(og_bad_owner bad_owner.cpp)
+target_link_libraries(og_bad_owner PRIVATE og_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
+og_process_test(bad_owner bad_owner.sh 66)
 add_executable(og_garbage garbage.cpp)
 target_link_libraries(og_garbage PRIVATE fastrtps CLI11::CLI11 nlohmann_json::nlohmann_json)
 og_process_test(bad_input bad_input.sh 41)
@@ -106,7 +116,7 @@ og_process_test(launch_symlinked_build launch_symlinked_build.sh 62)
 # and the real-time runs (each first calibrates its time scale to this
 # machine: calibrate_scale in lib.sh, hence the longer time limits)
 set_tests_properties(sweep_outcomes contested_sweep four_cars PROPERTIES LABELS system)
-set_tests_properties(realtime_e1 realtime_three_cars fault_shared_solving PROPERTIES
+set_tests_properties(realtime_three_cars fault_shared_solving PROPERTIES
   LABELS system TIMEOUT 900)
 set_tests_properties(soak_short PROPERTIES LABELS system TIMEOUT 1200)
 # deploy/report.sh (the outcome tables generated from og_sim runs) on a small

@@ -5,6 +5,8 @@
 // step the physics with the episode core (episode/stepper.hpp).
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -294,6 +296,70 @@ TEST(AgentCore, DoesNotWaitForTheShareOrOpinionOfAnAgentWhoseLivelinessWasLost) 
   // an announcement of car2 by another participant does not bring it back
   a.on_liveliness(key(5, kAnnounceWriter), true);
   EXPECT_EQ(a.source(1), OpinionSource::Modelled);
+}
+
+// An invalid opinion from a vehicle's own agent (its participant, its
+// partition) is that vehicle's opinion missing for the step, at once: car 1
+// does not wait the opinion timeout, plans exactly as it does when the
+// opinion never comes, and takes no later sample for the step. The same
+// values from another participant end nothing.
+TEST(AgentCore, AnInvalidOpinionFromItsOwnerCountsAsMissingAtOnce) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::vector<std::vector<double>> bad = {
+      {std::nan(""), 0.0}, {inf, 0.0}, {1e308, 0.0}, {0.1}, {0.1, -0.1, 0.0}};
+  // the reference: car 2's opinion for step 1 lost, car 1 waits it out
+  Lockstep ref("e1_homogeneous.yaml");
+  ref.announce();
+  ref.begin();
+  ref.finish(/*lost=*/1);
+  AgentCore& r = *ref.agents[0];
+  ASSERT_EQ(r.on_state(ref.state()).action, AgentCore::Action::Plan);
+  r.begin_step();
+  r.take_outbox();
+  ref.clock.advance(1000.0 * r.options().opinion_timeout_s);
+  ASSERT_TRUE(r.step_ready());
+  r.finish_step();
+  const AgentOutbox waited = r.take_outbox();
+  ASSERT_TRUE(waited.control.has_value());
+
+  for (const std::vector<double>& z : bad) {
+    SCOPED_TRACE(testing::PrintToString(z));
+    Lockstep w("e1_homogeneous.yaml");
+    w.announce();
+    w.begin();
+    w.finish(/*lost=*/1);
+    AgentCore& a = *w.agents[0];
+    ASSERT_EQ(a.on_state(w.state()).action, AgentCore::Action::Plan);
+    a.begin_step();
+    a.take_outbox();
+    w.clock.advance(kMinShareWait.count());  // the shares' wait is over
+    EXPECT_FALSE(a.step_ready()) << "car 2's opinion for step 1 is waited for";
+    OpinionMsg m;
+    m.agent_id = "car2";
+    m.vehicle = 2;
+    m.episode = Lockstep::kEpisode;
+    m.step = 1;
+    m.z = z;
+    m.lambda = 0.1;
+    a.on_opinion(m, 1, key(4, kOpinionWriter));  // another participant
+    EXPECT_FALSE(a.step_ready());
+    EXPECT_EQ(a.counts().invalid_opinions, 0);
+    a.on_opinion(m, 1, key(1, kOpinionWriter));  // car 2's own agent
+    EXPECT_TRUE(a.step_ready()) << "at once, not at the opinion timeout";
+    EXPECT_EQ(a.counts().invalid_opinions, 1);
+    m.z = {0.4, -0.4};  // a valid one for the same step, too late
+    a.on_opinion(m, 1, key(1, kOpinionWriter));
+    EXPECT_FALSE(a.book().has(1, 1));
+    a.finish_step();
+    const AgentOutbox out = a.take_outbox();
+    ASSERT_TRUE(out.control.has_value());
+    EXPECT_FALSE(out.control->fallback);
+    EXPECT_EQ(out.control->accel, waited.control->accel) << "as if the opinion never came";
+    EXPECT_EQ(out.control->steer, waited.control->steer);
+    EXPECT_EQ(a.book().state().z, r.book().state().z);
+    EXPECT_TRUE(noted(out.notes, "counted as missing"));
+    EXPECT_FALSE(noted(out.notes, "did not arrive in time"));
+  }
 }
 
 TEST(AgentCore, LockstepWaitsForAnOpinionUpToTheOpinionTimeoutThenUsesItsModel) {

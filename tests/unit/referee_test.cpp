@@ -2,6 +2,10 @@
 // what each step gets when something is missing.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+#include <vector>
+
 #include "world/referee.hpp"
 
 #include "support.hpp"
@@ -170,13 +174,76 @@ TEST(Referee, OpinionsOnlyForStepsKAndKPlusOneAndInRange) {
   opinion(6, 1e300, 0.1);  // magnitudes no dynamics produce
   opinion(6, 0.1, 1e300);
   EXPECT_EQ(r.counters().rejected_samples, 5);
+  EXPECT_EQ(r.counters().invalid_opinions, 2) << "the owner's, for a step it may still send";
   EXPECT_FALSE(r.slot(0).own.has_value());
-  opinion(6, 0.3, 0.2);  // k + 1: accepted
+  opinion(6, 0.3, 0.2);  // k + 1, but forfeited by the invalid ones: not taken
   opinion(5, 0.2, 0.2);  // k: accepted
   EXPECT_EQ(r.counters().rejected_samples, 5);
   ASSERT_TRUE(r.slot(0).own.has_value());
-  EXPECT_EQ(r.slot(0).own_step, 6);
-  EXPECT_EQ(r.slot(0).own->z(0), 0.3);
+  EXPECT_EQ(r.slot(0).own_step, 5);
+  EXPECT_EQ(r.slot(0).own->z(0), 0.2);
+}
+
+// An owner's invalid opinion (wrong size, NaN, Inf, out of range) is its
+// vehicle's opinion missing for that step at once: the step does not wait
+// for it, a later sample for the step is not taken, and the summary can
+// name the sender. A valid one already in stays.
+TEST(Referee, AnOwnersInvalidOpinionIsItsVehiclesOpinionMissingAtOnce) {
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::vector<std::vector<double>> bad = {
+      {0.1}, {std::nan(""), 0.0}, {inf, 0.0}, {1e308, 0.0}, {0.1, -0.1, 0.0}};
+  for (const std::vector<double>& z : bad) {
+    SCOPED_TRACE(testing::PrintToString(z));
+    Referee r(s, true, 1);
+    r.begin_episode(7);
+    r.on_announcement(announcement(s, "a1", 1), 0, key(1), key(2));
+    r.on_announcement(announcement(s, "a2", 2), 1, key(3), key(4));
+    auto opinion = [&](int v, long long step, std::vector<double> zz) {
+      OpinionMsg o;
+      o.agent_id = v == 1 ? "a1" : "a2";
+      o.vehicle = v;
+      o.episode = 7;
+      o.step = step;
+      o.z = std::move(zz);
+      o.lambda = 0.2;
+      r.on_opinion(o, v - 1, key(v == 1 ? 2 : 4, 8));
+    };
+    int publishers = 0;
+    opinion(1, 0, {0.0, 0.0});
+    EXPECT_FALSE(r.ready(publishers)) << "car 2's opinion for step 0 is waited for";
+    opinion(2, 0, z);
+    EXPECT_TRUE(r.ready(publishers)) << "car 2 forfeited step 0";
+    r.on_control(control("a1", 1, 7, 0, 0, 0), 0, key(2, 7));
+    r.on_control(control("a2", 2, 7, 0, 0, 0), 1, key(4, 7));
+    opinion(1, 1, {0.1, -0.1});
+    EXPECT_FALSE(r.step_complete(0));
+    opinion(2, 1, z);
+    EXPECT_TRUE(r.step_complete(0)) << "car 2's opinion for step 1 is not waited for";
+    opinion(2, 1, {0.3, -0.3});  // too late: the step's opinion stays missing
+    EXPECT_FALSE(r.input_for(1, 0).next.has_value());
+    EXPECT_TRUE(r.input_for(0, 0).next.has_value());
+    // a valid opinion first: an invalid one after it changes nothing
+    opinion(1, 1, z);
+    EXPECT_TRUE(r.input_for(0, 0).next.has_value());
+    EXPECT_EQ(r.counters().invalid_opinions, 3);
+    ASSERT_EQ(r.invalid_opinions().size(), 2u);
+    EXPECT_EQ(r.invalid_opinions()[1].agent, "a2");
+    EXPECT_EQ(r.invalid_opinions()[1].count, 2);
+    EXPECT_EQ(r.invalid_opinions()[0].count, 1);
+    // the same values signed by car 2's agent from another participant:
+    // rejected, and nothing forfeited for car 2
+    OpinionMsg forged;
+    forged.agent_id = "a2";
+    forged.vehicle = 2;
+    forged.episode = 7;
+    forged.step = 1;
+    forged.z = z;
+    r.on_opinion(forged, 1, key(9, 8));
+    EXPECT_EQ(r.invalid_opinions()[1].count, 2);
+    r.begin_episode(8);
+    EXPECT_EQ(r.invalid_opinions()[1].count, 0) << "counted per episode";
+  }
 }
 
 // Initial opinions heard before their announcement are kept for it; a flood
