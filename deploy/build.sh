@@ -13,7 +13,11 @@
 # told otherwise) and its cache is kept: building a few targets and then
 # everything in the same folder compiles nothing twice. The configuration runs
 # again only when -D options are given or the folder has none yet; cmake itself
-# re-runs it when a CMakeLists.txt changed.
+# re-runs it when a CMakeLists.txt changed. A new folder gets the Ninja
+# generator where ninja is installed (deploy/setup.sh installs it): it starts
+# compiling a target's files before the libraries below it are linked, which
+# on two cores cuts a whole build by about a third; a folder configured
+# earlier keeps the generator it has.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${OG_BUILD_DIR:-$root/build}"
@@ -31,9 +35,12 @@ while [ $# -gt 0 ]; do
 done
 if [ ! -f "$build/CMakeCache.txt" ] || [ ${#defs[@]} -gt 0 ]; then
   # the build type only on the first configuration: later ones keep the cache's
-  bt=()
+  bt=() gen=()
   grep -q '^CMAKE_BUILD_TYPE:' "$build/CMakeCache.txt" 2>/dev/null || bt=(-DCMAKE_BUILD_TYPE=Release)
-  cmake -S "$root" -B "$build" "${bt[@]}" "${defs[@]}" >/dev/null
+  if [ ! -f "$build/CMakeCache.txt" ] && [ -z "${CMAKE_GENERATOR:-}" ] && command -v ninja >/dev/null; then
+    gen=(-G Ninja)
+  fi
+  cmake -S "$root" -B "$build" "${gen[@]}" "${bt[@]}" "${defs[@]}" >/dev/null
 fi
 if [ ${#targets[@]} -gt 0 ]; then
   cmake --build "$build" -j "$(nproc)" --target "${targets[@]}"

@@ -10,7 +10,7 @@ case "${1:-}" in
 esac
 
 packages=(
-  build-essential cmake pkg-config          # toolchain
+  build-essential cmake pkg-config ninja-build  # toolchain (ninja: deploy/build.sh)
   libeigen3-dev libnlopt-cxx-dev             # linear algebra, optimisation
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev # tests and benchmarks

@@ -19,8 +19,22 @@ set(OG_SYSTEM_TESTS_test_sim "SimulatorThreeCars.*:SimulatorE1.DeterministicBitF
 set(OG_SYSTEM_TESTS_test_groups
   "GroupedSubgames.AnAgentNeedsOnlyItsOwnGroupsGames:GroupedSubgames.FiveCars*:GroupedSubgames.OneGroupOfEveryCarIsTheExhaustiveGame")
 
+# The sanitizer build (OG_SANITIZE, deploy/test.sh) leaves out the unit tests
+# whose subjects are numerics and that the tests it keeps run sanitized as
+# well: GiNOD, QMDP and the cost terms plan every step of the agent core's,
+# the simulator's and the episode's tests, and the Nash check is test-side
+# arithmetic on the same solver. They are the slowest files to compile
+# instrumented (about 80 s of the CI's two cores), and the unchecked
+# derivatives and closed forms they hold are checked in the normal build.
+set(OG_NOT_SANITIZED test_ginod test_qmdp test_cost test_nash)
+
 # One test executable per concept of common/, so a failure names the concept.
 function(og_unit_test name)
+  if(OG_SANITIZE AND name IN_LIST OG_NOT_SANITIZED)
+    # defined (so its link lines stand) but never built or run here
+    add_executable(${name} EXCLUDE_FROM_ALL ${ARGN})
+    return()
+  endif()
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE GTest::gtest_main)
   # the sanitizer build: the test files themselves at -O0 (they compile about

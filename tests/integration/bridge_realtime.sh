@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # og_bridge beside E1 in real time, with a Foxglove client subscribed to
 # every channel: every step once, no fallback and no deadline miss beyond a
-# stall (check_realtime in lib.sh), every step on /scene; and the bridge's
-# CPU time per step (user + system, from /proc), which it prints.
+# stall (check_realtime in lib.sh), no collision, every step on /scene; and
+# the bridge's CPU time per step (user + system, from /proc), which it
+# prints. Where the bridge is built this is the real-time E1 test (it checks
+# what realtime.sh checks, with the bridge watching).
 #   bridge_realtime.sh DOMAIN
 source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/bridge_lib.sh"
@@ -19,7 +21,9 @@ wait "$client" || fail "the client failed"
 cpu1=$(awk '{ print $14 + $15 }' "/proc/$BRIDGE_PID/stat")
 stop_bridge
 "$CHECK" csv-rows "$WORK/rt/trajectory.csv" 130
+"$CHECK" json "$WORK/rt/summary.json" partial == false
 check_realtime "$WORK/rt/summary.json"
+"$CHECK" json "$WORK/rt/summary.json" collision == false
 node "$BRIDGE_JS/check_poses.js" "$WORK/c.json" "$WORK/rt/trajectory.csv"
 hz=$(getconf CLK_TCK)
 awk -v a="$cpu0" -v b="$cpu1" -v hz="$hz" 'BEGIN {

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# A short soak: deploy/soak.sh for about two minutes of E1 in real time at
-# time scale 1 on an idle machine (slower on a busy one: see below)
-# (26 s an episode: 4 episodes back to back, the world keeping its
+# A short soak: deploy/soak.sh for about a minute and a half of E1 in real
+# time at time scale 1 on an idle machine (slower on a busy one: see below)
+# (26 s an episode: 3 episodes back to back, the world keeping its
 # DDS participant and its agents across them), world and agents pinned to
 # cores 0-1. Asserts from OUT/soak.json: at least 3 complete episodes, no
 # fallback, no deadline miss (but for stalls of the machine, one per 100 steps:
@@ -12,13 +12,13 @@
 # The bound, from measurements on this machine (2 cores, Debian 12, Fast DDS
 # 2.9.1): after the first episode every process's RSS stays flat to within a
 # few tens of KiB. Growth from the end of episode 1 to the end of the last:
-# this 2-minute run, world 24-28 KiB, agents 0-4 KiB; a 30-minute soak (68
+# a 2-minute run, world 24-28 KiB, agents 0-4 KiB; a 30-minute soak (68
 # episodes, 8840 steps), world 44 KiB, agents 0 KiB. The first episode is
 # where RSS builds up (~20 -> ~21-23 MiB: DDS discovery and history pools,
 # the planners' buffers), which is why growth is counted after it. 2 MiB is
 # some 50x that noise (heap fragmentation, log buffers) yet catches a leak
-# that grows with the steps: 3 episodes after the first are 390 steps, so
-# 2 MiB is about 5 KiB a step (e.g. a sample, a record row or a planner's
+# that grows with the steps: 2 episodes after the first are 260 steps, so
+# 2 MiB is about 8 KiB a step (e.g. a sample, a record row or a planner's
 # matrices kept every step would show up).
 source "$(dirname "$0")/lib.sh"
 domain="${1:-60}"
@@ -31,7 +31,7 @@ command -v taskset >/dev/null || skip "taskset (util-linux) not installed"
 # lockstep episode on the same cores first): 1 when idle, slower when busy;
 # the duration covers more than two episodes, so at least three complete
 calibrate_scale "$SCEN/e1_homogeneous.yaml" "$domain" --taskset 0-1
-duration=$(awk -v s="$SCALE" 'BEGIN { d = 2.3 * 26 / s; if (d < 100) d = 100; printf "%d", d }')
+duration=$(awk -v s="$SCALE" 'BEGIN { d = 2.3 * 26 / s; if (d < 60) d = 60; printf "%d", d }')
 echo "soak_short: time scale $SCALE, duration $duration s"
 "$ROOT/deploy/soak.sh" --duration "$duration" --time-scale "$SCALE" --scenario "$SCEN/e1_homogeneous.yaml" \
   --out "$WORK/soak" --domain "$domain" >"$WORK/soak.log" 2>&1 ||

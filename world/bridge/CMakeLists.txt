@@ -16,9 +16,14 @@ if(NOT WEBSOCKETPP_INCLUDE_DIR OR NOT ASIO_INCLUDE_DIR)
 endif()
 find_package(Threads REQUIRED)
 
+# ws_server.hpp alone (og_ws_api): what the protocol names of the server
+# (its client ids), without its code, so that a test of the protocol does not
+# compile the server
+add_library(og_ws_api INTERFACE)
+og_headers(og_ws_api INTERFACE BASE ${PROJECT_SOURCE_DIR} world/bridge/ws_server.hpp)
 add_library(og_ws_server STATIC ws_server.cpp)
 set_target_properties(og_ws_server PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
-og_headers(og_ws_server PUBLIC BASE ${PROJECT_SOURCE_DIR} world/bridge/ws_server.hpp)
+target_link_libraries(og_ws_server PUBLIC og_ws_api)
 target_include_directories(og_ws_server SYSTEM PRIVATE ${WEBSOCKETPP_INCLUDE_DIR} ${ASIO_INCLUDE_DIR})
 target_compile_definitions(og_ws_server PRIVATE ASIO_STANDALONE)
 target_link_libraries(og_ws_server PRIVATE Threads::Threads)
@@ -27,9 +32,8 @@ target_link_libraries(og_ws_server PRIVATE Threads::Threads)
 add_library(og_bridge_core STATIC foxglove.cpp scene.cpp)
 og_headers(og_bridge_core PUBLIC BASE ${PROJECT_SOURCE_DIR}
   world/bridge/foxglove.hpp world/bridge/scene.hpp)
-# foxglove.hpp names the server's client ids; nothing of the server's code is
-# linked into what does not open a socket
-target_link_libraries(og_bridge_core PUBLIC og_ws_server og_record og_scenario og_opinion
+# foxglove.hpp names the server's client ids (og_ws_api), not its code
+target_link_libraries(og_bridge_core PUBLIC og_ws_api og_record og_scenario og_opinion
   nlohmann_json::nlohmann_json)
 
 # the browser page, built into the binary (generated in the build tree)
