@@ -1,3 +1,6 @@
+// this file instantiates the block LQ step of every fixed player count
+// (the other files that include lq_block.hpp use these)
+#define OG_LQ_BLOCK_INSTANTIATE
 #include "game/ilq_solver.hpp"
 
 #include <cmath>
@@ -257,6 +260,16 @@ class Engine final : public IlqSolver::Engine {
   SubgameSolution out_;
   char lq_error_[160] = "";
 };
+
+}  // namespace
+
+template struct BlockLqGame<1>;
+template struct BlockLqGame<2>;
+template struct BlockLqGame<3>;
+template struct BlockLqGame<4>;
+template struct BlockLqGame<5>;
+
+namespace {
 
 std::unique_ptr<IlqSolver::Engine> make_engine(const IlqSettings& s, std::vector<PlayerCost> c) {
   switch (c.size()) {

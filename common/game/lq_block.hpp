@@ -253,124 +253,140 @@ struct BlockLqGame {
   // Jacobians' shape (tests/unit/lq_game_test.cpp checks that the kinematic
   // shortcuts give the same values).
   static LqStatus solve(const std::vector<Stage>& stages, std::vector<Solution>& sol,
-                        bool keep_control_gradient, Workspace& w, bool shortcuts = true) {
-    const int K = static_cast<int>(stages.size());
-    for (int k = K - 1; k >= 0; --k) {
-      const Stage& st = stages[k];
-      Solution& out = sol[k];
-      const bool last = (k == K - 1);
-      const bool single = shortcuts && single_entry_b(st);
-      const bool kin_a = shortcuts && kinematic_a(st);
-      for (int i = 0; i < NP; ++i) {
-        const MatX& Zn = last ? w.Zero : sol[k + 1].Z[i];
-        const VecX& zn = last ? w.zero : sol[k + 1].zeta[i];
-        const int a = kNx * i;
-        // Z_i' B_i: only vehicle i's columns of Z_i' meet B_i
-        for (int c = 0; c < kNu; ++c) {
-          if (single) {
-            w.ZB.col(c) = Zn.col(a + kBRow[c]) * st.B[i](kBRow[c], c);
-          } else {
-            w.ZB.col(c) = Zn.col(a) * st.B[i](0, c) + Zn.col(a + 1) * st.B[i](1, c) +
-                          Zn.col(a + 2) * st.B[i](2, c) + Zn.col(a + 3) * st.B[i](3, c);
-          }
-        }
-        // row block i of the coupled system: B_i'Z_i'B_j, B_i'Z_i'A, B_i'zeta_i'
-        for (int j = 0; j < NP; ++j) {
-          const int b = kNx * j;
-          for (int r = 0; r < kNu; ++r) {
-            for (int c = 0; c < kNu; ++c) {
-              w.S(kNu * i + r, kNu * j + c) =
-                  single ? w.ZB(b + kBRow[c], r) * st.B[j](kBRow[c], c)
-                         : sum4(w.ZB.col(r).template segment<kNx>(b), st.B[j].col(c));
-            }
-            const auto z = w.ZB.col(r).template segment<kNx>(b);
-            auto y = w.rhs.row(kNu * i + r).template segment<kNx>(b);
-            if (kin_a) {
-              za_kinematic(z, st.A[j], y);
-            } else {
-              for (int c = 0; c < kNx; ++c) y(c) = sum4(z, st.A[j].col(c));
-            }
-          }
-        }
-        w.S.template block<kNu, kNu>(kNu * i, kNu * i) += st.R[i];
-        for (int r = 0; r < kNu; ++r) {
-          w.rhs(kNu * i + r, NX) = single ? st.B[i](kBRow[r], r) * zn(a + kBRow[r])
-                                          : sum4(st.B[i].col(r), zn.template segment<kNx>(a));
-        }
-        if (keep_control_gradient) {
-          w.rhs.col(NX).template segment<kNu>(kNu * i) += st.r[i];
-        }
-      }
-      const double rcond = invert_nash_system(w.S, w.LU, w.Sinv);
-      if (!(rcond >= kMinNashRcond)) return {false, k, rcond, "ill-conditioned Nash system"};
-      w.sol.noalias() = w.Sinv.lazyProduct(w.rhs);
-      // F = A - sum_j B_j P_j (row block j holds vehicle j's rows),
-      // beta = -sum_j B_j alpha_j
-      for (int j = 0; j < NP; ++j) {
-        out.P[j] = w.sol.template block<kNu, NX>(kNu * j, 0);
-        out.alpha[j] = w.sol.template block<kNu, 1>(kNu * j, NX);
-        auto Fj = w.F.template middleRows<kNx>(kNx * j);
-        Fj.setZero();
-        Fj.template middleCols<kNx>(kNx * j) = st.A[j];
-        auto bj = w.beta.template segment<kNx>(kNx * j);
-        bj.setZero();
+                        bool keep_control_gradient, Workspace& w, bool shortcuts = true);
+};
+
+// (out of the class, so not inline: the engines' player counts are
+// instantiated once, in game/ilq_solver.cpp, and other files use those)
+template <int NP>
+LqStatus BlockLqGame<NP>::solve(const std::vector<Stage>& stages, std::vector<Solution>& sol,
+                                bool keep_control_gradient, Workspace& w, bool shortcuts) {
+  const int K = static_cast<int>(stages.size());
+  for (int k = K - 1; k >= 0; --k) {
+    const Stage& st = stages[k];
+    Solution& out = sol[k];
+    const bool last = (k == K - 1);
+    const bool single = shortcuts && single_entry_b(st);
+    const bool kin_a = shortcuts && kinematic_a(st);
+    for (int i = 0; i < NP; ++i) {
+      const MatX& Zn = last ? w.Zero : sol[k + 1].Z[i];
+      const VecX& zn = last ? w.zero : sol[k + 1].zeta[i];
+      const int a = kNx * i;
+      // Z_i' B_i: only vehicle i's columns of Z_i' meet B_i
+      for (int c = 0; c < kNu; ++c) {
         if (single) {
+          w.ZB.col(c) = Zn.col(a + kBRow[c]) * st.B[i](kBRow[c], c);
+        } else {
+          w.ZB.col(c) = Zn.col(a) * st.B[i](0, c) + Zn.col(a + 1) * st.B[i](1, c) +
+                        Zn.col(a + 2) * st.B[i](2, c) + Zn.col(a + 3) * st.B[i](3, c);
+        }
+      }
+      // row block i of the coupled system: B_i'Z_i'B_j, B_i'Z_i'A, B_i'zeta_i'
+      for (int j = 0; j < NP; ++j) {
+        const int b = kNx * j;
+        for (int r = 0; r < kNu; ++r) {
           for (int c = 0; c < kNu; ++c) {
-            const double bq = st.B[j](kBRow[c], c);
-            Fj.row(kBRow[c]) -= bq * out.P[j].row(c);
-            bj(kBRow[c]) -= bq * out.alpha[j](c);
+            w.S(kNu * i + r, kNu * j + c) =
+                single ? w.ZB(b + kBRow[c], r) * st.B[j](kBRow[c], c)
+                       : sum4(w.ZB.col(r).template segment<kNx>(b), st.B[j].col(c));
           }
-        } else {
-          Fj.noalias() -= st.B[j].lazyProduct(out.P[j]);
-          bj.noalias() -= st.B[j] * out.alpha[j];
-        }
-      }
-      bool pattern = false;
-      if (!last) {
-        pattern = true;
-        for (int j = 0; j < NP; ++j) {
-          pattern = pattern && (st.B[j].template topRows<2>().array() == 0.0).all();
-        }
-        if (pattern) w.Ft = w.F.transpose();
-      }
-      for (int i = 0; i < NP; ++i) {
-        w.RP.noalias() = st.R[i] * out.P[i];
-        w.Pt = out.P[i].transpose();
-        if (last) {
-          out.Z[i] = st.Q[i];
-          out.zeta[i] = st.l[i];
-        } else {
-          const MatX& Zn = sol[k + 1].Z[i];
-          const VecX& zn = sol[k + 1].zeta[i];
-          w.zn = zn;
-          w.zn.noalias() += Zn.lazyProduct(w.beta);
-          out.zeta[i].noalias() = w.F.transpose().lazyProduct(w.zn);
-          out.zeta[i] += st.l[i];
-          if (pattern) {
-            if (kin_a) {
-              value_update<true>(Zn, st.Q[i], w, out.Z[i]);
-            } else {
-              value_update<false>(Zn, st.Q[i], w, out.Z[i]);
-            }
-          } else {  // the dense products themselves
-            w.ZF.noalias() = Zn.lazyProduct(w.F);
-            out.Z[i].noalias() = w.F.transpose().lazyProduct(w.ZF);
-            out.Z[i] += st.Q[i];
+          const auto z = w.ZB.col(r).template segment<kNx>(b);
+          auto y = w.rhs.row(kNu * i + r).template segment<kNx>(b);
+          if (kin_a) {
+            za_kinematic(z, st.A[j], y);
+          } else {
+            for (int c = 0; c < kNx; ++c) y(c) = sum4(z, st.A[j].col(c));
           }
         }
-        if (last || !pattern) out.Z[i].noalias() += w.Pt.lazyProduct(w.RP);
-        VecU ra = st.R[i] * out.alpha[i];
-        if (keep_control_gradient) ra -= st.r[i];
-        out.zeta[i].noalias() += out.P[i].transpose().lazyProduct(ra);
-        const bool mirrored = !last && pattern;
-        if (!(mirrored ? all_finite_mirrored(out.Z[i], out.zeta[i])
-                       : all_finite(out.Z[i], out.zeta[i]))) {
-          return {false, k, rcond, "value not finite"};
-        }
+      }
+      w.S.template block<kNu, kNu>(kNu * i, kNu * i) += st.R[i];
+      for (int r = 0; r < kNu; ++r) {
+        w.rhs(kNu * i + r, NX) = single ? st.B[i](kBRow[r], r) * zn(a + kBRow[r])
+                                        : sum4(st.B[i].col(r), zn.template segment<kNx>(a));
+      }
+      if (keep_control_gradient) {
+        w.rhs.col(NX).template segment<kNu>(kNu * i) += st.r[i];
       }
     }
-    return {};
+    const double rcond = invert_nash_system(w.S, w.LU, w.Sinv);
+    if (!(rcond >= kMinNashRcond)) return {false, k, rcond, "ill-conditioned Nash system"};
+    w.sol.noalias() = w.Sinv.lazyProduct(w.rhs);
+    // F = A - sum_j B_j P_j (row block j holds vehicle j's rows),
+    // beta = -sum_j B_j alpha_j
+    for (int j = 0; j < NP; ++j) {
+      out.P[j] = w.sol.template block<kNu, NX>(kNu * j, 0);
+      out.alpha[j] = w.sol.template block<kNu, 1>(kNu * j, NX);
+      auto Fj = w.F.template middleRows<kNx>(kNx * j);
+      Fj.setZero();
+      Fj.template middleCols<kNx>(kNx * j) = st.A[j];
+      auto bj = w.beta.template segment<kNx>(kNx * j);
+      bj.setZero();
+      if (single) {
+        for (int c = 0; c < kNu; ++c) {
+          const double bq = st.B[j](kBRow[c], c);
+          Fj.row(kBRow[c]) -= bq * out.P[j].row(c);
+          bj(kBRow[c]) -= bq * out.alpha[j](c);
+        }
+      } else {
+        Fj.noalias() -= st.B[j].lazyProduct(out.P[j]);
+        bj.noalias() -= st.B[j] * out.alpha[j];
+      }
+    }
+    bool pattern = false;
+    if (!last) {
+      pattern = true;
+      for (int j = 0; j < NP; ++j) {
+        pattern = pattern && (st.B[j].template topRows<2>().array() == 0.0).all();
+      }
+      if (pattern) w.Ft = w.F.transpose();
+    }
+    for (int i = 0; i < NP; ++i) {
+      w.RP.noalias() = st.R[i] * out.P[i];
+      w.Pt = out.P[i].transpose();
+      if (last) {
+        out.Z[i] = st.Q[i];
+        out.zeta[i] = st.l[i];
+      } else {
+        const MatX& Zn = sol[k + 1].Z[i];
+        const VecX& zn = sol[k + 1].zeta[i];
+        w.zn = zn;
+        w.zn.noalias() += Zn.lazyProduct(w.beta);
+        out.zeta[i].noalias() = w.F.transpose().lazyProduct(w.zn);
+        out.zeta[i] += st.l[i];
+        if (pattern) {
+          if (kin_a) {
+            value_update<true>(Zn, st.Q[i], w, out.Z[i]);
+          } else {
+            value_update<false>(Zn, st.Q[i], w, out.Z[i]);
+          }
+        } else {  // the dense products themselves
+          w.ZF.noalias() = Zn.lazyProduct(w.F);
+          out.Z[i].noalias() = w.F.transpose().lazyProduct(w.ZF);
+          out.Z[i] += st.Q[i];
+        }
+      }
+      if (last || !pattern) out.Z[i].noalias() += w.Pt.lazyProduct(w.RP);
+      VecU ra = st.R[i] * out.alpha[i];
+      if (keep_control_gradient) ra -= st.r[i];
+      out.zeta[i].noalias() += out.P[i].transpose().lazyProduct(ra);
+      const bool mirrored = !last && pattern;
+      if (!(mirrored ? all_finite_mirrored(out.Z[i], out.zeta[i])
+                     : all_finite(out.Z[i], out.zeta[i]))) {
+        return {false, k, rcond, "value not finite"};
+      }
+    }
   }
-};
+  return {};
+}
+
+// The player counts of the fixed-size engines (game/ilq_solver.cpp, which
+// instantiates them): a file that includes this one compiles none of them.
+#ifndef OG_LQ_BLOCK_INSTANTIATE
+extern template struct BlockLqGame<1>;
+extern template struct BlockLqGame<2>;
+extern template struct BlockLqGame<3>;
+extern template struct BlockLqGame<4>;
+extern template struct BlockLqGame<5>;
+#endif
 
 }  // namespace og

@@ -470,20 +470,35 @@ std::vector<typename BlockLqGame<NP>::Stage> random_block_stages(int K, bool veh
   return st;
 }
 
+// The reference is the dense recursion at run-time sizes (LqGameDyn, the
+// engines' path past five players), on the same data: the same algorithm,
+// without compiling a fixed-size dense solver for every player count here.
 template <int NP>
 void expect_block_equals_dense(bool vehicle_like, bool keep, unsigned seed) {
   using G = BlockLqGame<NP>;
-  using D = typename G::Dense;
+  using F = typename G::Dense;
+  using D = LqGameDyn<kNu>;
   const int K = 15;
   const auto bst = random_block_stages<NP>(K, vehicle_like, seed);
-  std::vector<typename D::Stage> dst(K);
-  for (int k = 0; k < K; ++k) G::to_dense(bst[k], dst[k]);
-  std::vector<typename D::Solution> s1(K), s2(K);
+  std::vector<D::Stage> dst(K);
+  for (int k = 0; k < K; ++k) {
+    typename F::Stage fixed;
+    G::to_dense(bst[k], fixed);
+    D::Stage& d = dst[k];
+    d.A = fixed.A;
+    d.B.assign(fixed.B.begin(), fixed.B.end());
+    d.Q.assign(fixed.Q.begin(), fixed.Q.end());
+    d.l.assign(fixed.l.begin(), fixed.l.end());
+    d.R.assign(fixed.R.begin(), fixed.R.end());
+    d.r.assign(fixed.r.begin(), fixed.r.end());
+  }
+  std::vector<D::Solution> s1(K);
+  std::vector<typename F::Solution> s2(K);
   for (int k = 0; k < K; ++k) {
     D::resize_solution(s1[k], G::NX, NP);
-    D::resize_solution(s2[k], G::NX, NP);
+    F::resize_solution(s2[k], G::NX, NP);
   }
-  typename D::Workspace dw(G::NX, NP);
+  D::Workspace dw(G::NX, NP);
   typename G::Workspace bw;
   ASSERT_TRUE(D::solve(dst, s1, keep, dw));
   ASSERT_TRUE(G::solve(bst, s2, keep, bw));
