@@ -9,7 +9,9 @@
 # includes only from the targets its target links.
 
 # util/: field lists, order statistics, the portable normal generator, the log rate
-# limit, the state-period estimate (header only)
+# limit, the state-period estimate, files created new and bounded reads, the
+# string checks and command-line bounds (header only; cli_bounds.hpp for
+# programs that use CLI11)
 add_library(og_util INTERFACE)
 og_headers(og_util INTERFACE util)
 

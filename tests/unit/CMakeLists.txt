@@ -1,3 +1,7 @@
+# util/: files created without following links, bounded whole-file reads,
+# the string checks
+og_unit_test(test_files files_test.cpp)
+target_link_libraries(test_files PRIVATE og_util)
 # scenario/ and record/
 og_unit_test(test_scenario scenario_test.cpp)
 target_link_libraries(test_scenario PRIVATE og_scenario)
