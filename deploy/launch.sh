@@ -85,7 +85,17 @@ done
 vehicles=$("$BIN_og_world" --scenario "$scenario" --print-vehicles) || exit 2
 name=$(basename "$scenario" .yaml)
 out="${out:-$root/out/$name}"
+# the logs are new files, as the record is (common/util/files.hpp): a log
+# folder or name that is a symbolic link is refused, an earlier log removed
+# rather than written into (--out itself may be a link to a folder)
+refuse_link() {
+  [ ! -L "$1" ] || { echo "launch: '$1' is a symbolic link: refusing to write through it" >&2; exit 2; }
+}
+refuse_link "$out/logs"
 mkdir -p "$out/logs"
+new_log() { refuse_link "$1"; rm -f "$1"; }
+new_log "$out/logs/world.log"
+while read -r k _; do new_log "$out/logs/car$k.log"; done <<<"$vehicles"
 pin=()
 [ -n "$cpus" ] && pin=(taskset -c "$cpus")
 agent_extra=(--shared-solving "$shared")

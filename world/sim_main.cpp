@@ -25,7 +25,8 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", scenario_path, "scenario YAML file");
   app.add_flag("--scenario-reference", reference,
                "print every key of a scenario file with its default and bound, and exit");
-  app.add_option("--out", out_dir, "output directory (created if missing)");
+  app.add_option("--out", out_dir,
+                 "output directory (created if missing; may be a symbolic link to one)");
   app.add_option("--steps", steps, "number of steps (default: the scenario's; 200 in a sweep)")
       ->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "symmetry-breaking seed (overrides the scenario)");
@@ -68,11 +69,12 @@ int main(int argc, char** argv) {
   }
   if (seed) s.symmetry.seed = *seed;
   if (sigma) s.symmetry.sigma = *sigma;
-  std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  if (ec) {
-    std::fprintf(stderr, "og_sim: cannot create --out directory '%s': %s\n", out_dir.c_str(),
-                 ec.message().c_str());
+  try {
+    // a record name in --out that is a symbolic link is refused now, before
+    // the episode runs
+    og::prepare_record_dir(out_dir);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "og_sim: --out '%s': %s\n", out_dir.c_str(), e.what());
     return 2;
   }
 

@@ -10,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include "dds/cli.hpp"
+#include "util/files.hpp"
 #include "world/world_node.hpp"
 
 namespace {
@@ -27,7 +28,8 @@ int main(int argc, char** argv) {
   std::string out_dir = "out";
   int episodes = 1;
   double duration_s = 0.0;
-  app.add_option("--out", out_dir, "output directory for the episode record");
+  app.add_option("--out", out_dir,
+                 "output directory for the episode record (may be a symbolic link to one)");
   app.add_option("--episodes", episodes,
                  "episodes to run back to back (records in OUT/episode-NNNN when > 1)")
       ->check(CLI::PositiveNumber);
@@ -79,6 +81,8 @@ int main(int argc, char** argv) {
     for (int e = 1;; ++e) {
       char name[32];
       std::snprintf(name, sizeof name, "episode-%04d", e);
+      // an episode's folder is made here: never a link planted in --out
+      if (many) og::refuse_symlink(out_dir + "/" + name);
       rc = w.run(g_stop, many ? out_dir + "/" + name : out_dir);
       if (rc != 0 || g_stop) break;
       if (duration_s > 0.0 ? elapsed() >= duration_s : e >= episodes) break;

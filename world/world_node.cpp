@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <spdlog/spdlog.h>
 #include <thread>
 #include <utility>
@@ -166,18 +165,12 @@ int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
                opt_.world_id, s_.name, digest_, n, s_.steps, s_.dt,
                opt_.lockstep ? "lockstep" : "real-time",
                opt_.lockstep ? "" : fmt::format(" x{}", opt_.time_scale));
-  // the record's directory first: an unwritable --out is said now, not after
-  // every agent has joined
-  std::error_code ec;
-  fs::create_directories(out_dir_, ec);
-  if (!ec) {
-    const fs::path probe = fs::path(out_dir_) / ".og_world_write_check";
-    if (!std::ofstream(probe)) ec = std::make_error_code(std::errc::permission_denied);
-    std::error_code ignored;
-    fs::remove(probe, ignored);
-  }
-  if (ec) {
-    spdlog::error("cannot write the record directory '{}': {}", out_dir_, ec.message());
+  // the record's directory first: an unwritable --out, or a record name in
+  // it that is a symbolic link, is said now, not after every agent has joined
+  try {
+    prepare_record_dir(out_dir_);
+  } catch (const std::runtime_error& e) {
+    spdlog::error("cannot write the record directory '{}': {}", out_dir_, e.what());
     publish(Status::Aborted, "cannot write the record");
     return 1;
   }

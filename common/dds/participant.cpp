@@ -15,6 +15,7 @@
 #include <iostream>
 
 #include "opinion_gamePubSubTypes.h"
+#include "util/files.hpp"
 #include "util/log_limit.hpp"
 
 namespace og::dds {
@@ -196,6 +197,11 @@ void add_security(fdds::DomainParticipantQos& qos, const DdsOptions& opt) {
       throw DdsError("DDS Security file missing: " + p.string() + " (identity '" + opt.identity +
                      "' in " + dir.string() + "; make it with deploy/security/make_security.sh)");
     }
+    try {
+      check_file_size(c.string(), kMaxDdsFileBytes, "DDS Security");
+    } catch (const FileError& e) {
+      throw DdsError(e.what());
+    }
     return "file://" + c.string();
   };
   const std::string ca = file(dir / "ca.pem");
@@ -300,6 +306,11 @@ Participant::Participant(const DdsOptions& opt, const std::string& name) {
   install_log_limit();
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   if (!opt.profiles_file.empty()) {
+    try {
+      check_file_size(opt.profiles_file, kMaxDdsFileBytes, "Fast DDS profiles");
+    } catch (const FileError& e) {
+      throw DdsError(e.what());
+    }
     if (factory->load_XML_profiles_file(opt.profiles_file) != ReturnCode_t::RETCODE_OK) {
       throw DdsError("cannot load Fast DDS profiles file '" + opt.profiles_file + "'");
     }

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
@@ -33,6 +34,12 @@ namespace fdds = eprosima::fastdds::dds;
 // How a process joins the DDS network. Without a profile, discovery server,
 // peers or --lan, the participant stays on this host (loopback UDP and
 // shared memory): going multi-host is always an explicit choice.
+// The largest Fast DDS profiles file (--profiles) and DDS Security file
+// (--secure: certificates, keys, signed documents) a participant hands to
+// Fast DDS, which reads each whole: 1 MiB, a hundred times the shipped
+// profiles.xml (10 KB). A larger one is refused, naming it and its size.
+inline constexpr std::uintmax_t kMaxDdsFileBytes = std::uintmax_t{1} << 20;
+
 struct DdsOptions {
   int domain = 0;
   std::string profiles_file;        // Fast DDS XML profiles (QoS of topics, participants)

@@ -4,9 +4,11 @@
 //           about every 2 s;
 //   below:  one row per agent: its opinion z over time, softmax(z) over time,
 //           attention lambda (left axis) and PoI (right axis) over time.
-// The data files and the script go to a temporary directory next to the PNG,
-// gnuplot draws into it, the PNG is renamed into place and the directory is
-// removed. Plotting never throws: failures return false with a reason.
+// The data files and the script go to a new private directory next to the
+// PNG (mkdtemp: made by this process, mode 0700, so nothing in it is a
+// planted link), gnuplot draws into it, the PNG is renamed into place (over
+// a regular file, never a symbolic link) and the directory is removed.
+// Plotting never throws: failures return false with a reason.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,6 +23,7 @@
 
 #include "opinion/softmax.hpp"
 #include "record/record.hpp"
+#include "util/files.hpp"
 
 #ifndef OG_GNUPLOT
 #define OG_GNUPLOT "gnuplot"
@@ -409,13 +412,18 @@ bool gnuplot_available() { return find_executable(OG_GNUPLOT, nullptr); }
 bool plot_episode(const std::string& png_path, const Scenario& s, const EpisodeRecord& r,
                   std::string* error) {
   try {
+    const fs::path png = fs::absolute(png_path);
+    try {
+      refuse_symlink(png.string());  // renamed over below: never a link of that name
+    } catch (const FileError& e) {
+      return fail(error, e.what());
+    }
     std::string gnuplot;
     if (!find_executable(OG_GNUPLOT, &gnuplot)) {
       return fail(error, std::string("gnuplot not found (OG_GNUPLOT = '") + OG_GNUPLOT + "')");
     }
     if (r.steps.empty()) return fail(error, "the episode record has no steps");
 
-    const fs::path png = fs::absolute(png_path);
     const fs::path parent = png.parent_path();
     std::string templ = (parent / ("." + png.filename().string() + ".plot-XXXXXX")).string();
     if (::mkdtemp(templ.data()) == nullptr) {

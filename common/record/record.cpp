@@ -12,11 +12,12 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 #include <stdexcept>
+#include <unistd.h>
 
 namespace og {
 namespace {
@@ -102,33 +103,54 @@ std::vector<std::string> trajectory_columns(const Scenario& s) {
   return cols;
 }
 
+std::vector<std::string> record_file_names() {
+  return {"trajectory.csv", "summary.json",  "summary.json.tmp", "episode.png",
+          "sweep.csv",      "sweep.csv.tmp", ".og_write_check"};
+}
+
+void prepare_record_dir(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw FileError("cannot create the record folder '" + dir + "': " + ec.message());
+  const fs::path d(dir);
+  for (const std::string& name : record_file_names()) refuse_symlink((d / name).string());
+  // a file can be made here (said now, not after an episode has run)
+  const std::string probe = (d / ".og_write_check").string();
+  NewFile f = NewFile::create(probe);
+  f.close();
+  ::unlink(probe.c_str());
+}
+
 TrajectoryWriter::TrajectoryWriter(const std::string& path, const Scenario& s)
     : path_(path), vehicles_(s.num_vehicles()) {
   for (const VehicleSpec& v : s.vehicles) options_.push_back(static_cast<int>(v.options.size()));
-  out_.open(path, std::ios::out | std::ios::trunc);
-  if (!out_) throw std::runtime_error("cannot open trajectory file '" + path + "' for writing");
+  try {
+    out_ = NewFile::create(path);
+  } catch (const FileError& e) {
+    throw std::runtime_error(std::string("cannot open trajectory file for writing: ") + e.what());
+  }
   std::string header;
   for (const std::string& c : trajectory_columns(s)) {
     if (!header.empty()) header += ',';
     header += c;
   }
-  out_ << header << '\n';
-  out_.flush();
-  if (!out_) fail("its header");
-  good_bytes_ = header.size() + 1;
+  header += '\n';
+  errno = 0;
+  if (!out_.write_all(header)) fail("its header");
+  good_bytes_ = header.size();
 }
 
 void TrajectoryWriter::fail(const std::string& what) {
   const int err = errno;
   failed_ = true;
-  out_.close();
   // a part of a row may have reached the disk: cut the file back to its
-  // last whole row (shrinking needs no space), so what was recorded stays valid
-  std::error_code ec;
-  std::filesystem::resize_file(path_, good_bytes_, ec);
-  throw std::runtime_error("cannot write " + what + " to trajectory file '" + path_ +
-                           "': " + (err ? std::strerror(err) : "write failed") + " (" +
-                           std::to_string(rows_) + " steps on disk)");
+  // last whole row (shrinking needs no space), so what was recorded stays
+  // valid; by its descriptor, so only the file this writer made is cut
+  out_.truncate(good_bytes_);
+  out_.close();
+  throw std::runtime_error("cannot write " + what + " to trajectory file '" + path_ + "': " +
+                           errno_text(err) + " (" + std::to_string(rows_) + " steps on disk)");
 }
 
 void TrajectoryWriter::write(const StepRecord& row) {
@@ -181,16 +203,23 @@ void TrajectoryWriter::write(const StepRecord& row) {
                              std::to_string(rows_) + " steps on disk)");
   }
   errno = 0;
-  out_ << line;
-  out_.flush();
-  if (!out_) fail("step " + std::to_string(row.step));
+  if (!out_.write_all(line)) fail("step " + std::to_string(row.step));
   good_bytes_ += line.size();
   ++rows_;
 }
 
+std::uintmax_t max_trajectory_bytes(const Scenario& s) {
+  const std::vector<std::string> cols = trajectory_columns(s);
+  std::uintmax_t header = 0;
+  for (const std::string& c : cols) header += c.size() + 1;
+  // a row: its cells, the commas between them and a CR LF
+  const std::uintmax_t row = cols.size() * (kMaxTrajectoryCellBytes + 1) + 2;
+  return header + 1 + static_cast<std::uintmax_t>(kMaxSteps) * row;
+}
+
 EpisodeRecord read_trajectory(const std::string& path, const Scenario& s) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot open trajectory file '" + path + "'");
+  // bounded before it is read: a file no writer of s makes is not parsed
+  std::istringstream in(read_file_bounded(path, max_trajectory_bytes(s), "trajectory"));
   const std::vector<std::string> cols = trajectory_columns(s);
   std::string expected;
   for (const std::string& c : cols) expected += (expected.empty() ? "" : ",") + c;
@@ -430,26 +459,7 @@ void write_summary_json(const std::string& path, const EpisodeSummary& sum) {
   }
 
   // Atomic: readers see the old file or the complete new one, never a part.
-  const std::string tmp = path + ".tmp";
-  auto why = [](int err) { return std::string(err ? std::strerror(err) : "write failed"); };
-  {
-    errno = 0;
-    std::ofstream out(tmp, std::ios::out | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot open '" + tmp + "' for writing: " + why(errno));
-    out << j.dump(2) << '\n';
-    out.flush();
-    if (!out) {
-      const int err = errno;
-      out.close();
-      std::remove(tmp.c_str());
-      throw std::runtime_error("cannot write '" + tmp + "': " + why(err) + " (" + path +
-                               " keeps its last complete version)");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "'");
-  }
+  write_file_replacing(path, j.dump(2) + '\n');
 }
 
 // ---------------------------------------------------------------------------

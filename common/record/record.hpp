@@ -4,8 +4,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
-#include <fstream>
 #include <optional>
 #include <string>
 #include <utility>
@@ -13,6 +13,7 @@
 
 #include "model/vehicle.hpp"
 #include "scenario/scenario.hpp"
+#include "util/files.hpp"
 
 namespace og {
 
@@ -92,8 +93,21 @@ struct EpisodeSummary {
 // std::invalid_argument when the record's sizes do not match the scenario.
 EpisodeSummary summarize(const Scenario& s, const EpisodeRecord& r);
 
-// Streams trajectory.csv a row at a time, flushing each row, so a run that is
-// killed leaves every finished step on disk.
+// The names a run writes in its record folder (--out): trajectory.csv,
+// summary.json, episode.png, sweep.csv, the temporary files beside them and
+// the world's write check.
+std::vector<std::string> record_file_names();
+
+// Before a run: creates the record folder `dir` (which may itself be a
+// symbolic link to a folder), checks that a file can be created in it, and
+// refuses a record name in it that is a symbolic link. Throws
+// std::runtime_error naming the path.
+void prepare_record_dir(const std::string& dir);
+
+// Streams trajectory.csv a row at a time, each row written through to the
+// file, so a run that is killed leaves every finished step on disk. The file
+// is a new one (util/files.hpp NewFile: a symbolic link of that name is
+// refused, an earlier file of that name replaced, never written into).
 class TrajectoryWriter {
  public:
   TrajectoryWriter(const std::string& path, const Scenario& s);  // writes the header
@@ -108,7 +122,7 @@ class TrajectoryWriter {
  private:
   void fail(const std::string& what);
   std::string path_;
-  std::ofstream out_;
+  NewFile out_;
   std::uintmax_t good_bytes_ = 0;  // the file's size after its last whole row
   int rows_ = 0;
   bool failed_ = false;
@@ -120,20 +134,36 @@ std::vector<std::string> trajectory_columns(const Scenario& s);
 
 // Reads back a trajectory.csv that TrajectoryWriter wrote for scenario s (by
 // og_world or og_sim): one StepRecord per row, every number as written
-// (full precision). Reads at most kMaxSteps rows. Throws std::runtime_error
-// naming the file (and the line) when it cannot be opened, its header is not
-// s's columns, or a row has a cell that is not a number or the wrong count.
+// (full precision). Reads at most kMaxSteps rows, and refuses before reading
+// a file larger than max_trajectory_bytes(s). Throws std::runtime_error
+// naming the file (and the line) when it cannot be opened, is too large, its
+// header is not s's columns, or a row has a cell that is not a number or the
+// wrong count.
 EpisodeRecord read_trajectory(const std::string& path, const Scenario& s);
 
-// summary.json, written to a temporary file and renamed into place. Throws
-// std::runtime_error when it cannot be written, std::invalid_argument when an
-// extra counter's name clashes with a fixed key.
+// The largest trajectory.csv read_trajectory reads for scenario s: its header
+// and kMaxSteps rows of kMaxTrajectoryCellBytes a cell (the writer's cells
+// take at most 24: "-1.2345678901234567e-308").
+inline constexpr std::size_t kMaxTrajectoryCellBytes = 32;
+std::uintmax_t max_trajectory_bytes(const Scenario& s);
+
+// The largest summary.json a reader of one takes (og_bridge --replay): 1 MiB,
+// about a hundred times that of an episode of kMaxVehicles cars (some 10 KB;
+// E1's is 1.7 KB).
+inline constexpr std::uintmax_t kMaxSummaryBytes = std::uintmax_t{1} << 20;
+
+// summary.json, written to a temporary file and renamed into place
+// (util/files.hpp write_file_replacing). Throws std::runtime_error when it
+// cannot be written or its name is a symbolic link, std::invalid_argument
+// when an extra counter's name clashes with a fixed key.
 void write_summary_json(const std::string& path, const EpisodeSummary& sum);
 
 // episode.png: road, booths and obstacles with the trajectories and vehicle
 // snapshots, and the opinions, their softmax, attention and PoI over time.
-// Returns false when gnuplot is missing or fails, with the reason in *error
-// (or on stderr when error is null). Never throws.
+// Drawn in a new private folder beside png_path and renamed into place.
+// Returns false when gnuplot is missing or fails, or png_path is a symbolic
+// link, with the reason in *error (or on stderr when error is null). Never
+// throws.
 bool plot_episode(const std::string& png_path, const Scenario& s, const EpisodeRecord& r,
                   std::string* error = nullptr);
 

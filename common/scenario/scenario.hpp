@@ -9,6 +9,7 @@
 // (`og_sim --scenario-reference`) all walk.
 #pragma once
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -26,6 +27,10 @@ inline constexpr int kMaxVehicles = 16;
 inline constexpr int kMaxOptions = 16;        // the IDL's opinion sequences hold 16
 inline constexpr int kMaxCombinations = 256;  // subgames: the product of the option counts
 inline constexpr int kMaxSteps = 100000;
+// The largest scenario file (or text) the loader parses: 1 MiB, over a
+// hundred times the largest shipped scenario (7.4 KB). A larger one is
+// refused by its size before a byte of it is parsed.
+inline constexpr std::size_t kMaxScenarioBytes = std::size_t{1} << 20;
 
 // One option of one player: go through booth `booth` (0-based) with weight w.
 struct OptionSpec {
@@ -121,7 +126,8 @@ class ScenarioError : public std::runtime_error {
 };
 
 // Parse and validate. Throws ScenarioError naming the offending field
-// (e.g. "vehicles[1].z0: expected 2 entries (one per option), got 3").
+// (e.g. "vehicles[1].z0: expected 2 entries (one per option), got 3"), or
+// the file and its size when it holds more than kMaxScenarioBytes.
 Scenario load_scenario_file(const std::string& path);
 Scenario load_scenario_string(const std::string& yaml_text, const std::string& origin = "<string>");
 

@@ -24,14 +24,13 @@
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <set>
-#include <sstream>
 #include <string_view>
 #include <utility>
 
 #include "scenario/scenario.hpp"
+#include "util/files.hpp"
 
 namespace og {
 namespace {
@@ -702,6 +701,10 @@ std::uint64_t fnv1a64(const std::string& data) {
 
 Scenario load_scenario_string(const std::string& yaml_text, const std::string& origin) {
   Reporter rep(origin);
+  if (yaml_text.size() > kMaxScenarioBytes) {
+    rep.fail("the text is " + size_text(yaml_text.size()) + ", more than the " +
+             size_text(kMaxScenarioBytes) + " a scenario may hold");
+  }
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -725,12 +728,15 @@ Scenario load_scenario_string(const std::string& yaml_text, const std::string& o
 }
 
 Scenario load_scenario_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError("scenario '" + path + "': cannot open file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw ScenarioError("scenario '" + path + "': cannot read file");
-  return load_scenario_string(text.str(), path);
+  std::string text;
+  try {
+    // bounded before parsing: a huge file costs neither the time nor the
+    // memory of parsing it
+    text = read_file_bounded(path, kMaxScenarioBytes, "scenario");
+  } catch (const FileError& e) {
+    throw ScenarioError(e.what());
+  }
+  return load_scenario_string(text, path);
 }
 
 void validate_scenario(const Scenario& s) { check_across(s, Reporter("<in code>")); }

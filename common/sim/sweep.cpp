@@ -3,11 +3,13 @@
 #include <atomic>
 #include <cstdio>
 #include <exception>
-#include <fstream>
 #include <map>
 #include <mutex>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
+
+#include "util/files.hpp"
 
 namespace og {
 
@@ -75,37 +77,31 @@ std::string assignment(const EpisodeSummary& s) {
 
 void write_sweep_csv(const std::string& path, const Scenario& s,
                      const std::vector<SweepRow>& rows) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-    const int n = s.num_vehicles();
-    out << "seed";
-    for (int i = 0; i < n; ++i) out << ",booth_" << i + 1;
-    out << ",min_distance,collision,obstacle_entered,road_departure,passed_all";
-    for (int i = 0; i < n; ++i) out << ",formed_" << i + 1;
-    for (int i = 0; i < n; ++i) out << ",passed_" << i + 1;
-    out << ",fallbacks,filter_changes\n";
-    char buf[64];
-    for (const SweepRow& r : rows) {
-      out << r.seed;
-      for (const auto& v : r.summary.vehicles) out << ',' << booth_str(v.booth);
-      std::snprintf(buf, sizeof buf, "%.6f", r.summary.min_distance);
-      out << ',' << buf << ',' << r.summary.collision << ',' << r.summary.obstacle_entered << ','
-          << r.summary.road_departure << ',' << r.summary.passed_all;
-      for (const auto& v : r.summary.vehicles) {
-        out << ',' << (v.opinion_formed_step ? std::to_string(*v.opinion_formed_step) : "");
-      }
-      for (const auto& v : r.summary.vehicles) {
-        out << ',' << (v.passed_step ? std::to_string(*v.passed_step) : "");
-      }
-      out << ',' << r.fallbacks << ',' << r.summary.filter_changes << '\n';
+  std::ostringstream out;
+  const int n = s.num_vehicles();
+  out << "seed";
+  for (int i = 0; i < n; ++i) out << ",booth_" << i + 1;
+  out << ",min_distance,collision,obstacle_entered,road_departure,passed_all";
+  for (int i = 0; i < n; ++i) out << ",formed_" << i + 1;
+  for (int i = 0; i < n; ++i) out << ",passed_" << i + 1;
+  out << ",fallbacks,filter_changes\n";
+  char buf[64];
+  for (const SweepRow& r : rows) {
+    out << r.seed;
+    for (const auto& v : r.summary.vehicles) out << ',' << booth_str(v.booth);
+    std::snprintf(buf, sizeof buf, "%.6f", r.summary.min_distance);
+    out << ',' << buf << ',' << r.summary.collision << ',' << r.summary.obstacle_entered << ','
+        << r.summary.road_departure << ',' << r.summary.passed_all;
+    for (const auto& v : r.summary.vehicles) {
+      out << ',' << (v.opinion_formed_step ? std::to_string(*v.opinion_formed_step) : "");
     }
-    out.flush();
-    if (!out) throw std::runtime_error("failed writing " + tmp);
+    for (const auto& v : r.summary.vehicles) {
+      out << ',' << (v.passed_step ? std::to_string(*v.passed_step) : "");
+    }
+    out << ',' << r.fallbacks << ',' << r.summary.filter_changes << '\n';
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw std::runtime_error("cannot rename to " + path);
+  // to sweep.csv.tmp (a new file), renamed into place
+  write_file_replacing(path, out.str());
 }
 
 std::string sweep_report(const Scenario& s, const std::vector<SweepRow>& rows) {

@@ -24,7 +24,8 @@ std::vector<SweepRow> run_sweep(const Scenario& s, std::uint64_t first, int coun
 // collision, obstacle_entered, road_departure, passed_all, formed_1..formed_N,
 // passed_1..passed_N (the step each car got past pass_x, empty if never),
 // fallbacks, filter_changes (car-steps the safety filter replaced the plan).
-// Written atomically.
+// Written atomically (util/files.hpp write_file_replacing: a symbolic link
+// of either name is refused).
 void write_sweep_csv(const std::string& path, const Scenario& s, const std::vector<SweepRow>& rows);
 
 // A printed table and the outcome counts (how often each booth assignment,

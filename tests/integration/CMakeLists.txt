@@ -77,6 +77,9 @@ og_process_test(fault_agent_pause fault_agent_pause.sh 47)
 set_tests_properties(fault_agent_pause PROPERTIES RUN_SERIAL TRUE)
 # the disk fills while recording: ABORTED, and what was recorded stays valid
 og_process_test(record_disk_full record_disk_full.sh 48)
+# record names in --out that are links: refused, their targets untouched;
+# --out itself a link to a folder works
+og_process_test(record_symlinks record_symlinks.sh 80)
 # two worlds on one domain: one leaves at once, the agents follow the other
 og_process_test(two_worlds two_worlds.sh 49)
 # SIGTERM with samples in flight (the world under valgrind's memcheck)

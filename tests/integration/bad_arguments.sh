@@ -29,3 +29,14 @@ expect_fail "clock" "$WORLD" --scenario "$SCEN/e1_homogeneous.yaml" --clock some
 expect_fail "time-scale" "$WORLD" --scenario "$SCEN/e1_homogeneous.yaml" --time-scale -1
 expect_fail "domain" "$WORLD" --scenario "$SCEN/e1_homogeneous.yaml" --domain 999
 expect_fail "vehicle" "$EXTERNAL" --booth-y 0
+# a scenario file past the size cap (1 MiB) is refused by its size, before
+# it is parsed: E1 with a comment that makes it one byte too long
+e1="$SCEN/e1_homogeneous.yaml"
+{ cat "$e1"; printf '# '; head -c $((1048576 - $(wc -c <"$e1") - 2)) /dev/zero | tr '\0' x; echo; } \
+  >"$WORK/big.yaml"
+[ "$(wc -c <"$WORK/big.yaml")" -eq 1048577 ] || fail "test set-up: big.yaml is not 1 MiB + 1 byte"
+for prog in "$WORLD" "$AGENT --vehicle 1" "$SIM --out $WORK/o"; do
+  # shellcheck disable=SC2086
+  expect_fail "big.yaml' is 1048577 bytes (1.0 MiB), more than the 1048576 bytes (1.0 MiB) a scenario file may hold" \
+    $prog --scenario "$WORK/big.yaml"
+done

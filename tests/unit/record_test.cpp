@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -368,6 +369,144 @@ TEST(Trajectory, UnwritablePathNamesThePath) {
     FAIL() << "no exception";
   } catch (const std::runtime_error& e) {
     EXPECT_THAT(e.what(), HasSubstr(bad));
+  }
+}
+
+// The bytes and modification time of a file, to show a run left it alone.
+struct Untouched {
+  std::string bytes;
+  fs::file_time_type mtime;
+  explicit Untouched(const fs::path& p) : mtime(fs::last_write_time(p)) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    bytes = s.str();
+  }
+  bool operator==(const Untouched& o) const { return bytes == o.bytes && mtime == o.mtime; }
+};
+
+// A record name that is a symbolic link (planted in --out) is refused,
+// naming the path, by every writer of the record; the link's target keeps
+// its bytes and its modification time.
+TEST(RecordFiles, EveryWriterRefusesASymlinkedNameAndLeavesItsTarget) {
+  const Scenario s = two_cars();
+  const fs::path dir = test_dir("symlinks");
+  const fs::path victim = dir / "victim";
+  std::ofstream(victim) << std::string(51716, 'v');
+  const Untouched before(victim);
+  auto link = [&](const std::string& name) {
+    fs::create_symlink(victim, dir / name);
+    return (dir / name).string();
+  };
+  const std::string traj = link("trajectory.csv");
+  try {
+    TrajectoryWriter w(traj, s);
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'" + traj + "' is a symbolic link"));
+  }
+  const std::string summary = link("summary.json");
+  try {
+    write_summary_json(summary, summarize(s, crossing_record(s)));
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'" + summary + "' is a symbolic link"));
+  }
+  const std::string png = link("episode.png");
+  std::string error;
+  EXPECT_FALSE(plot_episode(png, s, crossing_record(s), &error));
+  EXPECT_THAT(error, HasSubstr("'" + png + "' is a symbolic link"));
+  EXPECT_TRUE(Untouched(victim) == before);
+  for (const std::string& name : {traj, summary, png}) EXPECT_TRUE(fs::is_symlink(name));
+}
+
+// Before a run, every record name is looked at: each one a link is refused
+// (naming it) with nothing written; the folder itself may be a link.
+TEST(RecordFiles, PrepareRecordDirRefusesEachSymlinkedNameAndAcceptsALinkedFolder) {
+  const fs::path dir = test_dir("prepare");
+  const fs::path victim = dir / "victim";
+  std::ofstream(victim) << "keep\n";
+  const Untouched before(victim);
+  for (const std::string& name : record_file_names()) {
+    const fs::path out = dir / ("out-" + name);
+    fs::create_directories(out);
+    fs::create_symlink(victim, out / name);
+    try {
+      prepare_record_dir(out.string());
+      ADD_FAILURE() << name << ": no exception";
+    } catch (const std::runtime_error& e) {
+      EXPECT_THAT(e.what(), HasSubstr((out / name).string() + "' is a symbolic link")) << name;
+    }
+  }
+  EXPECT_TRUE(Untouched(victim) == before);
+  // a linked folder, and a folder not there yet
+  fs::create_directories(dir / "real");
+  fs::create_directory_symlink(dir / "real", dir / "linked");
+  EXPECT_NO_THROW(prepare_record_dir((dir / "linked").string()));
+  EXPECT_NO_THROW(prepare_record_dir((dir / "new" / "deeper").string()));
+  EXPECT_TRUE(fs::is_directory(dir / "new" / "deeper"));
+  EXPECT_TRUE(fs::is_empty(dir / "real"));  // the write check leaves nothing behind
+}
+
+// A record name that is a hard link to another file (a regular file, so an
+// earlier run's record as far as the name goes) is replaced: the other
+// file is not truncated or written.
+TEST(RecordFiles, AnEarlierFileIsReplacedNotWrittenInto) {
+  const Scenario s = two_cars();
+  const fs::path dir = test_dir("hardlink");
+  const fs::path victim = dir / "victim";
+  std::ofstream(victim) << std::string(51716, 'v');
+  const Untouched before(victim);
+  fs::create_hard_link(victim, dir / "trajectory.csv");
+  fs::create_hard_link(victim, dir / "summary.json");
+  {
+    TrajectoryWriter w((dir / "trajectory.csv").string(), s);
+    w.write(crossing_record(s).steps[0]);
+  }
+  write_summary_json((dir / "summary.json").string(), summarize(s, crossing_record(s)));
+  EXPECT_TRUE(Untouched(victim) == before);
+  EXPECT_EQ(fs::hard_link_count(victim), 1u);
+  EXPECT_EQ(read_trajectory((dir / "trajectory.csv").string(), s).steps.size(), 1u);
+}
+
+// read_trajectory's bound: kMaxSteps rows of cells as long as the writer's
+// longest; a file one byte over it is refused before it is read.
+TEST(Trajectory, ReaderRefusesAFileLargerThanAnyWriterMakes) {
+  const Scenario s = two_cars();
+  const fs::path dir = test_dir("reader_bound");
+  // the writer's longest cells fit kMaxTrajectoryCellBytes
+  StepRecord r = crossing_record(s).steps[0];
+  r.step = kMaxSteps - 1;
+  r.t = -1.2345678901234567e-308;
+  for (auto& x : r.x) x.setConstant(-std::numeric_limits<double>::max());
+  for (auto& u : r.u) u.setConstant(-1.2345678901234567e-300);
+  for (auto& z : r.z) z.setConstant(-std::numeric_limits<double>::denorm_min());
+  r.lambda = {-1.2345678901234567e-308, -1.2345678901234567e-308};
+  r.poi = r.lambda;
+  r.safety = {255, 255};
+  {
+    TrajectoryWriter w((dir / "trajectory.csv").string(), s);
+    w.write(r);
+  }
+  std::ifstream in(dir / "trajectory.csv");
+  std::string header, row;
+  std::getline(in, header);
+  std::getline(in, row);
+  for (const std::string& cell : split(row))
+    EXPECT_LE(cell.size(), kMaxTrajectoryCellBytes) << cell;
+  const std::uintmax_t bound = max_trajectory_bytes(s);
+  EXPECT_GE(bound, header.size() + 1 + static_cast<std::uintmax_t>(kMaxSteps) * (row.size() + 1));
+  // one byte over: refused by its size (a sparse file, nothing read)
+  const fs::path big = dir / "big.csv";
+  std::ofstream(big) << header << '\n';
+  fs::resize_file(big, bound + 1);
+  try {
+    read_trajectory(big.string(), s);
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("trajectory '" + big.string() + "' is " +
+                                    std::to_string(bound + 1) + " bytes"));
+    EXPECT_THAT(e.what(), HasSubstr("more than the " + std::to_string(bound) + " bytes"));
   }
 }
 

@@ -4,6 +4,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 
@@ -23,6 +25,16 @@ using ::testing::HasSubstr;
 std::string load_error(const std::string& yaml, const std::string& origin = "test.yaml") {
   try {
     load_scenario_string(yaml, origin);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// The same for a file.
+std::string load_error_of_file(const std::string& path) {
+  try {
+    load_scenario_file(path);
   } catch (const ScenarioError& e) {
     return e.what();
   }
@@ -206,6 +218,52 @@ TEST(ScenarioFiles, MissingFileIsAnError) {
     EXPECT_THAT(e.what(), HasSubstr("no_such_scenario.yaml"));
     EXPECT_THAT(e.what(), HasSubstr("cannot open"));
   }
+}
+
+// The size cap: a file one byte past kMaxScenarioBytes is refused by its
+// size, naming the file, its size and the bound, before a byte of it is
+// parsed (a sparse file of 100 GiB is refused as it is: reading it would
+// take minutes and parsing it all the memory there is); one of exactly the
+// bound, a shipped scenario and a long comment, loads.
+TEST(ScenarioFiles, AFileOverTheSizeCapIsRefusedBeforeParsing) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(::testing::TempDir()) / "og_scenario_cap";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ifstream in(scenario_path("e1_homogeneous.yaml"), std::ios::binary);
+  std::ostringstream e1;
+  e1 << in.rdbuf();
+  const std::string text = e1.str();
+  ASSERT_LT(text.size() + 3, kMaxScenarioBytes);
+  // exactly the bound: the scenario and a comment filling it
+  const fs::path under = dir / "under.yaml";
+  std::ofstream(under, std::ios::binary)
+      << text << "# " << std::string(kMaxScenarioBytes - text.size() - 3, 'x') << '\n';
+  ASSERT_EQ(fs::file_size(under), kMaxScenarioBytes);
+  EXPECT_EQ(scenario_digest(load_scenario_file(under.string())),
+            scenario_digest(load_shipped("e1_homogeneous.yaml")));
+  // one byte more
+  const fs::path over = dir / "over.yaml";
+  std::ofstream(over, std::ios::binary)
+      << text << "# " << std::string(kMaxScenarioBytes - text.size() - 2, 'x') << '\n';
+  ASSERT_EQ(fs::file_size(over), kMaxScenarioBytes + 1);
+  try {
+    load_scenario_file(over.string());
+    FAIL() << "no exception";
+  } catch (const ScenarioError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("scenario '" + over.string() +
+                                    "' is 1048577 bytes (1.0 MiB), "
+                                    "more than the 1048576 bytes (1.0 MiB) a scenario file "
+                                    "may hold"));
+  }
+  const fs::path huge = dir / "huge.yaml";
+  std::ofstream(huge, std::ios::binary) << text;
+  fs::resize_file(huge, std::uintmax_t{100} << 30);  // sparse
+  EXPECT_THAT(load_error_of_file(huge.string()), HasSubstr("is 107374182400 bytes"));
+  // and the same bound on a text handed to the loader
+  EXPECT_THAT(load_error(text + "# " + std::string(kMaxScenarioBytes, 'x')),
+              HasSubstr("more than the 1048576 bytes (1.0 MiB) a scenario may hold"));
+  fs::remove_all(dir);
 }
 
 // ---------------------------------------------------------------------------

@@ -10,7 +10,6 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <spdlog/spdlog.h>
@@ -39,13 +38,16 @@ bool parse_listen(const std::string& s, std::string& addr, int& port) {
   return port <= 65535;
 }
 
-// The episode's counters from the summary.json beside a record, if there is one.
+// The episode's counters from the summary.json beside a record, if there is
+// one. Throws og::FileError when it holds more than og::kMaxSummaryBytes.
 og::bridge::EpisodeCounters summary_counters(const fs::path& csv, bool& partial) {
   og::bridge::EpisodeCounters c;
   partial = false;
-  std::ifstream in(csv.parent_path() / "summary.json");
-  if (!in) return c;
-  const auto j = nlohmann::json::parse(in, nullptr, false);
+  const fs::path file = csv.parent_path() / "summary.json";
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return c;
+  const std::string text = og::read_file_bounded(file.string(), og::kMaxSummaryBytes, "summary");
+  const auto j = nlohmann::json::parse(text, nullptr, false);
   if (!j.is_object()) return c;
   auto get = [&](const char* k, long long& out) {
     if (j.contains(k) && j[k].is_number()) out = j[k].get<long long>();
@@ -129,7 +131,12 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "og_bridge: --replay: '%s' records no step\n", replay.c_str());
       return 2;
     }
-    counters = summary_counters(replay, partial);
+    try {
+      counters = summary_counters(replay, partial);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "og_bridge: --replay: %s\n", e.what());
+      return 2;
+    }
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
