@@ -8,6 +8,7 @@
 
 #include "agents/ginod_agent.hpp"
 #include "dds/cli.hpp"
+#include "util/cli_bounds.hpp"
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -20,13 +21,16 @@ int main(int argc, char** argv) {
   int vehicle = 0;
   og::agent::AgentOptions opt;
   og::dds::DdsOptions dds;
-  app.add_option("--scenario", scenario_path, "scenario YAML file (the world's)")->required();
+  app.add_option("--scenario", scenario_path, "scenario YAML file (the world's)")
+      ->required()
+      ->check(og::cli::path());
   app.add_option("--vehicle", vehicle, "vehicle to drive, 1-based in scenario order")
       ->required()
       ->check(CLI::PositiveNumber);
   app.add_option("--policy", policy, "L0 or L1 (default: the scenario's)")
       ->check(CLI::IsMember({"L0", "L1"}));
-  app.add_option("--agent-id", opt.agent_id, "name (default: car<K>-<host>-<pid>)");
+  app.add_option("--agent-id", opt.agent_id, "name (default: car<K>-<host>-<pid>)")
+      ->check(og::cli::identifier(og::kMaxIdChars));
   app.add_option("--opinion-timeout", opt.opinion_timeout_s,
                  "lockstep: seconds to wait for the other agents' opinions")
       ->check(CLI::PositiveNumber);

@@ -72,6 +72,10 @@ bool parse(int argc, char** argv, Args& a) {
     std::fprintf(stderr, "og_external_driver: --vehicle K (1-based) is required\n");
     return false;
   }
+  if (a.digest.size() > 32) {  // the IDL's string<32>: a longer one would go out cut
+    std::fprintf(stderr, "og_external_driver: --digest: at most 32 characters\n");
+    return false;
+  }
   return true;
 }
 

@@ -89,7 +89,14 @@ void GinodAgent::poll_announcements() {
     std::vector<dds::fdds::InstanceHandle_t> gone;
     const auto anns = dds::take_all<og_msgs::AgentAnnouncement>(d.announce_r[v], infos, gone);
     for (std::size_t i = 0; i < anns.size(); ++i) {
-      core_.on_announcement(dds::str(anns[i].agent_id()), v, dds::key_of(infos[i].instance_handle),
+      // its own fields (episode/messages.hpp), as the world checks them
+      const AnnouncementMsg a = dds::from_msg(anns[i]);
+      if (const std::string why = announcement_problem(a); !why.empty()) {
+        core_.reject(AgentCore::Rejected::Announcement,
+                     fmt::format("an announcement in vehicle {}'s partition: {}", v + 1, why));
+        continue;
+      }
+      core_.on_announcement(a.agent_id, v, dds::key_of(infos[i].instance_handle),
                             dds::key_of(infos[i].publication_handle));
     }
     for (const auto& h : gone) core_.on_announcement_gone(dds::key_of(h));

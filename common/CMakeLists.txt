@@ -61,10 +61,10 @@ target_compile_definitions(og_record PRIVATE OG_GNUPLOT="${GNUPLOT_EXECUTABLE}")
 
 # episode/: from a scenario to the planning objects and the initial state;
 # the transport-free episode core (physics, fallbacks, record) and the
-# opinion book a distributed agent keeps, and the agent's protocol without
-# transport (the agent core)
+# opinion book a distributed agent keeps, the agent's protocol without
+# transport (the agent core), and the protocol's samples with their checks
 add_library(og_episode episode/problem.cpp episode/stepper.cpp episode/opinion_book.cpp
-  episode/shared_solving.cpp episode/agent_core.cpp)
+  episode/shared_solving.cpp episode/agent_core.cpp episode/messages.cpp)
 og_headers(og_episode PUBLIC episode)
 target_link_libraries(og_episode PUBLIC og_planning og_record og_scenario PRIVATE fmt::fmt)
 

@@ -1,6 +1,6 @@
 #include "world/referee.hpp"
 
-#include "planning/safety_filter.hpp"
+#include "util/text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -118,8 +118,13 @@ void Referee::on_announcement(const AnnouncementMsg& a, int from, const Endpoint
   const std::string& id = a.agent_id;
   const int n = s_.num_vehicles();
   if (a.idl_version != contract_version_) {
-    return reject("agent '" + id + "' speaks IDL version " + std::to_string(a.idl_version) +
+    return reject("agent " + shown(id) + " speaks IDL version " + std::to_string(a.idl_version) +
                   ", the world " + std::to_string(contract_version_));
+  }
+  // its own fields (episode/messages.hpp), before anything of it is used
+  if (const std::string why = announcement_problem(a); !why.empty()) {
+    return reject("announcement " + shown(id) + " in vehicle " + std::to_string(from + 1) +
+                  "'s partition: " + why);
   }
   if (a.vehicle < 1 || a.vehicle > n) {
     return reject("agent '" + id + "' claims vehicle " + std::to_string(a.vehicle) +
@@ -135,7 +140,7 @@ void Referee::on_announcement(const AnnouncementMsg& a, int from, const Endpoint
                   std::to_string(from + 1) + "'s partition");
   }
   // only a GiNOD agent solves subgames for the others
-  Agent ag{id,   v,        a.ginod, a.publishes_opinion, a.ginod && a.solves_subgames,
+  Agent ag{id,   v,        a.ginod(), a.publishes_opinion, a.ginod() && a.solves_subgames,
            true, instance, writer};
   if (const auto it = agents_.find(id);
       it != agents_.end() && it->second.alive && !same_participant(it->second.writer, writer)) {
@@ -156,7 +161,7 @@ void Referee::on_announcement(const AnnouncementMsg& a, int from, const Endpoint
   }
   if (!agents_.count(id) || !agents_[id].alive) {
     spdlog::info("vehicle {}: agent '{}' joined ({}, {}){}", v + 1, id,
-                 a.ginod ? "ginod" : "external",
+                 a.ginod() ? "ginod" : "external",
                  a.publishes_opinion ? "publishes its opinion" : "opinion modelled by others",
                  step_ > 0 ? fmt::format(" at step {}", step_) : "");
   }
@@ -169,7 +174,7 @@ void Referee::on_announcement(const AnnouncementMsg& a, int from, const Endpoint
 void Referee::on_control(const ControlMsg& c, int from, const EndpointKey& writer) {
   const std::string& id = c.agent_id;
   const auto it = agents_.find(id);
-  if (it == agents_.end()) return reject("control from unknown agent id '" + id + "'");
+  if (it == agents_.end()) return reject("control from unknown agent id " + shown(id));
   const Agent& ag = it->second;
   if (!same_participant(writer, ag.writer)) {
     return reject("control signed '" + id + "' from a participant that did not announce it");
@@ -186,18 +191,11 @@ void Referee::on_control(const ControlMsg& c, int from, const EndpointKey& write
     return reject("agent '" + id + "' sent a control for vehicle " + std::to_string(c.vehicle) +
                   " but drives vehicle " + std::to_string(ag.vehicle + 1));
   }
+  // its own fields (episode/messages.hpp: finite, a known safety_action)
+  if (const std::string why = control_problem(c); !why.empty()) {
+    return reject("control from agent '" + id + "': " + why);
+  }
   const VehControl u(c.accel, c.steer);
-  if (!u.allFinite()) {
-    return reject("control from agent '" + id + "' is not finite (a=" + std::to_string(c.accel) +
-                  ", delta=" + std::to_string(c.steer) + ")");
-  }
-  if (c.safety_action != kSafetyNotReported &&
-      (c.safety_action < 0 || c.safety_action >= kSafetyActions)) {
-    return reject("control from agent '" + id + "' has safety_action " +
-                  std::to_string(c.safety_action) + ", not a known code (0-" +
-                  std::to_string(kSafetyActions - 1) + ", or " +
-                  std::to_string(kSafetyNotReported) + " for none)");
-  }
   // Outside the control box: by rounding (up to 1e-6) it is clamped and
   // counted; by more it is rejected, so the step keeps the agent's own
   // control or falls back, and a bad sample never drives a vehicle.
@@ -250,7 +248,7 @@ void Referee::on_opinion(const OpinionMsg& o, int from, const EndpointKey& write
     if (in_partition < kAgentsPerVehicle) early_.push_back(Early{o, from, writer});
     return;
   }
-  if (it == agents_.end()) return reject("opinion from unknown agent id '" + id + "'");
+  if (it == agents_.end()) return reject("opinion from unknown agent id " + shown(id));
   if (!same_participant(writer, it->second.writer)) {
     return reject("opinion signed '" + id + "' from a participant that did not announce it");
   }
@@ -268,29 +266,18 @@ void Referee::on_opinion(const OpinionMsg& o, int from, const EndpointKey& write
     return reject("agent '" + id + "' published an own opinion for vehicle " +
                   std::to_string(v + 1) + " it does not drive");
   }
+  // its own fields (episode/messages.hpp: one entry per option, every
+  // number finite and within its bound; the agents check the same)
   const int m = layout_.num_options(v);
-  if (static_cast<int>(o.z.size()) != m) {
-    return reject("opinion from agent '" + id + "' has " + std::to_string(o.z.size()) +
-                  " entries, vehicle " + std::to_string(v + 1) + " has " + std::to_string(m) +
-                  " options");
+  if (const std::string why = opinion_problem(o, m); !why.empty()) {
+    return reject("opinion from agent '" + id + "' about vehicle " + std::to_string(v + 1) + ": " +
+                  why);
   }
   StoredOpinion smp;
   smp.sample.z = Eigen::Map<const Eigen::VectorXd>(o.z.data(), m);
   smp.sample.lambda = o.lambda;
   smp.sample.poi = o.poi;
   smp.modelled = o.modelled;
-  if (!smp.sample.z.allFinite() || !std::isfinite(smp.sample.lambda) ||
-      !std::isfinite(smp.sample.poi)) {
-    return reject("opinion from agent '" + id + "' holds a non-finite number");
-  }
-  if (smp.sample.z.cwiseAbs().maxCoeff() > kMaxOpinionMagnitude ||
-      std::abs(smp.sample.lambda) > kMaxAttentionMagnitude ||
-      std::abs(smp.sample.poi) > kMaxPoiMagnitude) {
-    return reject("opinion from agent '" + id +
-                  "' out of range (|z| <= " + std::to_string(kMaxOpinionMagnitude) +
-                  ", |lambda| <= " + std::to_string(kMaxAttentionMagnitude) +
-                  ", |PoI| <= " + std::to_string(kMaxPoiMagnitude) + ")");
-  }
   // only the steps the protocol can ask for: k and k + 1
   if (o.step < step_) {
     if (!lockstep_) return;  // real time: late, and of no use any more

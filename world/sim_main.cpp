@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "sim/sweep.hpp"
+#include "util/cli_bounds.hpp"
 
 namespace fs = std::filesystem;
 
@@ -22,11 +23,12 @@ int main(int argc, char** argv) {
   std::optional<std::uint64_t> seed;
   std::optional<double> sigma;
   bool quiet = false, reference = false, neutral = false;
-  app.add_option("--scenario", scenario_path, "scenario YAML file");
+  app.add_option("--scenario", scenario_path, "scenario YAML file")->check(og::cli::path());
   app.add_flag("--scenario-reference", reference,
                "print every key of a scenario file with its default and bound, and exit");
   app.add_option("--out", out_dir,
-                 "output directory (created if missing; may be a symbolic link to one)");
+                 "output directory (created if missing; may be a symbolic link to one)")
+      ->check(og::cli::path());
   app.add_option("--steps", steps, "number of steps (default: the scenario's; 200 in a sweep)")
       ->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "symmetry-breaking seed (overrides the scenario)");

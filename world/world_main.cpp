@@ -10,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include "dds/cli.hpp"
+#include "util/cli_bounds.hpp"
 #include "util/files.hpp"
 #include "world/world_node.hpp"
 
@@ -24,12 +25,15 @@ int main(int argc, char** argv) {
   og::world::WorldOptions opt;
   og::dds::DdsOptions dds;
   bool print_vehicles = false;
-  app.add_option("--scenario", scenario_path, "scenario YAML file")->required();
+  app.add_option("--scenario", scenario_path, "scenario YAML file")
+      ->required()
+      ->check(og::cli::path());
   std::string out_dir = "out";
   int episodes = 1;
   double duration_s = 0.0;
   app.add_option("--out", out_dir,
-                 "output directory for the episode record (may be a symbolic link to one)");
+                 "output directory for the episode record (may be a symbolic link to one)")
+      ->check(og::cli::path());
   app.add_option("--episodes", episodes,
                  "episodes to run back to back (records in OUT/episode-NNNN when > 1)")
       ->check(CLI::PositiveNumber);
@@ -45,7 +49,8 @@ int main(int argc, char** argv) {
   app.add_option("--step-timeout", opt.step_timeout_s,
                  "lockstep: seconds to wait for a step's samples before falling back")
       ->check(CLI::PositiveNumber);
-  app.add_option("--world-id", opt.world_id, "name of this world (default: world-<host>-<pid>)");
+  app.add_option("--world-id", opt.world_id, "name of this world (default: world-<host>-<pid>)")
+      ->check(og::cli::identifier(og::kMaxIdChars));
   app.add_flag("--print-vehicles", print_vehicles,
                "print one line per vehicle (index, name, policy) and exit");
   og::dds::add_dds_options(app, dds);

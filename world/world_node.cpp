@@ -5,12 +5,14 @@
 #include <cmath>
 #include <filesystem>
 #include <spdlog/spdlog.h>
+#include <stdexcept>
 #include <thread>
 #include <utility>
 
 #include "dds/convert.hpp"
 #include "dds/participant.hpp"
 #include "util/stats.hpp"
+#include "util/text.hpp"
 
 namespace og::world {
 
@@ -46,6 +48,10 @@ WorldNode::WorldNode(const Scenario& s, const WorldOptions& o, dds::Participant&
       referee_(s, o.lockstep, og_msgs::CONTRACT_VERSION), episode_(s) {
   const int n = s_.num_vehicles();
   if (opt_.world_id.empty()) opt_.world_id = dds::process_id("world");
+  // what the state carries whole (a cut one would be another world's id)
+  if (const std::string why = id_problem("world id", opt_.world_id, kMaxIdChars); !why.empty()) {
+    throw std::invalid_argument(why);
+  }
   Dds& d = *dds_;
   d.p.size_for(s_.num_vehicles());
   d.state_w = d.p.make_writer(dds::TopicKind::State, dds::kWorldPartition, &d.state_n);
@@ -141,7 +147,7 @@ void WorldNode::publish(Status status, const std::string& reason) {
     }
   }
   m.status(kStatus[static_cast<int>(status)]);
-  m.status_reason(reason.size() < 128 ? reason : reason.substr(0, 124) + "...");
+  m.status_reason(printable(reason, kMaxReasonChars));  // what state_problem() accepts
   m.lockstep(opt_.lockstep);
   m.idl_version(og_msgs::CONTRACT_VERSION);
   dds_->state_w->write(&m);
@@ -278,6 +284,8 @@ int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
 std::string WorldNode::other_world(bool waiting) {
   if (!dds_->world_r) return "";
   for (const auto& m : dds::take_all<og_msgs::WorldState>(dds_->world_r)) {
+    // a state whose own fields are not well formed is no world's
+    if (!state_problem(dds::from_msg(m)).empty()) continue;
     std::string id = dds::str(m.world_id());  // not const: returned by move
     if (id == opt_.world_id) continue;
     if (m.status() == og_msgs::STATUS_ABORTED) continue;  // one that left

@@ -10,6 +10,12 @@
 
 namespace og::dds {
 
+// The plain samples carry the IDL's enum values as numbers (episode/messages.hpp).
+static_assert(og_msgs::AGENT_GINOD == kAgentGinod && og_msgs::AGENT_EXTERNAL == kAgentExternal);
+static_assert(og_msgs::POLICY_L0 == kPolicyL0 && og_msgs::POLICY_L1 == kPolicyL1 &&
+              og_msgs::POLICY_OTHER == kPolicyOther);
+static_assert(og_msgs::STATUS_WAITING == 0 && og_msgs::STATUS_ABORTED == 3);
+
 og_msgs::PolicyKind to_msg(Policy p) {
   return p == Policy::L1 ? og_msgs::POLICY_L1 : og_msgs::POLICY_L0;
 }
@@ -50,9 +56,12 @@ AnnouncementMsg from_msg(const og_msgs::AgentAnnouncement& a) {
   AnnouncementMsg m;
   m.agent_id = str(a.agent_id());
   m.vehicle = static_cast<int>(std::min<uint32_t>(a.vehicle(), 1u << 30));
-  m.ginod = a.kind() == og_msgs::AGENT_GINOD;
+  // the wire's values, whatever they are: announcement_problem() names an unknown one
+  m.kind = static_cast<long long>(static_cast<std::uint32_t>(a.kind()));
+  m.policy = static_cast<long long>(static_cast<std::uint32_t>(a.policy()));
   m.publishes_opinion = a.publishes_opinion();
   m.scenario_digest = str(a.scenario_digest());
+  m.software_version = str(a.software_version());
   m.idl_version = a.idl_version();
   m.solves_subgames = a.solves_subgames();
   return m;
@@ -119,6 +128,7 @@ StateMsg from_msg(const og_msgs::WorldState& w) {
     case og_msgs::STATUS_ABORTED: m.status = EpisodeStatus::Aborted; break;
     default: m.status = EpisodeStatus::Unknown; break;
   }
+  m.status_code = static_cast<long long>(static_cast<std::uint32_t>(w.status()));
   m.status_reason = str(w.status_reason());
   m.lockstep = w.lockstep();
   return m;
@@ -203,9 +213,12 @@ og_msgs::SubgameSolution to_msg(const SolutionMsg& s) {
 }
 
 std::string process_id(const std::string& role) {
-  char host[64] = {0};
+  char host[256] = {0};
   gethostname(host, sizeof host - 1);
-  return role + "-" + host + "-" + std::to_string(getpid());
+  const std::string pid = std::to_string(getpid());
+  // an id the IDL's string<64> holds whole: the host name is cut to fit
+  const std::size_t room = kMaxIdChars - std::min(kMaxIdChars, role.size() + pid.size() + 2);
+  return role + "-" + std::string(host).substr(0, room) + "-" + pid;
 }
 
 unsigned long long new_episode_id() {

@@ -62,6 +62,11 @@ AgentOutbox AgentCore::take_outbox() {
 
 AgentCore::Verdict AgentCore::on_state(const StateMsg& st) {
   const auto now = now_();
+  // its own fields (episode/messages.hpp), before its world id is looked at
+  if (const std::string why = state_problem(st); !why.empty()) {
+    reject(Rejected::State, "a world state: " + why);
+    return {};
+  }
   if (world_id_.empty()) {
     world_id_ = st.world_id;
     note(Level::Info, fmt::format("following world '{}'", world_id_));
@@ -239,26 +244,19 @@ void AgentCore::on_opinion(const OpinionMsg& m, int from, const EndpointKey& wri
         Rejected::Opinion,
         fmt::format("an opinion for vehicle {} in vehicle {}'s partition", v + 1, from + 1));
   }
+  // its own fields (episode/messages.hpp), the world's check: one entry per
+  // option, every number finite and within its bound
+  const int mv = layout_.num_options(v);
+  if (const std::string why = opinion_problem(m, mv); !why.empty()) {
+    return reject(Rejected::Opinion, fmt::format("an opinion of vehicle {}: {}", v + 1, why));
+  }
   if (!speaks_for(v, owner_participant_[v], from, writer)) {
     return reject(Rejected::Opinion,
                   fmt::format("an opinion for vehicle {} not from its agent '{}' (from another "
                               "participant than the world registered, claiming '{}')",
                               v + 1, owner_[v], m.agent_id));
   }
-  const int mv = layout_.num_options(v);
-  if (static_cast<int>(m.z.size()) != mv) {
-    return reject(Rejected::Opinion,
-                  fmt::format("an opinion of vehicle {} with {} entries (expected {})", v + 1,
-                              m.z.size(), mv));
-  }
   const Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(m.z.data(), mv);
-  if (!z.allFinite() || !std::isfinite(m.lambda)) {
-    return reject(Rejected::Opinion, fmt::format("a non-finite opinion of vehicle {}", v + 1));
-  }
-  if (z.cwiseAbs().maxCoeff() > kMaxOpinionMagnitude ||
-      std::abs(m.lambda) > kMaxAttentionMagnitude) {
-    return reject(Rejected::Opinion, fmt::format("an opinion of vehicle {} out of range", v + 1));
-  }
   book_.receive(v, static_cast<int>(m.step), z, m.lambda);
 }
 
@@ -323,6 +321,10 @@ void AgentCore::on_solution(const SolutionMsg& m, int from, const EndpointKey& w
     return reject(Rejected::Solution,
                   fmt::format("a subgame solution for vehicle {} in vehicle {}'s partition",
                               m.vehicle, from + 1));
+  }
+  if (const std::string why = solution_problem(m); !why.empty()) {
+    return reject(Rejected::Solution,
+                  fmt::format("a subgame solution in vehicle {}'s partition: {}", from + 1, why));
   }
   if (!speaks_for(from, owner_participant_[from], from, writer)) {
     return reject(Rejected::Solution,

@@ -139,7 +139,7 @@ class AgentCore {
   void on_opinion(const OpinionMsg& m, int from, const EndpointKey& writer);
   void on_solution(const SolutionMsg& m, int from, const EndpointKey& writer);
   // A sample the adaptor refused before it could be converted (e.g. another IDL version).
-  enum class Rejected { Announcement, Opinion, Solution };
+  enum class Rejected { Announcement, Opinion, Solution, State };
   void reject(Rejected kind, const std::string& why);
 
   AgentOutbox take_outbox();
@@ -217,7 +217,7 @@ class AgentCore {
   std::vector<Early> early_;  // per subgame: solutions for the next step
 
   long long rejected_ = 0;
-  std::array<LogLimit, 3> log_limits_;  // per Rejected kind
+  std::array<LogLimit, 4> log_limits_;  // per Rejected kind
   LogLimit takeover_log_;
   SharingCounts counts_;
 };

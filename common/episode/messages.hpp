@@ -2,14 +2,40 @@
 // minus the transport): the world's referee and the agents work on these,
 // and common/dds/convert.hpp converts them from and to the DDS types. A new
 // transport needs only a new conversion.
+//
+// Each sample type has one check of its own fields (messages.cpp), the
+// *_problem functions below: "" when the sample is well formed, else the
+// reason, naming the field and its value. Every receiver runs it before it
+// looks at a sample (the world's referee, the agent core and its adaptor,
+// og_bridge); what depends on the scenario or the episode (the vehicle's
+// range, the control box, the step) each receiver checks after it.
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 namespace og {
+
+// The bounds of the IDL's strings and sequences. A longer string would be
+// cut by the transport, so the programs refuse a longer one where they take
+// it (a command line, util/cli_bounds.hpp) rather than send it cut.
+inline constexpr std::size_t kMaxIdChars = 64;         // agent_id, world_id: string<64>
+inline constexpr std::size_t kMaxDigestChars = 32;     // scenario_digest: string<32>
+inline constexpr std::size_t kMaxVersionChars = 32;    // software_version: string<32>
+inline constexpr std::size_t kMaxReasonChars = 128;    // status_reason: string<128>
+inline constexpr std::size_t kMaxSlots = 64;           // WorldState.vehicles, .slots
+inline constexpr std::size_t kMaxOpinionEntries = 16;  // z, own_z: sequence<double, 16>
+
+// The IDL's enum values, as the plain samples carry them (the wire's value,
+// so that an unknown one can be named when it is refused).
+inline constexpr int kAgentGinod = 0;     // AGENT_GINOD
+inline constexpr int kAgentExternal = 1;  // AGENT_EXTERNAL
+inline constexpr int kPolicyL0 = 0;       // POLICY_L0
+inline constexpr int kPolicyL1 = 1;       // POLICY_L1
+inline constexpr int kPolicyOther = 2;    // POLICY_OTHER
 
 // An opaque, transport-given identity of an endpoint or instance (for DDS the
 // 16 bytes of an instance or publication handle): who sent a sample, as the
@@ -38,13 +64,20 @@ inline constexpr int kAgentsPerVehicle = 4;
 
 struct AnnouncementMsg {
   std::string agent_id;
-  int vehicle = 0;  // 1-based, as on the wire
-  bool ginod = false;
+  int vehicle = 0;               // 1-based, as on the wire
+  long long kind = kAgentGinod;  // AgentKind as on the wire
+  long long policy = kPolicyL0;  // PolicyKind as on the wire
   bool publishes_opinion = false;
   std::string scenario_digest;
+  std::string software_version;
   unsigned idl_version = 0;
   bool solves_subgames = false;  // takes a share of the subgames (GiNOD agents only)
+  bool ginod() const { return kind == kAgentGinod; }
 };
+
+// agent_id an identifier, kind and policy known values, scenario_digest and
+// software_version within their bounds.
+std::string announcement_problem(const AnnouncementMsg& a);
 
 // The world's state of one step as an agent reads it (og/state): the ground
 // truth x_k, the episode's status, and per vehicle who drives it and the
@@ -75,9 +108,16 @@ struct StateMsg {
   std::vector<double> x;  // x_k: px, py, phi, v of every vehicle in scenario order
   std::vector<SlotMsg> slots;
   EpisodeStatus status = EpisodeStatus::Unknown;
+  long long status_code = -1;  // EpisodeStatus as on the wire (-1: not from a wire)
   std::string status_reason;
   bool lockstep = true;
 };
+
+// world_id an identifier, a known status (not Unknown), scenario_digest and
+// status_reason within their bounds, at most kMaxSlots vehicles and slots,
+// each slot's agent_id empty or an identifier and its opinions within
+// kMaxOpinionEntries.
+std::string state_problem(const StateMsg& st);
 
 // VehicleControl.safety_action of an agent with no safety filter, or one
 // that does not say (the record shows it as -1)
@@ -97,6 +137,10 @@ struct ControlMsg {
   int safety_action = kSafetyNotReported;
 };
 
+// agent_id an identifier, accel and steer finite, safety_action a known code.
+// (The control box is the scenario's: the referee checks it.)
+std::string control_problem(const ControlMsg& c);
+
 // Magnitudes far beyond any the opinion dynamics produce (|z| stays below
 // about 20, |lambda| below about 100): a sample past them is refused, so it
 // reaches neither a planner nor the record.
@@ -114,6 +158,11 @@ struct OpinionMsg {
   double lambda = 0.0;
   double poi = 1.0;
 };
+
+// agent_id an identifier; z one entry per option of the vehicle (`options`,
+// the scenario's), and z, the attention and the PoI finite and within
+// kMaxOpinionMagnitude, kMaxAttentionMagnitude and kMaxPoiMagnitude.
+std::string opinion_problem(const OpinionMsg& o, int options);
 
 // A subgame's solution as one agent publishes it for the others (shared
 // subgame solving, episode/shared_solving.hpp): the nominal plan, the value
@@ -144,5 +193,10 @@ struct SolutionMsg {
   std::vector<double> Z0, Z1;        // per player a (4 n)^2 matrix, n * 16 n^2
   std::vector<double> zeta0, zeta1;  // per player a 4 n vector, 4 n^2
 };
+
+// agent_id an identifier, scenario_digest and error within their bounds.
+// (Its sizes and numbers are the game's: decode_solution checks them,
+// episode/shared_solving.hpp.)
+std::string solution_problem(const SolutionMsg& m);
 
 }  // namespace og

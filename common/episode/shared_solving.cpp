@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "util/text.hpp"
+
 namespace og {
 
 int solver_of(int subgame, const std::vector<int>& sharers) {
@@ -76,9 +78,8 @@ SolutionMsg encode_solution(const SubgameSolution& s, const OptionLayout& layout
   m.subgame = c;
   for (const int l : layout.combo(c)) m.options.push_back(l + 1);
   m.ok = s.ok;
-  m.error = s.error.size() <= static_cast<std::size_t>(kMaxSolutionError)
-                ? s.error
-                : s.error.substr(0, kMaxSolutionError - 3) + "...";
+  // one line, cut to the IDL's bound: what solution_problem() accepts
+  m.error = printable(s.error, static_cast<std::size_t>(kMaxSolutionError));
   m.iterations = s.iterations;
   m.horizon = static_cast<int>(s.us.size());
   if (!s.ok) return m;  // a failed solve: no plan (a receiver fails the same way)

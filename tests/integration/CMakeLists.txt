@@ -80,6 +80,8 @@ og_process_test(record_disk_full record_disk_full.sh 48)
 # record names in --out that are links: refused, their targets untouched;
 # --out itself a link to a folder works
 og_process_test(record_symlinks record_symlinks.sh 80)
+# announcements with an unknown kind or policy or a bad string take no vehicle
+og_process_test(bad_announcement bad_announcement.sh 81)
 # two worlds on one domain: one leaves at once, the agents follow the other
 og_process_test(two_worlds two_worlds.sh 49)
 # SIGTERM with samples in flight (the world under valgrind's memcheck)

@@ -29,6 +29,21 @@ expect_fail "clock" "$WORLD" --scenario "$SCEN/e1_homogeneous.yaml" --clock some
 expect_fail "time-scale" "$WORLD" --scenario "$SCEN/e1_homogeneous.yaml" --time-scale -1
 expect_fail "domain" "$WORLD" --scenario "$SCEN/e1_homogeneous.yaml" --domain 999
 expect_fail "vehicle" "$EXTERNAL" --booth-y 0
+# every command-line string is bounded at parse, the message naming the
+# option and the bound: a 65-character world id would go out cut to the
+# IDL's 64, and the world would take its own cut id for another world's
+id65=$(printf 'w%.0s' $(seq 65))
+expect_fail "--world-id: the value has 65 characters, more than 64" \
+  "$WORLD" --scenario "$SCEN/e1_homogeneous.yaml" --world-id "$id65"
+expect_fail "--agent-id: the value has 65 characters, more than 64" \
+  "$AGENT" --scenario "$SCEN/e1_homogeneous.yaml" --vehicle 1 --agent-id "$id65"
+expect_fail "--agent-id: the value 'car 1' holds a character other than printable ASCII" \
+  "$AGENT" --scenario "$SCEN/e1_homogeneous.yaml" --vehicle 1 --agent-id "car 1"
+long=$(printf 'd%.0s' $(seq 4097))
+expect_fail "--out: the value has 4097 characters, more than 4096" \
+  "$SIM" --scenario "$SCEN/e1_homogeneous.yaml" --out "$long"
+expect_fail "--identity: the value has 65 characters, more than 64" \
+  "$WORLD" --scenario "$SCEN/e1_homogeneous.yaml" --identity "$id65"
 # a scenario file past the size cap (1 MiB) is refused by its size, before
 # it is parsed: E1 with a comment that makes it one byte too long
 e1="$SCEN/e1_homogeneous.yaml"

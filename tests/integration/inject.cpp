@@ -11,6 +11,14 @@
 //             scenario digest (vehicle 2)
 //   opinions: NaN, Inf, too many entries for the vehicle's options, and one
 //             longer than the IDL bound (the typed writer must refuse it)
+//
+//   og_inject --scenario FILE --domain N --bad-announcements K --report FILE.json
+//
+// instead announces, in vehicle K's partition while the world waits for
+// agents, one announcement per bad field (kind 99 with policy 77, policy 77,
+// an empty agent_id, one with a line break), each otherwise valid: none may
+// take vehicle K. (Four: a partition's announcement readers and writers
+// keep kAgentsPerVehicle instances.)
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
@@ -24,7 +32,53 @@
 
 namespace {
 using Clock = std::chrono::steady_clock;
+
+// --bad-announcements K: see the header.
+int announce_badly(const og::Scenario& s, const og::dds::DdsOptions& dds, int vehicle,
+                   const std::string& report) {
+  og::dds::Participant p(dds, "og_inject");
+  og::dds::Wakeup wake;
+  og::dds::Notifier state_n(wake);
+  auto* state_r = p.make_reader(og::dds::TopicKind::State, og::dds::kWorldPartition, &state_n);
+  auto* ann_w = p.make_writer(og::dds::TopicKind::Announce, og::dds::vehicle_partition(vehicle));
+  // the world is there and waiting (so it reads the announcements now)
+  bool waiting = false;
+  wake.wait_until(Clock::now() + std::chrono::seconds(60), [&] {
+    for (const auto& m : og::dds::take_all<og_msgs::WorldState>(state_r)) {
+      waiting = waiting || m.status() == og_msgs::STATUS_WAITING;
+    }
+    return waiting;
+  });
+  if (!waiting) {
+    std::fprintf(stderr, "og_inject: no waiting world\n");
+    return 1;
+  }
+  int sent = 0;
+  auto announce = [&](const std::string& id, uint32_t kind, uint32_t policy,
+                      const std::string& version) {
+    og_msgs::AgentAnnouncement a;
+    a.agent_id(id);
+    a.vehicle(static_cast<uint32_t>(vehicle));
+    a.kind(static_cast<og_msgs::AgentKind>(kind));
+    a.policy(static_cast<og_msgs::PolicyKind>(policy));
+    a.scenario_digest(og::scenario_digest(s));
+    a.software_version(version);
+    a.publishes_opinion(false);
+    a.idl_version(og_msgs::CONTRACT_VERSION);
+    if (ann_w->write(&a)) ++sent;
+  };
+  const uint32_t ext = og_msgs::AGENT_EXTERNAL, other = og_msgs::POLICY_OTHER;
+  announce("intruder-kind", 99, 77, "og_inject");
+  announce("intruder-policy", ext, 77, "og_inject");
+  announce("", ext, other, "og_inject");
+  announce("intruder\nvehicle 1: agent 'x' joined", ext, other, "og_inject");
+  // the world's reader has them (transient local, reliable) before we go
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  std::ofstream(report) << nlohmann::json{{"sent", sent}}.dump(2) << '\n';
+  std::printf("og_inject: %d bad announcements for vehicle %d\n", sent, vehicle);
+  return 0;
 }
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"opinion-game bad-input injector (tests only)"};
@@ -35,8 +89,12 @@ int main(int argc, char** argv) {
   app.add_option("--at-step", at_step);
   app.add_option("--report", report);
   app.add_option("--domain", dds.domain);
+  int bad_announcements = 0;
+  app.add_option("--bad-announcements", bad_announcements,
+                 "announce vehicle K with one bad field each, while the world waits");
   CLI11_PARSE(app, argc, argv);
   const og::Scenario s = og::load_scenario_file(scenario_path);
+  if (bad_announcements > 0) return announce_badly(s, dds, bad_announcements, report);
 
   namespace fdds = og::dds::fdds;
   og::dds::Participant p(dds, "og_inject");

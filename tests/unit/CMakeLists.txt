@@ -40,6 +40,10 @@ target_link_libraries(test_dds_qos PRIVATE og_dds)
 og_unit_test(test_episode episode_test.cpp)
 target_link_libraries(test_episode PRIVATE og_sim_core)
 
+# episode/messages: each sample type's check of its own fields
+og_unit_test(test_messages messages_test.cpp)
+target_link_libraries(test_messages PRIVATE og_episode)
+
 # world/referee: the world's refereeing without a transport
 og_unit_test(test_referee referee_test.cpp)
 target_link_libraries(test_referee PRIVATE og_referee)

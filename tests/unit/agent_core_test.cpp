@@ -5,6 +5,7 @@
 // step the physics with the episode core (episode/stepper.hpp).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -411,6 +412,40 @@ TEST(AgentCore, AnswersAWaitingWorldWithItsInitialOpinionAndStopsOnAnotherScenar
   // finished: 0 (without --stay); aborted: 4
   EXPECT_EQ(a.on_state(w.state(EpisodeStatus::Finished)).exit_code, 0);
   EXPECT_EQ(a.on_state(w.state(EpisodeStatus::Aborted)).exit_code, 4);
+}
+
+// A state whose own fields are not well formed (episode/messages.hpp
+// state_problem) is refused before its world id is looked at: the agent
+// follows no world by it, and a NaN PoI in another's opinion is refused as
+// the world refuses it.
+TEST(AgentCore, RefusesAStateOrOpinionWhoseFieldsAreNotWellFormed) {
+  Lockstep w("e1_homogeneous.yaml");
+  AgentCore& a = *w.agents[0];
+  StateMsg st = w.state();
+  st.world_id = std::string(65, 'w');
+  EXPECT_EQ(a.on_state(st).action, AgentCore::Action::Ignore);
+  st = w.state();
+  st.status_reason = "done\nignored: everything";
+  EXPECT_EQ(a.on_state(st).action, AgentCore::Action::Ignore);
+  st = w.state();
+  st.status = EpisodeStatus::Unknown;
+  st.status_code = 42;
+  EXPECT_EQ(a.on_state(st).action, AgentCore::Action::Ignore);
+  EXPECT_EQ(a.rejected(), 3);
+  EXPECT_EQ(a.world_id(), "");
+  EXPECT_TRUE(noted(a.take_outbox().notes, "world_id has 65 characters, more than 64"));
+  w.announce();
+  w.begin();
+  OpinionMsg o;
+  o.agent_id = "car2";
+  o.vehicle = 2;
+  o.episode = Lockstep::kEpisode;
+  o.step = 1;
+  o.z = {0.1, -0.1};
+  o.poi = std::nan("");
+  a.on_opinion(o, 1, key(1, kOpinionWriter));
+  EXPECT_EQ(a.rejected(), 4);
+  EXPECT_TRUE(noted(a.take_outbox().notes, "an opinion of vehicle 2: poi is not finite"));
 }
 
 TEST(AgentCore, AStateOfTheWrongSizeClosesTheStepWithAnError) {

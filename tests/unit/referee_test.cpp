@@ -21,7 +21,15 @@ EndpointKey key(std::uint8_t participant, std::uint8_t entity = 1) {
 }
 
 AnnouncementMsg announcement(const Scenario& s, const std::string& id, int vehicle) {
-  return AnnouncementMsg{id, vehicle, true, true, scenario_digest(s), 1};
+  AnnouncementMsg a;
+  a.agent_id = id;
+  a.vehicle = vehicle;
+  a.kind = kAgentGinod;
+  a.policy = kPolicyL0;
+  a.publishes_opinion = true;
+  a.scenario_digest = scenario_digest(s);
+  a.idl_version = 1;
+  return a;
 }
 
 ControlMsg control(const std::string& id, int vehicle, unsigned long long ep, int k, double a,
@@ -98,6 +106,36 @@ TEST(Referee, RejectsWhatIsNotTheOwnersOrNotThisStep) {
   EXPECT_FALSE(r.all_joined());
 }
 
+// An announcement whose own fields are not well formed (episode/messages.hpp
+// announcement_problem) takes no vehicle, however free the vehicle is.
+TEST(Referee, AnAnnouncementWithAnUnknownKindOrPolicyOrABadIdTakesNoVehicle) {
+  const Scenario s = load_shipped("e1_homogeneous.yaml");
+  Referee r(s, true, 1);
+  r.begin_episode(7);
+  AnnouncementMsg a = announcement(s, "intruder", 2);
+  a.kind = 99;
+  a.policy = 77;
+  r.on_announcement(a, 1, key(1), key(2));
+  a = announcement(s, "intruder-policy", 2);
+  a.policy = 77;
+  r.on_announcement(a, 1, key(3), key(4));
+  a = announcement(s, "", 2);
+  r.on_announcement(a, 1, key(5), key(6));
+  a = announcement(s, std::string(65, 'x'), 2);
+  r.on_announcement(a, 1, key(7), key(8));
+  a = announcement(s, "car2\nvehicle 1: agent 'x' joined", 2);
+  r.on_announcement(a, 1, key(9), key(10));
+  a = announcement(s, "intruder-version", 2);
+  a.software_version = "v\x1b]0;owned\x07";
+  r.on_announcement(a, 1, key(11), key(12));
+  EXPECT_EQ(r.counters().rejected_samples, 6);
+  EXPECT_EQ(r.slot(1).agent_id, "");
+  EXPECT_EQ(r.missing_vehicles(), (std::vector<int>{1, 2}));
+  // the same vehicle, well announced, is taken
+  r.on_announcement(announcement(s, "car2", 2), 1, key(13), key(14));
+  EXPECT_EQ(r.slot(1).agent_id, "car2");
+}
+
 // The state names the sharers of the subgames: GiNOD agents that announced
 // so, while they drive; an external agent's claim to solve is ignored.
 TEST(Referee, OnlyDrivingGinodAgentsShareTheSubgames) {
@@ -109,7 +147,8 @@ TEST(Referee, OnlyDrivingGinodAgentsShareTheSubgames) {
   a1.solves_subgames = true;
   a2.solves_subgames = false;  // e.g. --shared-solving off
   a3.solves_subgames = true;
-  a3.ginod = false;  // an external agent
+  a3.kind = kAgentExternal;  // an external agent
+  a3.policy = kPolicyOther;
   a3.publishes_opinion = false;
   r.on_announcement(a1, 0, key(1), key(2));
   r.on_announcement(a2, 1, key(3), key(4));

@@ -11,6 +11,7 @@
 
 #include "dds/convert.hpp"
 #include "episode/messages.hpp"
+#include "util/text.hpp"
 
 namespace og::bridge {
 
@@ -119,12 +120,15 @@ int run_live(Bridge& b, const Scenario& s, const dds::DdsOptions& opt,
           continue;
         }
         const OpinionMsg m = dds::from_msg(o);
-        const int want = static_cast<int>(s.vehicles[v].options.size());
-        bool ok = m.vehicle >= 1 && m.vehicle <= n && static_cast<int>(m.z.size()) == want &&
-                  std::isfinite(m.poi) && std::isfinite(m.lambda);
-        for (double z : m.z) ok = ok && std::isfinite(z);
-        if (!ok) {
-          reject("malformed opinion in vehicle " + std::to_string(v + 1) + "'s partition");
+        if (m.vehicle < 1 || m.vehicle > n) {
+          reject("malformed opinion in vehicle " + std::to_string(v + 1) +
+                 "'s partition: about vehicle " + std::to_string(m.vehicle));
+          continue;
+        }
+        // its own fields (episode/messages.hpp), as the world checks them
+        const int want = static_cast<int>(s.vehicles[m.vehicle - 1].options.size());
+        if (const std::string why = opinion_problem(m, want); !why.empty()) {
+          reject("malformed opinion in vehicle " + std::to_string(v + 1) + "'s partition: " + why);
           continue;
         }
         // an agent's own opinion, or one it models for a vehicle without one
@@ -133,10 +137,13 @@ int run_live(Bridge& b, const Scenario& s, const dds::DdsOptions& opt,
         while (vs.poi.size() > 64) vs.poi.erase(vs.poi.begin());
       }
       for (const auto& c : dds::take_all<og_msgs::VehicleControl>(control_r[v])) {
-        if (c.idl_version() != og_msgs::CONTRACT_VERSION ||
-            c.vehicle() != static_cast<std::uint32_t>(v + 1) || !std::isfinite(c.accel()) ||
-            !std::isfinite(c.steer())) {
-          reject("malformed control in vehicle " + std::to_string(v + 1) + "'s partition");
+        const std::string why = c.idl_version() != og_msgs::CONTRACT_VERSION
+                                    ? "another contract version"
+                                : c.vehicle() != static_cast<std::uint32_t>(v + 1)
+                                    ? "for vehicle " + std::to_string(c.vehicle())
+                                    : control_problem(dds::from_msg(c));
+        if (!why.empty()) {
+          reject("malformed control in vehicle " + std::to_string(v + 1) + "'s partition: " + why);
           continue;
         }
         if (c.episode_id() != episode) continue;
@@ -153,11 +160,12 @@ int run_live(Bridge& b, const Scenario& s, const dds::DdsOptions& opt,
       ++stats.states;
       const std::string wid = dds::str(m.world_id());
       if (m.idl_version() != og_msgs::CONTRACT_VERSION || dds::str(m.scenario_digest()) != digest) {
-        if (foreign.insert(wid).second) {
+        // logged once per world (of the first few: made-up ids cannot grow the set)
+        if (foreign.size() < 16 && foreign.insert(wid).second) {
           spdlog::warn(
-              "bridge: world '{}' runs another scenario or contract (digest {}, "
+              "bridge: world {} runs another scenario or contract (digest {}, "
               "version {}); its states are dropped",
-              wid, dds::str(m.scenario_digest()), m.idl_version());
+              shown(wid), shown(dds::str(m.scenario_digest())), m.idl_version());
         }
         reject("state of another scenario or contract");
         continue;
@@ -165,6 +173,8 @@ int run_live(Bridge& b, const Scenario& s, const dds::DdsOptions& opt,
       Frame f;
       try {
         const StateMsg st = dds::from_msg(m);
+        // its own fields (episode/messages.hpp), as the agents check them
+        if (const std::string why = state_problem(st); !why.empty()) throw dds::DdsError(why);
         if (static_cast<int>(st.x.size()) != kNx * n) {
           throw dds::DdsError(fmt::format("{} vehicles, the scenario {}", st.x.size() / kNx, n));
         }

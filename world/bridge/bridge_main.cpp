@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "dds/cli.hpp"
+#include "util/cli_bounds.hpp"
 #include "world/bridge/bridge.hpp"
 #include "world/bridge/ws_server.hpp"
 
@@ -76,10 +77,12 @@ int main(int argc, char** argv) {
   og::dds::DdsOptions dds;
   double stats_s = 10.0;
   app.add_option("--scenario", scenario_path, "the scenario YAML of the world (or of the record)")
-      ->required();
+      ->required()
+      ->check(og::cli::path());
   app.add_option("--listen", listen,
                  "ADDR:PORT to serve WebSocket and HTTP on (default 127.0.0.1:8765, this host "
-                 "only; 0.0.0.0:8765 exposes it)");
+                 "only; 0.0.0.0:8765 exposes it)")
+      ->check(og::cli::text(255));
   app.add_option("--max-clients", ws.max_clients, "at most this many WebSocket clients at once")
       ->check(CLI::Range(1, 64));
   app.add_option("--queue", ws.queue_messages,
@@ -91,7 +94,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(4096, 1 << 26));
   app.add_option("--replay", replay,
                  "serve this trajectory.csv (og_world's or og_sim's) instead "
-                 "of the live episode");
+                 "of the live episode")
+      ->check(og::cli::path());
   app.add_option("--rate", ro.rate, "replay: simulated seconds per wall second (default 1)")
       ->check(CLI::Range(0.01, 1000.0));
   app.add_flag("--loop", ro.loop, "replay: start again at the end, until stopped");
