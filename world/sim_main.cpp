@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "sim/sweep.hpp"
+#include "util/cli_bounds.hpp"
 
 namespace fs = std::filesystem;
 
@@ -22,10 +23,12 @@ int main(int argc, char** argv) {
   std::optional<std::uint64_t> seed;
   std::optional<double> sigma;
   bool quiet = false, reference = false, neutral = false;
-  app.add_option("--scenario", scenario_path, "scenario YAML file");
+  app.add_option("--scenario", scenario_path, "scenario YAML file")->check(og::cli::path());
   app.add_flag("--scenario-reference", reference,
                "print every key of a scenario file with its default and bound, and exit");
-  app.add_option("--out", out_dir, "output directory (created if missing)");
+  app.add_option("--out", out_dir,
+                 "output directory (created if missing; may be a symbolic link to one)")
+      ->check(og::cli::path());
   app.add_option("--steps", steps, "number of steps (default: the scenario's; 200 in a sweep)")
       ->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "symmetry-breaking seed (overrides the scenario)");
@@ -68,11 +71,12 @@ int main(int argc, char** argv) {
   }
   if (seed) s.symmetry.seed = *seed;
   if (sigma) s.symmetry.sigma = *sigma;
-  std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  if (ec) {
-    std::fprintf(stderr, "og_sim: cannot create --out directory '%s': %s\n", out_dir.c_str(),
-                 ec.message().c_str());
+  try {
+    // a record name in --out that is a symbolic link is refused now, before
+    // the episode runs
+    og::prepare_record_dir(out_dir);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "og_sim: --out '%s': %s\n", out_dir.c_str(), e.what());
     return 2;
   }
 

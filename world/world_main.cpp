@@ -10,6 +10,8 @@
 #include <spdlog/spdlog.h>
 
 #include "dds/cli.hpp"
+#include "util/cli_bounds.hpp"
+#include "util/files.hpp"
 #include "world/world_node.hpp"
 
 namespace {
@@ -23,11 +25,15 @@ int main(int argc, char** argv) {
   og::world::WorldOptions opt;
   og::dds::DdsOptions dds;
   bool print_vehicles = false;
-  app.add_option("--scenario", scenario_path, "scenario YAML file")->required();
+  app.add_option("--scenario", scenario_path, "scenario YAML file")
+      ->required()
+      ->check(og::cli::path());
   std::string out_dir = "out";
   int episodes = 1;
   double duration_s = 0.0;
-  app.add_option("--out", out_dir, "output directory for the episode record");
+  app.add_option("--out", out_dir,
+                 "output directory for the episode record (may be a symbolic link to one)")
+      ->check(og::cli::path());
   app.add_option("--episodes", episodes,
                  "episodes to run back to back (records in OUT/episode-NNNN when > 1)")
       ->check(CLI::PositiveNumber);
@@ -43,7 +49,8 @@ int main(int argc, char** argv) {
   app.add_option("--step-timeout", opt.step_timeout_s,
                  "lockstep: seconds to wait for a step's samples before falling back")
       ->check(CLI::PositiveNumber);
-  app.add_option("--world-id", opt.world_id, "name of this world (default: world-<host>-<pid>)");
+  app.add_option("--world-id", opt.world_id, "name of this world (default: world-<host>-<pid>)")
+      ->check(og::cli::identifier(og::kMaxIdChars));
   app.add_flag("--print-vehicles", print_vehicles,
                "print one line per vehicle (index, name, policy) and exit");
   og::dds::add_dds_options(app, dds);
@@ -79,6 +86,8 @@ int main(int argc, char** argv) {
     for (int e = 1;; ++e) {
       char name[32];
       std::snprintf(name, sizeof name, "episode-%04d", e);
+      // an episode's folder is made here: never a link planted in --out
+      if (many) og::refuse_symlink(out_dir + "/" + name);
       rc = w.run(g_stop, many ? out_dir + "/" + name : out_dir);
       if (rc != 0 || g_stop) break;
       if (duration_s > 0.0 ? elapsed() >= duration_s : e >= episodes) break;

@@ -4,14 +4,15 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <spdlog/spdlog.h>
+#include <stdexcept>
 #include <thread>
 #include <utility>
 
 #include "dds/convert.hpp"
 #include "dds/participant.hpp"
 #include "util/stats.hpp"
+#include "util/text.hpp"
 
 namespace og::world {
 
@@ -47,6 +48,10 @@ WorldNode::WorldNode(const Scenario& s, const WorldOptions& o, dds::Participant&
       referee_(s, o.lockstep, og_msgs::CONTRACT_VERSION), episode_(s) {
   const int n = s_.num_vehicles();
   if (opt_.world_id.empty()) opt_.world_id = dds::process_id("world");
+  // what the state carries whole (a cut one would be another world's id)
+  if (const std::string why = id_problem("world id", opt_.world_id, kMaxIdChars); !why.empty()) {
+    throw std::invalid_argument(why);
+  }
   Dds& d = *dds_;
   d.p.size_for(s_.num_vehicles());
   d.state_w = d.p.make_writer(dds::TopicKind::State, dds::kWorldPartition, &d.state_n);
@@ -142,7 +147,7 @@ void WorldNode::publish(Status status, const std::string& reason) {
     }
   }
   m.status(kStatus[static_cast<int>(status)]);
-  m.status_reason(reason.size() < 128 ? reason : reason.substr(0, 124) + "...");
+  m.status_reason(printable(reason, kMaxReasonChars));  // what state_problem() accepts
   m.lockstep(opt_.lockstep);
   m.idl_version(og_msgs::CONTRACT_VERSION);
   dds_->state_w->write(&m);
@@ -166,18 +171,12 @@ int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
                opt_.world_id, s_.name, digest_, n, s_.steps, s_.dt,
                opt_.lockstep ? "lockstep" : "real-time",
                opt_.lockstep ? "" : fmt::format(" x{}", opt_.time_scale));
-  // the record's directory first: an unwritable --out is said now, not after
-  // every agent has joined
-  std::error_code ec;
-  fs::create_directories(out_dir_, ec);
-  if (!ec) {
-    const fs::path probe = fs::path(out_dir_) / ".og_world_write_check";
-    if (!std::ofstream(probe)) ec = std::make_error_code(std::errc::permission_denied);
-    std::error_code ignored;
-    fs::remove(probe, ignored);
-  }
-  if (ec) {
-    spdlog::error("cannot write the record directory '{}': {}", out_dir_, ec.message());
+  // the record's directory first: an unwritable --out, or a record name in
+  // it that is a symbolic link, is said now, not after every agent has joined
+  try {
+    prepare_record_dir(out_dir_);
+  } catch (const std::runtime_error& e) {
+    spdlog::error("cannot write the record directory '{}': {}", out_dir_, e.what());
     publish(Status::Aborted, "cannot write the record");
     return 1;
   }
@@ -285,6 +284,8 @@ int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
 std::string WorldNode::other_world(bool waiting) {
   if (!dds_->world_r) return "";
   for (const auto& m : dds::take_all<og_msgs::WorldState>(dds_->world_r)) {
+    // a state whose own fields are not well formed is no world's
+    if (!state_problem(dds::from_msg(m)).empty()) continue;
     std::string id = dds::str(m.world_id());  // not const: returned by move
     if (id == opt_.world_id) continue;
     if (m.status() == og_msgs::STATUS_ABORTED) continue;  // one that left

@@ -62,6 +62,11 @@ AgentOutbox AgentCore::take_outbox() {
 
 AgentCore::Verdict AgentCore::on_state(const StateMsg& st) {
   const auto now = now_();
+  // its own fields (episode/messages.hpp), before its world id is looked at
+  if (const std::string why = state_problem(st); !why.empty()) {
+    reject(Rejected::State, "a world state: " + why);
+    return {};
+  }
   if (world_id_.empty()) {
     world_id_ = st.world_id;
     note(Level::Info, fmt::format("following world '{}'", world_id_));
@@ -245,14 +250,16 @@ void AgentCore::on_opinion(const OpinionMsg& m, int from, const EndpointKey& wri
                               "participant than the world registered, claiming '{}')",
                               v + 1, owner_[v], m.agent_id));
   }
+  // its own fields (episode/messages.hpp), the world's check: one entry per
+  // option, every number finite and within its bound. From the vehicle's own
+  // agent, a failure is its opinion for the step missing now, not after a
+  // timeout: the cost is its sender's, not this agent's.
   const int mv = layout_.num_options(v);
-  if (const std::string why = opinion_value_problem(m, mv); !why.empty()) {
-    // from the vehicle's own agent: its opinion for the step is missing now,
-    // not after a timeout; the cost is its sender's, not this agent's
+  if (const std::string why = opinion_problem(m, mv); !why.empty()) {
     book_.forfeit(v, static_cast<int>(m.step));
     ++counts_.invalid_opinions;
     return reject(Rejected::Opinion,
-                  fmt::format("the opinion of vehicle {} for step {} from its agent '{}' {}: "
+                  fmt::format("the opinion of vehicle {} for step {} from its agent '{}': {}; "
                               "counted as missing",
                               v + 1, m.step, owner_[v], why));
   }
@@ -321,6 +328,10 @@ void AgentCore::on_solution(const SolutionMsg& m, int from, const EndpointKey& w
     return reject(Rejected::Solution,
                   fmt::format("a subgame solution for vehicle {} in vehicle {}'s partition",
                               m.vehicle, from + 1));
+  }
+  if (const std::string why = solution_problem(m); !why.empty()) {
+    return reject(Rejected::Solution,
+                  fmt::format("a subgame solution in vehicle {}'s partition: {}", from + 1, why));
   }
   if (!speaks_for(from, owner_participant_[from], from, writer)) {
     return reject(Rejected::Solution,

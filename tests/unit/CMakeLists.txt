@@ -1,3 +1,7 @@
+# util/: files created without following links, bounded whole-file reads,
+# the string checks
+og_unit_test(test_files files_test.cpp)
+target_link_libraries(test_files PRIVATE og_util)
 # scenario/ and record/
 og_unit_test(test_scenario scenario_test.cpp)
 target_link_libraries(test_scenario PRIVATE og_scenario)
@@ -35,6 +39,10 @@ target_link_libraries(test_dds_qos PRIVATE og_dds)
 # episode/: the problem from a scenario, the episode core, the opinion book
 og_unit_test(test_episode episode_test.cpp)
 target_link_libraries(test_episode PRIVATE og_sim_core)
+
+# episode/messages: each sample type's check of its own fields
+og_unit_test(test_messages messages_test.cpp)
+target_link_libraries(test_messages PRIVATE og_episode)
 
 # world/referee: the world's refereeing without a transport
 og_unit_test(test_referee referee_test.cpp)

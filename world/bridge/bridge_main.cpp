@@ -10,13 +10,13 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <spdlog/spdlog.h>
 #include <thread>
 
 #include "dds/cli.hpp"
+#include "util/cli_bounds.hpp"
 #include "world/bridge/bridge.hpp"
 #include "world/bridge/ws_server.hpp"
 
@@ -39,13 +39,16 @@ bool parse_listen(const std::string& s, std::string& addr, int& port) {
   return port <= 65535;
 }
 
-// The episode's counters from the summary.json beside a record, if there is one.
+// The episode's counters from the summary.json beside a record, if there is
+// one. Throws og::FileError when it holds more than og::kMaxSummaryBytes.
 og::bridge::EpisodeCounters summary_counters(const fs::path& csv, bool& partial) {
   og::bridge::EpisodeCounters c;
   partial = false;
-  std::ifstream in(csv.parent_path() / "summary.json");
-  if (!in) return c;
-  const auto j = nlohmann::json::parse(in, nullptr, false);
+  const fs::path file = csv.parent_path() / "summary.json";
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return c;
+  const std::string text = og::read_file_bounded(file.string(), og::kMaxSummaryBytes, "summary");
+  const auto j = nlohmann::json::parse(text, nullptr, false);
   if (!j.is_object()) return c;
   auto get = [&](const char* k, long long& out) {
     if (j.contains(k) && j[k].is_number()) out = j[k].get<long long>();
@@ -74,10 +77,12 @@ int main(int argc, char** argv) {
   og::dds::DdsOptions dds;
   double stats_s = 10.0;
   app.add_option("--scenario", scenario_path, "the scenario YAML of the world (or of the record)")
-      ->required();
+      ->required()
+      ->check(og::cli::path());
   app.add_option("--listen", listen,
                  "ADDR:PORT to serve WebSocket and HTTP on (default 127.0.0.1:8765, this host "
-                 "only; 0.0.0.0:8765 exposes it)");
+                 "only; 0.0.0.0:8765 exposes it)")
+      ->check(og::cli::text(255));
   app.add_option("--max-clients", ws.max_clients, "at most this many WebSocket clients at once")
       ->check(CLI::Range(1, 64));
   app.add_option("--queue", ws.queue_messages,
@@ -89,7 +94,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(4096, 1 << 26));
   app.add_option("--replay", replay,
                  "serve this trajectory.csv (og_world's or og_sim's) instead "
-                 "of the live episode");
+                 "of the live episode")
+      ->check(og::cli::path());
   app.add_option("--rate", ro.rate, "replay: simulated seconds per wall second (default 1)")
       ->check(CLI::Range(0.01, 1000.0));
   app.add_flag("--loop", ro.loop, "replay: start again at the end, until stopped");
@@ -129,7 +135,12 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "og_bridge: --replay: '%s' records no step\n", replay.c_str());
       return 2;
     }
-    counters = summary_counters(replay, partial);
+    try {
+      counters = summary_counters(replay, partial);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "og_bridge: --replay: %s\n", e.what());
+      return 2;
+    }
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
