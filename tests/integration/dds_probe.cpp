@@ -18,6 +18,7 @@
 //                      readers that matched it at once at most), written
 //   matched_readers_max  the sum of the writers' matched_max: 0 = no forged
 //                      sample could have reached anybody
+// --burst N writes N samples per forged topic every period (a flood).
 // Exit status: 0 when it ran its time (whatever it saw), 2 on bad arguments,
 // 3 when the participant could not be created (the report says so).
 #include <CLI/CLI.hpp>
@@ -167,6 +168,9 @@ int main(int argc, char** argv) {
                  "stop (and leave the domain) once the world's state reaches this step");
   app.add_option("--period-ms", period_ms, "time between forged writes (default 50)")
       ->check(CLI::Range(1, 10000));
+  int burst = 1;
+  app.add_option("--burst", burst, "forged samples per topic and period (default 1)")
+      ->check(CLI::Range(1, 100000));
   bool verbose = false;
   app.add_flag("--verbose", verbose, "Fast DDS log at warning level (default: errors)");
   og::dds::add_dds_options(app, dds);
@@ -300,7 +304,9 @@ int main(int argc, char** argv) {
     if (until_step >= 0 && last_step >= until_step) break;
     const std::string base_id = agent_id;
     static long serial = 0;
-    for (auto& f : forged) {
+    // every forged topic in turn, `burst` times
+    for (std::size_t i = 0; i < forged.size() * static_cast<std::size_t>(burst); ++i) {
+      Forged& f = forged[i % forged.size()];
       if (!f.w) continue;
       if (vary_id) agent_id = base_id + "-" + std::to_string(++serial);
       if (impersonate && agent_id == "forged-car" + std::to_string(vehicle)) continue;
