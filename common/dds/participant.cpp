@@ -50,33 +50,125 @@ namespace {
 // other Fast CDR exception (a bool byte that is not 0 or 1, a sequence longer
 // than its bound) would escape the reader's take and end the process. This
 // wrapper turns every failure into a refused sample, which Fast DDS drops.
-template <class Generated>
-class Guarded : public Generated {
- public:
-  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
-    try {
-      return Generated::deserialize(payload, data);
-    } catch (const std::exception&) {
-      return false;
-    }
+//
+// It also decides the instance a reader files a sample under. A writer sends
+// no key hash (our readers ask for no inline QoS), so Fast DDS 2.9 computes
+// the key itself when the sample arrives: it deserialises the payload into
+// one scratch object per reader, ignores whether that failed, and takes the
+// key of whatever the object then holds, i.e. the key of the last good
+// sample, or of a half-read one (DataReaderHistory, compute_key_for_change).
+// A malformed opinion thus landed in the real vehicle's instance, where a
+// stream of them pushed the real opinions out of its keep-last history
+// before the process took them; and one whose key field was read but wrong
+// (or a well-formed sample about a vehicle the scenario lacks) took an
+// instance of its own, until the reader's instances ran out and the real
+// vehicle's sample was refused for good: the world then never saw an
+// agent's first opinion and never started. Here a sample that does not
+// deserialise, or whose key names nothing the scenario has, is filed under
+// one reserved key (KeyRule::refuse), whose instance every reader has beside
+// the scenario's (resource_limits): such samples push out only each other,
+// and are dropped when taken (or refused by the referee or the agent core).
+template <class Msg>
+struct KeyRule;
+template <>
+struct KeyRule<og_msgs::Opinion> {  // keyed by vehicle (1-based)
+  static bool valid(const og_msgs::Opinion& m, const KeyBounds& b) {
+    return m.vehicle() >= 1 && m.vehicle() <= static_cast<std::uint32_t>(b.vehicles.load());
+  }
+  static void refuse(og_msgs::Opinion& m) {
+    m = og_msgs::Opinion();
+    m.vehicle(kRefusedKey);
   }
 };
+template <>
+struct KeyRule<og_msgs::VehicleControl> {  // keyed by vehicle (1-based)
+  static bool valid(const og_msgs::VehicleControl& m, const KeyBounds& b) {
+    return m.vehicle() >= 1 && m.vehicle() <= static_cast<std::uint32_t>(b.vehicles.load());
+  }
+  static void refuse(og_msgs::VehicleControl& m) {
+    m = og_msgs::VehicleControl();
+    m.vehicle(kRefusedKey);
+  }
+};
+template <>
+struct KeyRule<og_msgs::SubgameSolution> {  // keyed by subgame (0-based)
+  static bool valid(const og_msgs::SubgameSolution& m, const KeyBounds& b) {
+    return m.subgame() < static_cast<std::uint32_t>(b.subgames.load());
+  }
+  static void refuse(og_msgs::SubgameSolution& m) {
+    m = og_msgs::SubgameSolution();
+    m.subgame(kRefusedKey);
+  }
+};
+template <>
+struct KeyRule<og_msgs::AgentAnnouncement> {  // keyed by agent id: any but ""
+  static bool valid(const og_msgs::AgentAnnouncement& m, const KeyBounds&) {
+    return m.agent_id().size() > 0;
+  }
+  static void refuse(og_msgs::AgentAnnouncement& m) { m = og_msgs::AgentAnnouncement(); }
+};
+template <>
+struct KeyRule<og_msgs::WorldState> {  // keyed by world id: any but ""
+  static bool valid(const og_msgs::WorldState& m, const KeyBounds&) {
+    return m.world_id().size() > 0;
+  }
+  static void refuse(og_msgs::WorldState& m) { m = og_msgs::WorldState(); }
+};
 
-fdds::TypeSupport type_of(TopicKind t) {
+template <class Generated, class Msg>
+class Guarded : public Generated {
+ public:
+  explicit Guarded(std::shared_ptr<const KeyBounds> bounds) : bounds_(std::move(bounds)) {}
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    bool ok = false;
+    try {
+      ok = Generated::deserialize(payload, data);
+    } catch (const std::exception&) {
+      ok = false;
+    }
+    if (!ok) KeyRule<Msg>::refuse(*static_cast<Msg*>(data));
+    return ok;
+  }
+  bool getKey(void* data, eprosima::fastrtps::rtps::InstanceHandle_t* handle,
+              bool force_md5) override {
+    // the generated getKey writes into a buffer of the type object, which
+    // every reader and writer of the topic in this process shares (the
+    // receive thread computes keys while the process writes)
+    std::lock_guard<std::mutex> g(key_mutex_);
+    if (KeyRule<Msg>::valid(*static_cast<const Msg*>(data), *bounds_)) {
+      return Generated::getKey(data, handle, force_md5);
+    }
+    Msg refused;
+    KeyRule<Msg>::refuse(refused);
+    return Generated::getKey(&refused, handle, force_md5);
+  }
+
+ private:
+  std::shared_ptr<const KeyBounds> bounds_;
+  std::mutex key_mutex_;
+};
+
+}  // namespace
+
+fdds::TypeSupport type_support(TopicKind t, std::shared_ptr<const KeyBounds> bounds) {
   switch (t) {
     case TopicKind::Announce:
-      return fdds::TypeSupport(new Guarded<og_msgs::AgentAnnouncementPubSubType>());
-    case TopicKind::State: return fdds::TypeSupport(new Guarded<og_msgs::WorldStatePubSubType>());
+      return fdds::TypeSupport(
+          new Guarded<og_msgs::AgentAnnouncementPubSubType, og_msgs::AgentAnnouncement>(bounds));
+    case TopicKind::State:
+      return fdds::TypeSupport(
+          new Guarded<og_msgs::WorldStatePubSubType, og_msgs::WorldState>(bounds));
     case TopicKind::Control:
-      return fdds::TypeSupport(new Guarded<og_msgs::VehicleControlPubSubType>());
-    case TopicKind::Opinion: return fdds::TypeSupport(new Guarded<og_msgs::OpinionPubSubType>());
+      return fdds::TypeSupport(
+          new Guarded<og_msgs::VehicleControlPubSubType, og_msgs::VehicleControl>(bounds));
+    case TopicKind::Opinion:
+      return fdds::TypeSupport(new Guarded<og_msgs::OpinionPubSubType, og_msgs::Opinion>(bounds));
     case TopicKind::Solution:
-      return fdds::TypeSupport(new Guarded<og_msgs::SubgameSolutionPubSubType>());
+      return fdds::TypeSupport(
+          new Guarded<og_msgs::SubgameSolutionPubSubType, og_msgs::SubgameSolution>(bounds));
   }
   return {};
 }
-
-}  // namespace
 
 int history_depth(TopicKind t, bool reader) {
   switch (t) {
@@ -102,6 +194,8 @@ fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles, int sub
       r.max_instances = std::max(1, subgames);
       break;
   }
+  // a reader's instance for the samples it refuses (KeyRule in participant.cpp)
+  if (reader) r.max_instances += kRefusedInstances;
   const int depth = history_depth(t, reader);
   r.max_samples_per_instance = depth;
   r.max_samples = r.max_instances * depth;
@@ -367,7 +461,7 @@ Participant::Participant(const DdsOptions& opt, const std::string& name) {
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   for (TopicKind t : {TopicKind::Announce, TopicKind::State, TopicKind::Control, TopicKind::Opinion,
                       TopicKind::Solution}) {
-    fdds::TypeSupport ts = type_of(t);
+    fdds::TypeSupport ts = type_support(t, keys_);
     ts.register_type(participant_);
     topics_.push_back(
         participant_->create_topic(topic_name(t), ts.get_type_name(), fdds::TOPIC_QOS_DEFAULT));

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
@@ -17,6 +18,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -49,7 +51,8 @@ const char* topic_name(TopicKind t);
 const char* qos_profile_name(TopicKind t, bool writer);
 
 // Every DDS queue and table is bounded, sized for the scenario: keys are
-// instances, each keeps its history depth. Per partition reader:
+// instances, each keeps its history depth. Per partition reader, beside one
+// instance for the samples it refuses (kRefusedInstances):
 //   og/announce  kAgentsPerVehicle instances (keyed by agent id: an owner, a
 //                standby, a restarting agent, one spare), 1 sample each
 //   og/control   one instance per vehicle (keyed by vehicle), 8 samples each
@@ -74,6 +77,22 @@ fdds::ResourceLimitsQosPolicy resource_limits(TopicKind t, int vehicles, int sub
 // The most subgames a scenario can have that shared solving carries (every
 // option combination of kMaxSharedPlayers players with 3 options each).
 inline constexpr int kMaxSharedSubgames = 729;
+
+// A reader files every sample that does not deserialise, or whose key names
+// no vehicle (subgame) of the scenario, under one reserved key (kRefusedKey
+// as the vehicle or subgame, "" as the agent or world id): they push out
+// only each other, never a real sample, nor take the real keys' instances.
+inline constexpr int kRefusedInstances = 1;
+inline constexpr std::uint32_t kRefusedKey = 0xFFFFFFFFu;
+// The keys a reader gives an instance of their own: vehicles 1..vehicles,
+// subgames 0..subgames-1 (Participant::size_for sets them).
+struct KeyBounds {
+  std::atomic<int> vehicles{kMaxVehicles};
+  std::atomic<int> subgames{kMaxSharedSubgames};
+};
+// The type of a topic as this process registers it: malformed bytes are a
+// refused sample (never an exception), filed by the rule above.
+fdds::TypeSupport type_support(TopicKind t, std::shared_ptr<const KeyBounds> bounds);
 
 // DDS partitions say who speaks: the world publishes in "og_world", the agent
 // of vehicle K in "og_vehicleK" (its announcement, control and opinions).
@@ -116,6 +135,8 @@ class Participant {
   void size_for(int vehicles, int subgames = kMaxSharedSubgames) {
     vehicles_ = vehicles;
     subgames_ = subgames;
+    keys_->vehicles = vehicles;
+    keys_->subgames = subgames;
   }
 
   // Deletes every reader, writer, publisher, subscriber and topic. An owner
@@ -141,6 +162,7 @@ class Participant {
   bool have_profiles_ = false;
   int vehicles_ = kMaxVehicles;
   int subgames_ = kMaxSharedSubgames;
+  std::shared_ptr<KeyBounds> keys_ = std::make_shared<KeyBounds>();
 };
 
 // A condition a process waits on; every reader listener bumps it.

@@ -19,9 +19,10 @@
   Every queue is bounded (resourceLimitsQos): keys are instances, each keeps
   its history depth. The values here are for the largest scenario (16
   vehicles: 4 announcing agents per vehicle partition, 16 control and
-  opinion instances, as those are keyed by vehicle); the
-  processes tighten them to their scenario (common/dds/participant.hpp,
-  resource_limits), never loosen them.
+  opinion instances, as those are keyed by vehicle); every reader has one
+  instance more, for the samples it refuses (malformed, or keyed by no
+  vehicle or subgame of the scenario). The processes tighten them to their
+  scenario (common/dds/participant.hpp, resource_limits), never loosen them.
 
   Participant profiles (choose with - -participant-profile NAME):
     og_localhost  this host only: loopback UDP (the default when no profile
@@ -91,8 +92,8 @@
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>4</max_samples>
-          <max_instances>4</max_instances>
+          <max_samples>5</max_samples>
+          <max_instances>5</max_instances>
           <max_samples_per_instance>1</max_samples_per_instance>
           <allocated_samples>4</allocated_samples>
         </resourceLimitsQos>
@@ -138,8 +139,8 @@
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>2</max_samples>
-          <max_instances>2</max_instances>
+          <max_samples>3</max_samples>
+          <max_instances>3</max_instances>
           <max_samples_per_instance>1</max_samples_per_instance>
           <allocated_samples>2</allocated_samples>
         </resourceLimitsQos>
@@ -174,8 +175,8 @@
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>512</max_samples>
-          <max_instances>16</max_instances>
+          <max_samples>544</max_samples>
+          <max_instances>17</max_instances>
           <max_samples_per_instance>32</max_samples_per_instance>
           <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
@@ -205,8 +206,8 @@
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>512</max_samples>
-          <max_instances>16</max_instances>
+          <max_samples>544</max_samples>
+          <max_instances>17</max_instances>
           <max_samples_per_instance>32</max_samples_per_instance>
           <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
@@ -239,8 +240,8 @@
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>2</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>1458</max_samples>
-          <max_instances>729</max_instances>
+          <max_samples>1460</max_samples>
+          <max_instances>730</max_instances>
           <max_samples_per_instance>2</max_samples_per_instance>
           <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>

@@ -82,6 +82,14 @@ og_process_test(two_worlds two_worlds.sh 49)
 # SIGTERM with samples in flight (the world under valgrind's memcheck)
 og_process_test(shutdown_under_traffic shutdown_under_traffic.sh 56)
 set_tests_properties(shutdown_under_traffic PROPERTIES RUN_SERIAL TRUE)
+# malformed opinions from another participant in flight from before the start
+# (tests/integration/garbage.cpp): all kinds together, and each kind that
+# used to change an episode alone; the run starts and equals og_sim's
+og_process_test(malformed_opinions malformed_opinions.sh 70)
+og_process_test(malformed_opinions_far_key malformed_opinions.sh 71 far_key)
+og_process_test(malformed_opinions_str_huge malformed_opinions.sh 72 str_huge)
+og_process_test(malformed_opinions_seq_huge malformed_opinions.sh 73 seq_huge)
+og_process_test(malformed_opinions_empty malformed_opinions.sh 74 empty)
 # the world's memory under floods of samples it refuses
 og_process_test(flood_memory flood_memory.sh 57)
 set_tests_properties(flood_memory PROPERTIES RUN_SERIAL TRUE)
