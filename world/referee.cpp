@@ -322,6 +322,15 @@ std::vector<int> Referee::missing_vehicles() const {
   return v;
 }
 
+std::vector<int> Referee::missing_first_opinions() const {
+  std::vector<int> v;
+  for (int i = 0; i < s_.num_vehicles(); ++i) {
+    if (owner_[i].empty() || !agents_.at(owner_[i]).publishes_opinion) continue;
+    if (!opinions_[i].count(0)) v.push_back(i + 1);
+  }
+  return v;
+}
+
 bool Referee::ready(int& opinion_publishers) const {
   opinion_publishers = 0;
   for (int v = 0; v < s_.num_vehicles(); ++v) {

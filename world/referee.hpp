@@ -69,6 +69,9 @@ class Referee {
 
   bool all_joined() const;
   std::vector<int> missing_vehicles() const;  // 1-based
+  // Vehicles (1-based) whose agent publishes opinions but whose opinion for
+  // step 0 has not come: what ready() still waits for once all joined.
+  std::vector<int> missing_first_opinions() const;
   // Every vehicle with an agent answered the waiting state with its opinion
   // for step 0; returns how many agents publish opinions.
   bool ready(int& opinion_publishers) const;

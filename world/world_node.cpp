@@ -222,11 +222,24 @@ int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
   }
   if (stop) return finish(false, "stopped while waiting for agents");
   if (!joined) {
-    std::string miss;
-    for (int v : referee_.missing_vehicles())
-      miss += (miss.empty() ? "" : ", ") + std::to_string(v);
-    spdlog::error("join timeout after {} s: no agent for vehicle(s) {}", opt_.join_timeout_s,
-                  miss.empty() ? "(all joined, endpoints not matched)" : miss);
+    auto list = [](const std::vector<int>& vs) {
+      std::string l;
+      for (int v : vs) l += (l.empty() ? "" : ", ") + std::to_string(v);
+      return l;
+    };
+    const std::string miss = list(referee_.missing_vehicles());
+    const std::string quiet = list(referee_.missing_first_opinions());
+    if (!miss.empty()) {
+      spdlog::error("join timeout after {} s: no agent for vehicle(s) {}", opt_.join_timeout_s,
+                    miss);
+    } else if (!quiet.empty()) {
+      spdlog::error(
+          "join timeout after {} s: all joined, but no opinion for step 0 from vehicle(s) {}",
+          opt_.join_timeout_s, quiet);
+    } else {
+      spdlog::error("join timeout after {} s: all joined, endpoints not matched",
+                    opt_.join_timeout_s);
+    }
     publish(Status::Aborted, "join timeout");
     return 3;
   }

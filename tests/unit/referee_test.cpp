@@ -200,12 +200,17 @@ TEST(Referee, EarlyOpinionsAreKeptPerParticipantUnderAFlood) {
   };
   for (int i = 0; i < 500; ++i) initial("made-up-" + std::to_string(i), 2, 9);
   initial("a2", 2, 4);  // car 2's agent, its announcement still on the way
-  initial("a1", 1, 2);
   r.on_announcement(announcement(s, "a1", 1), 0, key(1), key(2));
   r.on_announcement(announcement(s, "a2", 2), 1, key(3), key(4));
   int publishers = 0;
+  // all joined; what the world still waits for (its join timeout says so)
+  EXPECT_FALSE(r.ready(publishers));
+  EXPECT_TRUE(r.missing_vehicles().empty());
+  EXPECT_EQ(r.missing_first_opinions(), std::vector<int>{1});
+  initial("a1", 1, 2);
   EXPECT_TRUE(r.ready(publishers));
   EXPECT_EQ(publishers, 2);
+  EXPECT_TRUE(r.missing_first_opinions().empty());
 }
 
 TEST(Referee, AFloodOfBadSamplesIsCountedButNotAllLogged) {
