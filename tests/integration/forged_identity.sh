@@ -29,7 +29,9 @@ start_probe twin "${common[@]}" --forge announce,opinion,solution --until-step 6
 start_probe crossed "${common[@]}" --forge opinion,solution --partition-of 1
 wait_probe_up twin
 wait_probe_up crossed
-"$BIN/tests/integration/og_garbage" --domain "$domain" --vehicle 2 --seconds 240 \
+# (--burst 5: the writers take their kinds in turn, so the oversize one,
+# whose Fast DDS error line is to be rate-limited, comes 50 times a second)
+"$BIN/tests/integration/og_garbage" --domain "$domain" --vehicle 2 --seconds 240 --burst 5 \
   --report "$WORK/garbage.json" >"$WORK/garbage.log" 2>&1 &
 garbage=$!
 started+=($garbage)
