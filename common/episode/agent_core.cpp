@@ -413,12 +413,10 @@ void AgentCore::begin_step_unchecked() {
   const int n = s_.num_vehicles();
   const int k = planning_step_;
   const StateMsg& st = state_;
-  if (static_cast<int>(st.x.size()) != kNx * n) {
-    throw std::runtime_error(
-        fmt::format("world state has {} vehicles, the scenario {}", st.x.size() / kNx, n));
+  if (const std::string why = state_scenario_problem(st, n); !why.empty()) {
+    throw std::runtime_error(why);
   }
   x_ = Eigen::Map<const Eigen::VectorXd>(st.x.data(), kNx * n);
-  if (!x_.allFinite()) throw std::runtime_error("world state holds a non-finite number");
   continuing_ = k > 0 && last_step_ == k - 1;
   if (k == 0) {
     book_.start();

@@ -115,6 +115,17 @@ std::string opinion_problem(const OpinionMsg& o, int options) {
                magnitude_problem("poi", o.poi, kMaxPoiMagnitude));
 }
 
+std::string state_scenario_problem(const StateMsg& st, int vehicles) {
+  if (st.x.size() != 4 * static_cast<std::size_t>(vehicles)) {
+    return "world state has " + std::to_string(st.x.size() / 4) + " vehicles, the scenario " +
+           std::to_string(vehicles);
+  }
+  for (const double v : st.x) {
+    if (!std::isfinite(v)) return "world state holds a non-finite number";
+  }
+  return "";
+}
+
 std::string solution_problem(const SolutionMsg& m) {
   return first(id_problem("agent_id", m.agent_id, kMaxIdChars),
                id_problem("scenario_digest", m.scenario_digest, kMaxDigestChars),

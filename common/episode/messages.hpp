@@ -118,6 +118,10 @@ struct StateMsg {
 // each slot's agent_id empty or an identifier and its opinions within
 // kMaxOpinionEntries.
 std::string state_problem(const StateMsg& st);
+// The state against a scenario of `vehicles` vehicles: one x_k (four
+// numbers) per vehicle, every one finite. (A receiver that plans from the
+// state or shows it runs this after state_problem.)
+std::string state_scenario_problem(const StateMsg& st, int vehicles);
 
 // VehicleControl.safety_action of an agent with no safety filter, or one
 // that does not say (the record shows it as -1)

@@ -9,6 +9,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "episode/agent_core.hpp"
 #include "episode/stepper.hpp"
@@ -39,6 +40,20 @@ EndpointKey key(int v, int entity) {
   return k;
 }
 constexpr int kAnnounceWriter = 1, kAnnounceInstance = 2, kOpinionWriter = 3, kSolutionWriter = 4;
+
+constexpr unsigned long long kTestEpisode = 7;
+
+// Car 2's own opinion z for step `step` of the test's episode.
+OpinionMsg car2_opinion(long long step, std::vector<double> z, double lambda = 0.0) {
+  OpinionMsg m;
+  m.agent_id = "car2";
+  m.vehicle = 2;
+  m.episode = kTestEpisode;
+  m.step = step;
+  m.z = std::move(z);
+  m.lambda = lambda;
+  return m;
+}
 
 bool noted(const std::vector<AgentNote>& notes, const std::string& part) {
   for (const AgentNote& n : notes) {
@@ -153,7 +168,7 @@ struct Lockstep {
     world.advance(in, 0.0);
   }
 
-  static constexpr unsigned long long kEpisode = 7;
+  static constexpr unsigned long long kEpisode = kTestEpisode;
   Scenario s;
   EpisodeStepper world;
   bool lockstep;
@@ -334,13 +349,7 @@ TEST(AgentCore, AnInvalidOpinionFromItsOwnerCountsAsMissingAtOnce) {
     a.take_outbox();
     w.clock.advance(kMinShareWait.count());  // the shares' wait is over
     EXPECT_FALSE(a.step_ready()) << "car 2's opinion for step 1 is waited for";
-    OpinionMsg m;
-    m.agent_id = "car2";
-    m.vehicle = 2;
-    m.episode = Lockstep::kEpisode;
-    m.step = 1;
-    m.z = z;
-    m.lambda = 0.1;
+    OpinionMsg m = car2_opinion(1, z, 0.1);
     a.on_opinion(m, 1, key(4, kOpinionWriter));  // another participant
     EXPECT_FALSE(a.step_ready());
     EXPECT_EQ(a.counts().invalid_opinions, 0);
@@ -376,13 +385,7 @@ TEST(AgentCore, LockstepWaitsForAnOpinionUpToTheOpinionTimeoutThenUsesItsModel) 
   w.clock.advance(9999.0);
   EXPECT_FALSE(a.step_ready()) << "car 2's opinion for step 1 is still waited for";
   // a forged opinion (not from car 2's participant) does not end the wait
-  OpinionMsg forged;
-  forged.agent_id = "car2";
-  forged.vehicle = 2;
-  forged.episode = Lockstep::kEpisode;
-  forged.step = 1;
-  forged.z = {0.1, -0.1};
-  a.on_opinion(forged, 1, key(4, kOpinionWriter));
+  a.on_opinion(car2_opinion(1, {0.1, -0.1}), 1, key(4, kOpinionWriter));
   EXPECT_EQ(a.rejected(), 1);
   EXPECT_FALSE(a.step_ready());
   w.clock.advance(1.0);
@@ -438,12 +441,7 @@ TEST(AgentCore, RefusesSamplesThatDoNotSpeakForTheirVehicle) {
   a.on_solution(digest, 1, key(1, kSolutionWriter));
   EXPECT_EQ(a.rejected(), 3);
   // an opinion of the wrong size
-  OpinionMsg wrong;
-  wrong.agent_id = "car2";
-  wrong.vehicle = 2;
-  wrong.episode = Lockstep::kEpisode;
-  wrong.step = 1;
-  wrong.z = {0.1, 0.2, 0.3};
+  const OpinionMsg wrong = car2_opinion(1, {0.1, 0.2, 0.3});
   a.on_opinion(wrong, 1, key(1, kOpinionWriter));
   EXPECT_EQ(a.rejected(), 4);
   // out of any partition the scenario has: ignored, not indexed
@@ -501,12 +499,7 @@ TEST(AgentCore, RefusesAStateOrOpinionWhoseFieldsAreNotWellFormed) {
   EXPECT_TRUE(noted(a.take_outbox().notes, "world_id has 65 characters, more than 64"));
   w.announce();
   w.begin();
-  OpinionMsg o;
-  o.agent_id = "car2";
-  o.vehicle = 2;
-  o.episode = Lockstep::kEpisode;
-  o.step = 1;
-  o.z = {0.1, -0.1};
+  OpinionMsg o = car2_opinion(1, {0.1, -0.1});
   o.poi = std::nan("");
   a.on_opinion(o, 1, key(1, kOpinionWriter));
   EXPECT_EQ(a.rejected(), 4);

@@ -149,6 +149,16 @@ ControlMsg good_control() {
   return c;
 }
 
+TEST(StateScenarioProblem, NamesAWrongVehicleCountOrANonFiniteNumber) {
+  StateMsg st = good_state(2);
+  EXPECT_EQ(state_scenario_problem(st, 2), "");
+  EXPECT_EQ(state_scenario_problem(st, 3), "world state has 2 vehicles, the scenario 3");
+  st.x[6] = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(state_scenario_problem(st, 2), "world state holds a non-finite number");
+  st.x[6] = std::nan("");
+  EXPECT_EQ(state_scenario_problem(st, 2), "world state holds a non-finite number");
+}
+
 TEST(ControlProblem, AcceptsEveryKnownSafetyAction) {
   ControlMsg c = good_control();
   EXPECT_EQ(control_problem(c), "");

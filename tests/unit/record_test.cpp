@@ -90,6 +90,26 @@ StepRecord make_row(int k, double dt, std::vector<VehState> x, std::vector<Eigen
 //   step 30: car 2 at y = -2, off the road (below -1.5)
 // Agent 1's opinion grows as z = (0.1 k, 0): softmax max > 0.9 first at k = 22
 // (0.1 k > ln 9 = 2.197); agent 2 stays neutral.
+// Rows of a two-car scenario whose numbers need every digit to come back
+// (pi, 2/3, 1e-300, 1e-17, a double just below 3), varying with the step.
+std::vector<StepRecord> awkward_rows(const Scenario& s, int n) {
+  std::vector<StepRecord> rows;
+  for (int k = 0; k < n; ++k) {
+    Eigen::VectorXd z1(2), z2(2);
+    z1 << 1.0 / 3.0 + k, -1e-300;
+    z2 << 0.1 * k, 12345.678901234567;
+    StepRecord r = make_row(k, s.dt,
+                            {VehState(std::acos(-1.0) + k, 2.0 / 3.0, -0.1, 3.0 + k),
+                             VehState(5.0, 1e-17, 0.0, 2.9999999999999996)},
+                            {z1, z2});
+    r.lambda = {0.7, std::exp(1.0)};
+    r.poi = {1.0, 9.999999999999998};
+    r.safety = {k, -1};
+    rows.push_back(r);
+  }
+  return rows;
+}
+
 EpisodeRecord crossing_record(const Scenario& s) {
   EpisodeRecord rec;
   for (int k = 0; k < 60; ++k) {
@@ -139,20 +159,7 @@ std::vector<std::string> split(const std::string& line) {
 TEST(Trajectory, WriterRoundTripsValues) {
   const Scenario s = two_cars();
   const fs::path file = test_dir("writer") / "trajectory.csv";
-  std::vector<StepRecord> rows;
-  for (int k = 0; k < 3; ++k) {
-    Eigen::VectorXd z1(2), z2(2);
-    z1 << 1.0 / 3.0 + k, -1e-300;
-    z2 << 0.1, 12345.678901234567;
-    StepRecord r = make_row(k, s.dt,
-                            {VehState(std::acos(-1.0), 2.0 / 3.0, -0.1, 3.0 + k),
-                             VehState(5.0, 1e-17, 0.0, 2.9999999999999996)},
-                            {z1, z2});
-    r.lambda = {0.7, std::exp(1.0)};
-    r.poi = {1.0, 9.999999999999998};
-    r.safety = {k, -1};
-    rows.push_back(r);
-  }
+  const std::vector<StepRecord> rows = awkward_rows(s, 3);
   {
     TrajectoryWriter w(file.string(), s);
     EXPECT_EQ(w.path(), file.string());
@@ -187,20 +194,7 @@ TEST(Trajectory, WriterRoundTripsValues) {
 TEST(Trajectory, ReaderReadsBackWhatTheWriterWrote) {
   const Scenario s = two_cars();
   const fs::path file = test_dir("reader") / "trajectory.csv";
-  std::vector<StepRecord> rows;
-  for (int k = 0; k < 4; ++k) {
-    Eigen::VectorXd z1(2), z2(2);
-    z1 << 1.0 / 3.0 + k, -1e-300;
-    z2 << 0.1 * k, 12345.678901234567;
-    StepRecord r = make_row(k, s.dt,
-                            {VehState(std::acos(-1.0) + k, 2.0 / 3.0, -0.1, 3.0 + k),
-                             VehState(5.0, 1e-17, 0.0, 2.9999999999999996)},
-                            {z1, z2});
-    r.lambda = {0.7, std::exp(1.0)};
-    r.poi = {1.0, 9.999999999999998};
-    r.safety = {k, -1};
-    rows.push_back(r);
-  }
+  const std::vector<StepRecord> rows = awkward_rows(s, 4);
   {
     TrajectoryWriter w(file.string(), s);
     for (const StepRecord& r : rows) w.write(r);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "world/referee.hpp"
@@ -46,6 +47,18 @@ ControlMsg control(const std::string& id, int vehicle, unsigned long long ep, in
   c.accel = a;
   c.steer = d;
   return c;
+}
+
+OpinionMsg opinion(const std::string& id, int vehicle, unsigned long long ep, long long k,
+                   std::vector<double> z, double lambda = 0.0) {
+  OpinionMsg o;
+  o.agent_id = id;
+  o.vehicle = vehicle;
+  o.episode = ep;
+  o.step = k;
+  o.z = std::move(z);
+  o.lambda = lambda;
+  return o;
 }
 
 TEST(Referee, AcceptsTheOwnersControlWithinItsOwnBox) {
@@ -175,13 +188,7 @@ TEST(Referee, StepCompleteNeedsEveryControlAndOpinion) {
   r.on_control(control("a2", 2, 7, 0, 0, 0), 1, key(4, 7));
   EXPECT_FALSE(r.step_complete(0));  // the opinions for step 1 are missing
   for (int v = 1; v <= 2; ++v) {
-    OpinionMsg o;
-    o.agent_id = v == 1 ? "a1" : "a2";
-    o.vehicle = v;
-    o.episode = 7;
-    o.step = 1;
-    o.z = {0.1, -0.1};
-    o.lambda = 0.2;
+    OpinionMsg o = opinion(v == 1 ? "a1" : "a2", v, 7, 1, {0.1, -0.1}, 0.2);
     o.poi = 1.5;
     r.on_opinion(o, v - 1, key(v == 1 ? 2 : 4, 8));
   }
@@ -197,26 +204,19 @@ TEST(Referee, OpinionsOnlyForStepsKAndKPlusOneAndInRange) {
   r.begin_episode(7);
   r.on_announcement(announcement(s, "a1", 1), 0, key(1), key(2));
   r.set_step(5);
-  auto opinion = [&](long long step, double z, double lambda) {
-    OpinionMsg o;
-    o.agent_id = "a1";
-    o.vehicle = 1;
-    o.episode = 7;
-    o.step = step;
-    o.z = {z, -z};
-    o.lambda = lambda;
-    r.on_opinion(o, 0, key(2, 5));
+  auto send = [&](long long step, double z, double lambda) {
+    r.on_opinion(opinion("a1", 1, 7, step, {z, -z}, lambda), 0, key(2, 5));
   };
-  opinion(2147483647, 0.1, 0.1);  // far future: never resumed from
-  opinion(7, 0.1, 0.1);
-  opinion(4, 0.1, 0.1);    // passed
-  opinion(6, 1e300, 0.1);  // magnitudes no dynamics produce
-  opinion(6, 0.1, 1e300);
+  send(2147483647, 0.1, 0.1);  // far future: never resumed from
+  send(7, 0.1, 0.1);
+  send(4, 0.1, 0.1);    // passed
+  send(6, 1e300, 0.1);  // magnitudes no dynamics produce
+  send(6, 0.1, 1e300);
   EXPECT_EQ(r.counters().rejected_samples, 5);
   EXPECT_EQ(r.counters().invalid_opinions, 2) << "the owner's, for a step it may still send";
   EXPECT_FALSE(r.slot(0).own.has_value());
-  opinion(6, 0.3, 0.2);  // k + 1, but forfeited by the invalid ones: not taken
-  opinion(5, 0.2, 0.2);  // k: accepted
+  send(6, 0.3, 0.2);  // k + 1, but forfeited by the invalid ones: not taken
+  send(5, 0.2, 0.2);  // k: accepted
   EXPECT_EQ(r.counters().rejected_samples, 5);
   ASSERT_TRUE(r.slot(0).own.has_value());
   EXPECT_EQ(r.slot(0).own_step, 5);
@@ -238,32 +238,26 @@ TEST(Referee, AnOwnersInvalidOpinionIsItsVehiclesOpinionMissingAtOnce) {
     r.begin_episode(7);
     r.on_announcement(announcement(s, "a1", 1), 0, key(1), key(2));
     r.on_announcement(announcement(s, "a2", 2), 1, key(3), key(4));
-    auto opinion = [&](int v, long long step, std::vector<double> zz) {
-      OpinionMsg o;
-      o.agent_id = v == 1 ? "a1" : "a2";
-      o.vehicle = v;
-      o.episode = 7;
-      o.step = step;
-      o.z = std::move(zz);
-      o.lambda = 0.2;
-      r.on_opinion(o, v - 1, key(v == 1 ? 2 : 4, 8));
+    auto send = [&](int v, long long step, std::vector<double> zz) {
+      r.on_opinion(opinion(v == 1 ? "a1" : "a2", v, 7, step, std::move(zz), 0.2), v - 1,
+                   key(v == 1 ? 2 : 4, 8));
     };
     int publishers = 0;
-    opinion(1, 0, {0.0, 0.0});
+    send(1, 0, {0.0, 0.0});
     EXPECT_FALSE(r.ready(publishers)) << "car 2's opinion for step 0 is waited for";
-    opinion(2, 0, z);
+    send(2, 0, z);
     EXPECT_TRUE(r.ready(publishers)) << "car 2 forfeited step 0";
     r.on_control(control("a1", 1, 7, 0, 0, 0), 0, key(2, 7));
     r.on_control(control("a2", 2, 7, 0, 0, 0), 1, key(4, 7));
-    opinion(1, 1, {0.1, -0.1});
+    send(1, 1, {0.1, -0.1});
     EXPECT_FALSE(r.step_complete(0));
-    opinion(2, 1, z);
+    send(2, 1, z);
     EXPECT_TRUE(r.step_complete(0)) << "car 2's opinion for step 1 is not waited for";
-    opinion(2, 1, {0.3, -0.3});  // too late: the step's opinion stays missing
+    send(2, 1, {0.3, -0.3});  // too late: the step's opinion stays missing
     EXPECT_FALSE(r.input_for(1, 0).next.has_value());
     EXPECT_TRUE(r.input_for(0, 0).next.has_value());
     // a valid opinion first: an invalid one after it changes nothing
-    opinion(1, 1, z);
+    send(1, 1, z);
     EXPECT_TRUE(r.input_for(0, 0).next.has_value());
     EXPECT_EQ(r.counters().invalid_opinions, 3);
     ASSERT_EQ(r.invalid_opinions().size(), 2u);
@@ -272,13 +266,7 @@ TEST(Referee, AnOwnersInvalidOpinionIsItsVehiclesOpinionMissingAtOnce) {
     EXPECT_EQ(r.invalid_opinions()[0].count, 1);
     // the same values signed by car 2's agent from another participant:
     // rejected, and nothing forfeited for car 2
-    OpinionMsg forged;
-    forged.agent_id = "a2";
-    forged.vehicle = 2;
-    forged.episode = 7;
-    forged.step = 1;
-    forged.z = z;
-    r.on_opinion(forged, 1, key(9, 8));
+    r.on_opinion(opinion("a2", 2, 7, 1, z), 1, key(9, 8));
     EXPECT_EQ(r.invalid_opinions()[1].count, 2);
     r.begin_episode(8);
     EXPECT_EQ(r.invalid_opinions()[1].count, 0) << "counted per episode";
@@ -294,15 +282,7 @@ TEST(Referee, EarlyOpinionsAreKeptPerParticipantUnderAFlood) {
   r.begin_episode(7);
   r.set_joining(true);
   auto initial = [&](const std::string& id, int vehicle, std::uint8_t participant) {
-    OpinionMsg o;
-    o.agent_id = id;
-    o.vehicle = vehicle;
-    o.episode = 7;
-    o.step = 0;
-    o.z = {0.0, 0.0};
-    o.lambda = 0.1;
-    o.poi = 1.0;
-    r.on_opinion(o, vehicle - 1, key(participant, 8));
+    r.on_opinion(opinion(id, vehicle, 7, 0, {0.0, 0.0}, 0.1), vehicle - 1, key(participant, 8));
   };
   for (int i = 0; i < 500; ++i) initial("made-up-" + std::to_string(i), 2, 9);
   initial("a2", 2, 4);  // car 2's agent, its announcement still on the way
@@ -350,13 +330,7 @@ TEST(Referee, IdentityIsTheAnnouncingParticipantNotThePayload) {
   r.on_agent_gone(0, key(66, 9), true);
   EXPECT_EQ(r.slot(0).agent_id, "a1");
   // a forged opinion for vehicle 1 is refused too
-  OpinionMsg o;
-  o.agent_id = "a1";
-  o.vehicle = 1;
-  o.episode = 7;
-  o.step = 1;
-  o.z = {50.0, -50.0};
-  r.on_opinion(o, 0, key(66, 4));
+  r.on_opinion(opinion("a1", 1, 7, 1, {50.0, -50.0}), 0, key(66, 4));
   EXPECT_EQ(r.counters().rejected_samples, 3);
   // once the owner is gone, a restarted agent with the same id may announce
   r.on_agent_gone(0, key(2), true);

@@ -175,11 +175,10 @@ int run_live(Bridge& b, const Scenario& s, const dds::DdsOptions& opt,
         const StateMsg st = dds::from_msg(m);
         // its own fields (episode/messages.hpp), as the agents check them
         if (const std::string why = state_problem(st); !why.empty()) throw dds::DdsError(why);
-        if (static_cast<int>(st.x.size()) != kNx * n) {
-          throw dds::DdsError(fmt::format("{} vehicles, the scenario {}", st.x.size() / kNx, n));
+        if (const std::string why = state_scenario_problem(st, n); !why.empty()) {
+          throw dds::DdsError(why);
         }
         const Eigen::Map<const Eigen::VectorXd> x(st.x.data(), kNx * n);
-        if (!x.allFinite()) throw dds::DdsError("a non-finite vehicle state");
         if (static_cast<int>(st.slots.size()) != n) throw dds::DdsError("slots");
         if (!std::isfinite(m.sim_time()) || m.sim_time() < 0) throw dds::DdsError("sim_time");
         for (int i = 0; i < n; ++i) {
