@@ -35,20 +35,26 @@ wait_garbage() {
   fail "og_garbage: no '$1' after 20 s"
 }
 wait_garbage "og_garbage: ready"
-# the agents first, and the world once both agents' readers of both
-# partitions get the malformed opinions: they are in flight from the
-# episode's first sample on
+# The world first, and the agents once the world's readers of both
+# partitions get the malformed opinions: the episode starts the moment the
+# world sees both agents and, lockstep, may be over in a second, so a world
+# started last could miss og_garbage for all of it on a busy machine. (The
+# agents' readers match og_garbage as they discover the world; the check
+# below that three readers had it at once covers them.)
+out="$WORK/run"
+timeout -k 5 200 "$WORLD" --scenario "$scenario" --out "$out" --domain "$domain" \
+  --join-timeout 60 >"$WORK/world.log" 2>&1 &
+world=$!
+started+=($world)
+for k in 1 2; do wait_garbage "og/opinion in og_vehicle$k: 1 readers"; done
 for k in 1 2; do
   timeout -k 5 200 "$AGENT" --scenario "$scenario" --vehicle $k --domain "$domain" \
     >"$WORK/car$k.log" 2>&1 &
   eval "car$k=\$!"
   started+=($!)
 done
-for k in 1 2; do wait_garbage "og/opinion in og_vehicle$k: 2 readers"; done
-out="$WORK/run"
 set +e
-timeout -k 5 200 "$WORLD" --scenario "$scenario" --out "$out" --domain "$domain" \
-  --join-timeout 30 >"$WORK/world.log" 2>&1
+wait $world
 rc=$?
 set -e
 for k in 1 2; do
@@ -67,7 +73,7 @@ chk json "$WORK/garbage.json" og/opinion.written ">" 1000
 chk json "$WORK/garbage.json" og/opinion.matched_max ">=" 3
 for k in 1 2; do
   grep -q "og/opinion in og_vehicle$k: 3 readers" "$WORK/garbage.log" ||
-    fail "the world's reader of vehicle $k's opinions never got the malformed ones"
+    fail "not every reader of vehicle $k's opinions got the malformed ones at once"
 done
 chk json "$out/summary.json" partial == false
 chk json "$out/summary.json" fallbacks == 0

@@ -9,7 +9,8 @@ command -v openssl >/dev/null || skip "openssl is not installed"
 started=()   # every background process this test started
 stop_started() {
   local p
-  for p in "${started[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+  # (a paused process gets the signal once resumed)
+  for p in "${started[@]}"; do kill -TERM "$p" 2>/dev/null && kill -CONT "$p" 2>/dev/null || true; done
   for _ in $(seq 50); do
     local alive=0
     for p in "${started[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
