@@ -90,6 +90,13 @@ og_process_test(malformed_opinions_far_key malformed_opinions.sh 71 far_key)
 og_process_test(malformed_opinions_str_huge malformed_opinions.sh 72 str_huge)
 og_process_test(malformed_opinions_seq_huge malformed_opinions.sh 73 seq_huge)
 og_process_test(malformed_opinions_empty malformed_opinions.sh 74 empty)
+# a flood from another process on this host costs no deadline: E1 in real
+# time (calibrated under the flood), plain and under DDS Security with
+# flooders that have no permission (timing-sensitive, so alone)
+og_process_test(flood_realtime_plain flood_realtime.sh 76 plain)
+og_process_test(flood_realtime_secure flood_realtime.sh 75 secure)
+set_tests_properties(flood_realtime_plain flood_realtime_secure PROPERTIES RUN_SERIAL TRUE
+  LABELS system TIMEOUT 900)
 # the world's memory under floods of samples it refuses
 og_process_test(flood_memory flood_memory.sh 57)
 set_tests_properties(flood_memory PROPERTIES RUN_SERIAL TRUE)

@@ -333,7 +333,7 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain)->check(CLI::Range(0, 232));
   app.add_option("--vehicle", vehicles, "publish in og_vehicle<K> (one or more)")
       ->check(CLI::Range(1, 64));
-  app.add_option("--seconds", seconds)->check(CLI::Range(0.1, 600.0));
+  app.add_option("--seconds", seconds)->check(CLI::Range(0.1, 3600.0));
   app.add_option("--period-ms", period_ms)->check(CLI::Range(1, 10000));
   app.add_option("--burst", burst, "samples per writer and period")->check(CLI::Range(1, 10000));
   app.add_option("--topics", topics_list, "opinion, announce, control, state, solution");

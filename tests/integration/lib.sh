@@ -95,15 +95,17 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 # chose. So a real-time test checks the protocol (every step once, no deadline
 # missed, no fallback the code causes), not how fast or how busy this machine
 # is: absolute real-time figures are benchmarks' (tests/bench/scaling.sh).
+# The lockstep run may take CALIBRATION_TIMEOUT seconds (600) at most.
 CALIBRATION_MARGIN="${CALIBRATION_MARGIN:-3}"
 CALIBRATION_MIN_SCALE="${CALIBRATION_MIN_SCALE:-0.1}"
+CALIBRATION_TIMEOUT="${CALIBRATION_TIMEOUT:-600}"
 calibrate_scale() {
   local scen="$1" dom="$2" j vals
   shift 2
   rm -rf "$WORK/calibration"
-  "$ROOT/deploy/launch.sh" --scenario "$scen" --out "$WORK/calibration" --domain "$dom" \
-    --clock lockstep "$@" >"$WORK/calibration.log" 2>&1 ||
-    { tail -n 20 "$WORK/calibration.log"; fail "the lockstep calibration run failed"; }
+  timeout -k 5 "$CALIBRATION_TIMEOUT" "$ROOT/deploy/launch.sh" --scenario "$scen" \
+    --out "$WORK/calibration" --domain "$dom" --clock lockstep "$@" >"$WORK/calibration.log" 2>&1 ||
+    { tail -n 20 "$WORK/calibration.log"; fail "the lockstep calibration run failed (or took over ${CALIBRATION_TIMEOUT} s)"; }
   j="$WORK/calibration/summary.json"
   # dt, step_wall_ms_median and step_time_ms.p99 (written with a 2-space indent)
   vals=$(awk '

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Every script a user runs (deploy/*.sh, deploy/security/make_security.sh,
-# tests/bench/scaling.sh) answers --help and -h with its usage on stdout and
-# status 0, and does nothing else (no install, no build, no run). Needs no
-# build and no DDS.
+# tests/bench/scaling.sh and flood.sh) answers --help and -h with its usage
+# on stdout and status 0, and does nothing else (no install, no build, no
+# run). Needs no build and no DDS.
 source "$(dirname "$0")/lib.sh"
-scripts=("$ROOT"/deploy/*.sh "$ROOT/deploy/security/make_security.sh" "$ROOT/tests/bench/scaling.sh")
+scripts=("$ROOT"/deploy/*.sh "$ROOT/deploy/security/make_security.sh" "$ROOT/tests/bench/scaling.sh"
+  "$ROOT/tests/bench/flood.sh")
 mkdir -p "$WORK/fake"
 for tool in sudo apt-get cmake ctest og_world og_agent og_sim; do
   printf '#!/bin/sh\necho "%s called" >&2\nexit 97\n' "$tool" >"$WORK/fake/$tool"

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "episode/announcers.hpp"
+#include "episode/inbox.hpp"
 
 #include <cmath>
 
@@ -369,6 +370,46 @@ TEST(Announcers, BoundedAndKnowsWhoComesBack) {
   EXPECT_TRUE(book.regained(key(5, 2)).empty());
   ASSERT_EQ(book.regained(key(7, 2)).size(), 1u);
   EXPECT_EQ(book.size(), 2u);
+}
+
+// A flood from another participant in a vehicle's partition pushes out only
+// its own kind of samples, never the speaker's, and wakes the planning
+// thread at most once per others_wake; what is kept comes out in arrival order.
+TEST(Inbox, AFloodOfOthersNeitherPushesOutTheSpeakerNorWakesAtEverySample) {
+  using Clock = Inbox<int>::Clock;
+  auto who = [](std::uint8_t participant, std::uint8_t entity) {
+    EndpointKey k{};
+    k.fill(participant);
+    k[15] = entity;
+    return k;
+  };
+  Inbox<int> in(4, std::chrono::milliseconds(10));
+  const Clock::time_point t0 = Clock::now();
+  // no speaker yet: every sample is another's, the first wakes
+  EXPECT_TRUE(in.put(1, who(7, 1), t0));
+  EXPECT_FALSE(in.put(2, who(7, 1), t0 + std::chrono::milliseconds(1)));
+  in.set_speaker(who(3, 9));  // the participant counts, not the entity
+  EXPECT_TRUE(in.put(100, who(3, 2), t0 + std::chrono::milliseconds(2)));
+  int woke = 0;
+  for (int i = 0; i < 1000; ++i) {  // 1000 in 10 ms
+    woke += in.put(1000 + i, who(7, 1), t0 + std::chrono::microseconds(2000 + 10 * i)) ? 1 : 0;
+  }
+  EXPECT_LE(woke, 1);
+  EXPECT_TRUE(in.put(101, who(3, 2), t0 + std::chrono::milliseconds(13)));
+  EXPECT_TRUE(in.put(5000, who(7, 1), t0 + std::chrono::milliseconds(25)));
+  const auto items = in.take();
+  // the speaker's two, and the newest four of the others
+  ASSERT_EQ(items.size(), 6u);
+  std::vector<int> got;
+  for (const auto& it : items) got.push_back(it.sample);
+  EXPECT_EQ(got, (std::vector<int>{100, 1997, 1998, 1999, 101, 5000}));
+  EXPECT_EQ(items[0].writer, who(3, 2));
+  EXPECT_EQ(in.pushed_out(), 1002 + 1 - 4);
+  EXPECT_TRUE(in.take().empty());
+  // nobody speaks any more: the former speaker is another too
+  in.set_speaker(EndpointKey{});
+  for (int i = 0; i < 6; ++i) in.put(200 + i, who(3, 2), t0 + std::chrono::milliseconds(40));
+  EXPECT_EQ(in.take().size(), 4u);
 }
 
 TEST(PeriodEstimate, APausedAgentDoesNotTakeThePauseForThePeriod) {
