@@ -1,9 +1,12 @@
 #include "agents/ginod_agent.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <memory>
 #include <spdlog/spdlog.h>
 
 #include "dds/convert.hpp"
+#include "dds/drain.hpp"
 #include "dds/participant.hpp"
 #include "episode/pending_states.hpp"
 
@@ -15,7 +18,7 @@ struct GinodAgent::Dds {
   ~Dds() { p.delete_entities(); }
   dds::Participant& p;
   dds::Wakeup wake;
-  dds::Notifier state_n{wake}, opinion_n{wake}, announce_n{wake}, solution_n{wake};
+  dds::Notifier state_n{wake}, announce_n{wake}, solution_n{wake};
   dds::fdds::DataWriter* announce_w = nullptr;
   dds::fdds::DataWriter* control_w = nullptr;
   dds::fdds::DataWriter* opinion_w = nullptr;
@@ -25,6 +28,9 @@ struct GinodAgent::Dds {
   // sample read here came in that vehicle's partition (which DDS Security
   // confines to that vehicle's identity)
   std::vector<dds::fdds::DataReader*> opinion_r, announce_r, solution_r;
+  // the opinions, taken as they arrive, the vehicle's agent's apart from
+  // everybody else's (dds/drain.hpp)
+  std::vector<std::unique_ptr<dds::Drain<og_msgs::Opinion>>> opinion_n;
   // states taken but not yet answered: the newest per world (at most 8
   // worlds, so made-up world ids cannot grow it; episode/pending_states.hpp)
   static std::string world_of(const og_msgs::WorldState& m) { return dds::str(m.world_id()); }
@@ -51,7 +57,9 @@ GinodAgent::GinodAgent(const Scenario& s, const AgentOptions& o, dds::Participan
   d.state_r = d.p.make_reader(dds::TopicKind::State, dds::kWorldPartition, &d.state_n);
   for (int v = 0; v < n; ++v) {
     const std::string part = dds::vehicle_partition(v + 1);
-    d.opinion_r.push_back(d.p.make_reader(dds::TopicKind::Opinion, part, &d.opinion_n));
+    d.opinion_n.push_back(std::make_unique<dds::Drain<og_msgs::Opinion>>(
+        d.wake, dds::kInboxCapacity, dds::kOthersWake));
+    d.opinion_r.push_back(d.p.make_reader(dds::TopicKind::Opinion, part, d.opinion_n.back().get()));
     d.announce_r.push_back(d.p.make_reader(dds::TopicKind::Announce, part, &d.announce_n));
     if (sharing && v != o.vehicle) {
       d.solution_r.push_back(d.p.make_reader(dds::TopicKind::Solution, part, &d.solution_n));
@@ -101,12 +109,22 @@ void GinodAgent::poll_announcements() {
 
 void GinodAgent::poll_opinions() {
   Dds& d = *dds_;
-  for (int v = 0; v < static_cast<int>(d.opinion_r.size()); ++v) {
-    std::vector<dds::fdds::SampleInfo> infos;
-    const auto samples = dds::take_all<og_msgs::Opinion>(d.opinion_r[v], &infos);
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      core_.on_opinion(dds::from_msg(samples[i]), v, dds::key_of(infos[i].publication_handle));
+  for (int v = 0; v < static_cast<int>(d.opinion_n.size()); ++v) {
+    for (const auto& m : d.opinion_n[v]->inbox().take()) {
+      core_.on_opinion(dds::from_msg(m.sample), v, m.writer);
     }
+  }
+}
+
+void GinodAgent::set_speakers(const og_msgs::WorldState& st) {
+  Dds& d = *dds_;
+  if (dds::str(st.world_id()) != core_.world_id()) return;
+  for (int v = 0;
+       v < static_cast<int>(d.opinion_n.size()) && v < static_cast<int>(st.slots().size()); ++v) {
+    EndpointKey speaker{};
+    const auto& prefix = st.slots()[v].agent_participant();
+    std::copy(prefix.begin(), prefix.end(), speaker.begin());
+    d.opinion_n[v]->inbox().set_speaker(speaker);
   }
 }
 
@@ -217,6 +235,7 @@ int GinodAgent::run(const std::atomic<bool>& stop) {
       continue;
     }
     const AgentCore::Verdict v = core_.on_state(dds::from_msg(st));
+    set_speakers(st);
     flush();
     if (v.action == AgentCore::Action::Exit) return v.exit_code;
     if (v.action == AgentCore::Action::Plan && !step(stop)) continue;

@@ -21,6 +21,9 @@
 namespace og::dds {
 class Participant;
 }
+namespace og_msgs {
+class WorldState;
+}
 
 namespace og::agent {
 
@@ -42,6 +45,9 @@ class GinodAgent {
   void poll_announcements();
   void poll_opinions();
   void poll_solutions();
+  // Whose opinions arrive in each vehicle's partition as its agent's: the
+  // participant the followed world's state names for it.
+  void set_speakers(const og_msgs::WorldState& st);
   // Writes what the core handed back, and its log lines.
   void flush();
   // One step, from begin_step() to the control; false on a stop signal.

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "dds/convert.hpp"
+#include "dds/drain.hpp"
 #include "dds/participant.hpp"
 #include "util/stats.hpp"
 
@@ -32,12 +33,23 @@ struct WorldNode::Dds {
   // og/state as the agents see it: another world on this domain shows here
   dds::Notifier world_n{wake};
   dds::fdds::DataReader* world_r = nullptr;
-  std::vector<std::unique_ptr<dds::Notifier>> announce_n, control_n, opinion_n;
+  std::vector<std::unique_ptr<dds::Notifier>> announce_n;
+  // controls and opinions are taken as they arrive, the vehicle's agent's
+  // apart from everybody else's (dds/drain.hpp)
+  std::vector<std::unique_ptr<dds::Drain<og_msgs::VehicleControl>>> control_n;
+  std::vector<std::unique_ptr<dds::Drain<og_msgs::Opinion>>> opinion_n;
   std::vector<dds::fdds::DataReader*> announce_r, control_r, opinion_r;
 
-  static int matched(const std::vector<std::unique_ptr<dds::Notifier>>& n) {
+  template <class N>
+  static int matched(const std::vector<std::unique_ptr<N>>& n) {
     int sum = 0;
     for (const auto& x : n) sum += x->matched();
+    return sum;
+  }
+  long long pushed_out() const {
+    long long sum = 0;
+    for (const auto& x : control_n) sum += x->inbox().pushed_out();
+    for (const auto& x : opinion_n) sum += x->inbox().pushed_out();
     return sum;
   }
 };
@@ -63,8 +75,10 @@ WorldNode::WorldNode(const Scenario& s, const WorldOptions& o, dds::Participant&
   for (int v = 0; v < n; ++v) {
     const std::string part = dds::vehicle_partition(v + 1);
     d.announce_n.push_back(std::make_unique<dds::Notifier>(d.wake));
-    d.control_n.push_back(std::make_unique<dds::Notifier>(d.wake));
-    d.opinion_n.push_back(std::make_unique<dds::Notifier>(d.wake));
+    d.control_n.push_back(std::make_unique<dds::Drain<og_msgs::VehicleControl>>(
+        d.wake, dds::kInboxCapacity, dds::kOthersWake));
+    d.opinion_n.push_back(std::make_unique<dds::Drain<og_msgs::Opinion>>(
+        d.wake, dds::kInboxCapacity, dds::kOthersWake));
     d.announce_r.push_back(
         d.p.make_reader(dds::TopicKind::Announce, part, d.announce_n.back().get()));
     d.control_r.push_back(d.p.make_reader(dds::TopicKind::Control, part, d.control_n.back().get()));
@@ -96,15 +110,16 @@ void WorldNode::poll() {
     }
   }
   for (int v = 0; v < s_.num_vehicles(); ++v) {
-    std::vector<dds::fdds::SampleInfo> ci, oi;
-    const auto controls = dds::take_all<og_msgs::VehicleControl>(d.control_r[v], &ci);
-    for (std::size_t i = 0; i < controls.size(); ++i) {
-      referee_.on_control(dds::from_msg(controls[i]), v, dds::key_of(ci[i].publication_handle));
+    for (const auto& c : d.control_n[v]->inbox().take()) {
+      referee_.on_control(dds::from_msg(c.sample), v, c.writer);
     }
-    const auto opinions = dds::take_all<og_msgs::Opinion>(d.opinion_r[v], &oi);
-    for (std::size_t i = 0; i < opinions.size(); ++i) {
-      referee_.on_opinion(dds::from_msg(opinions[i]), v, dds::key_of(oi[i].publication_handle));
+    for (const auto& o : d.opinion_n[v]->inbox().take()) {
+      referee_.on_opinion(dds::from_msg(o.sample), v, o.writer);
     }
+    // who speaks for the vehicle from now on (its agent, or nobody yet)
+    const EndpointKey speaker = referee_.slot(v).agent_writer;
+    d.control_n[v]->inbox().set_speaker(speaker);
+    d.opinion_n[v]->inbox().set_speaker(speaker);
   }
 }
 
@@ -156,6 +171,7 @@ void WorldNode::reset(const std::string& out_dir) {
   step_wall_ms_.clear();
   step_plan_ms_.clear();
   writer_.reset();
+  pushed_out_at_reset_ = dds_->pushed_out();
 }
 
 int WorldNode::run(const std::atomic<bool>& stop, const std::string& out_dir) {
@@ -318,6 +334,9 @@ EpisodeSummary WorldNode::write_summary(bool completed, const std::string& abort
   sum.extra_counters.emplace_back("clamped_controls", c.clamped_controls);
   sum.extra_counters.emplace_back("late_controls", c.late_controls);
   sum.extra_counters.emplace_back("rejection_logs_suppressed", c.rejection_logs_suppressed);
+  // samples of other participants than a vehicle's agent that a flood
+  // pushed out before the world looked (never refereed)
+  sum.extra_counters.emplace_back("pushed_out_samples", dds_->pushed_out() - pushed_out_at_reset_);
   if (opt_.lockstep && !step_wall_ms_.empty()) {
     // per-step communication overhead: wall time minus the slowest agent's compute
     std::vector<double> over(step_wall_ms_.size());

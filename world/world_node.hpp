@@ -67,6 +67,7 @@ class WorldNode {
   unsigned long long episode_id_ = 0;
   std::string out_dir_;
   std::vector<double> step_wall_ms_, step_plan_ms_;  // per step: wall time, slowest agent
+  long long pushed_out_at_reset_ = 0;                // samples a flood pushed out before
   std::optional<TrajectoryWriter> writer_;
 };
 

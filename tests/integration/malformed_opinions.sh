@@ -35,8 +35,8 @@ wait_garbage() {
   fail "og_garbage: no '$1' after 20 s"
 }
 wait_garbage "og_garbage: ready"
-# the agents first, and the world once each agent's reader of the other's
-# partition gets the malformed opinions: they are in flight from the
+# the agents first, and the world once both agents' readers of both
+# partitions get the malformed opinions: they are in flight from the
 # episode's first sample on
 for k in 1 2; do
   timeout -k 5 200 "$AGENT" --scenario "$scenario" --vehicle $k --domain "$domain" \
@@ -44,7 +44,7 @@ for k in 1 2; do
   eval "car$k=\$!"
   started+=($!)
 done
-for k in 1 2; do wait_garbage "og/opinion in og_vehicle$k: 1 readers"; done
+for k in 1 2; do wait_garbage "og/opinion in og_vehicle$k: 2 readers"; done
 out="$WORK/run"
 set +e
 timeout -k 5 200 "$WORLD" --scenario "$scenario" --out "$out" --domain "$domain" \
@@ -63,10 +63,10 @@ if [ $rc -ne 0 ]; then
   fail "the world with malformed opinions in flight failed ($rc)"
 fi
 chk json "$WORK/garbage.json" og/opinion.written ">" 1000
-# each partition's opinions are read by the world and the other agent
-chk json "$WORK/garbage.json" og/opinion.matched_max ">=" 2
+# each partition's opinions are read by the world and both agents
+chk json "$WORK/garbage.json" og/opinion.matched_max ">=" 3
 for k in 1 2; do
-  grep -q "og/opinion in og_vehicle$k: 2 readers" "$WORK/garbage.log" ||
+  grep -q "og/opinion in og_vehicle$k: 3 readers" "$WORK/garbage.log" ||
     fail "the world's reader of vehicle $k's opinions never got the malformed ones"
 done
 chk json "$out/summary.json" partial == false
