@@ -256,6 +256,7 @@ void split_host_port(const std::string& s, std::string& host, int& port) {
 //   DIR/NAME/cert.pem, key.pem   the identity NAME
 //   DIR/NAME/permissions.p7s     its permissions signed by the CA
 constexpr std::uint32_t kSecureSocketBuffer = 4u << 20;  // bursts overflow 208 KB (measured)
+constexpr std::uint32_t kSocketBuffer = kSecureSocketBuffer;
 
 void add_security(fdds::DomainParticipantQos& qos, const DdsOptions& opt) {
   namespace fs = std::filesystem;
@@ -413,6 +414,11 @@ Participant::Participant(const DdsOptions& opt, const std::string& name) {
     // agent must rejoin faster than that (loopback UDP is as fast here).
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList.emplace_back("127.0.0.1");
+    // 4 MiB socket buffers (the kernel caps them at net.core.rmem_max): a
+    // flood from another process on this host fills the default 208 KB in
+    // a few milliseconds, and the kernel then drops the honest samples too
+    udp->receiveBufferSize = kSocketBuffer;
+    udp->sendBufferSize = kSocketBuffer;
     qos.transport().user_transports.push_back(udp);
     qos.transport().use_builtin_transports = false;
   }
