@@ -29,8 +29,11 @@ start_probe twin "${common[@]}" --forge announce,opinion,solution --until-step 6
 start_probe crossed "${common[@]}" --forge opinion,solution --partition-of 1
 wait_probe_up twin
 wait_probe_up crossed
+# (the opinions it always wrote: one in three is too long for a reader,
+# and Fast DDS logs each such, more than its log limit lets through;
+# malformed_opinions.sh has every kind)
 "$BIN/tests/integration/og_garbage" --domain "$domain" --vehicle 2 --seconds 240 \
-  --report "$WORK/garbage.json" >"$WORK/garbage.log" 2>&1 &
+  --opinion-kinds bad_bool,long_seq,cut --report "$WORK/garbage.json" >"$WORK/garbage.log" 2>&1 &
 garbage=$!
 started+=($garbage)
 out="$WORK/run"
