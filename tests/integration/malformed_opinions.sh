@@ -4,9 +4,9 @@
 # agent id claiming 4 GB, a z claiming 2^31-1 or 2^32-1 entries, no bytes at
 # all, a bool of 2, a z past its bound, a cut-off sample) and well-formed
 # ones about vehicles the scenario does not have, in both vehicles'
-# partitions, from before the world starts to after it ends. The lockstep E1
-# run must start, complete without a fallback and reproduce og_sim's
-# trajectory to 1e-9. (Fast DDS files a sample under the key of whatever its
+# partitions, from before the world starts to after it ends. Each of four
+# lockstep E1 episodes must start, complete without a fallback and reproduce
+# og_sim's trajectory to 1e-9. (Fast DDS files a sample under the key of whatever its
 # reader's scratch object holds after deserialising, failed or not: such
 # samples took instances of their own until the real vehicle's opinion was
 # refused and the world never started, or landed in the real vehicle's
@@ -36,19 +36,21 @@ wait_garbage() {
 }
 wait_garbage "og_garbage: ready"
 # The world first, and the agents once the world's readers of both
-# partitions get the malformed opinions: the episode starts the moment the
-# world sees both agents and, lockstep, may be over in a second, so a world
-# started last could miss og_garbage for all of it on a busy machine. (The
-# agents' readers match og_garbage as they discover the world; the check
-# below that three readers had it at once covers them.)
+# partitions get the malformed opinions. The world runs four lockstep
+# episodes back to back (about a second each), the agents following it: on a
+# busy machine an agent's readers may match og_garbage only during the first
+# ones, and one episode could be over before they did. Every episode must
+# start, complete and equal og_sim's, and at some point all three readers of
+# each partition must have had the malformed opinions at once.
 out="$WORK/run"
+episodes=4
 timeout -k 5 200 "$WORLD" --scenario "$scenario" --out "$out" --domain "$domain" \
-  --join-timeout 60 >"$WORK/world.log" 2>&1 &
+  --episodes $episodes --join-timeout 60 >"$WORK/world.log" 2>&1 &
 world=$!
 started+=($world)
 for k in 1 2; do wait_garbage "og/opinion in og_vehicle$k: 1 readers"; done
 for k in 1 2; do
-  timeout -k 5 200 "$AGENT" --scenario "$scenario" --vehicle $k --domain "$domain" \
+  timeout -k 5 200 "$AGENT" --scenario "$scenario" --vehicle $k --domain "$domain" --stay \
     >"$WORK/car$k.log" 2>&1 &
   eval "car$k=\$!"
   started+=($!)
@@ -57,9 +59,16 @@ set +e
 wait $world
 rc=$?
 set -e
+# (--stay: the agents wait for a next episode until told to stop, and then
+# exit with 130)
 for k in 1 2; do
   eval "p=\$car$k"
-  wait "$p" || { tail -n 20 "$WORK/car$k.log"; fail "car $k's agent failed"; }
+  kill -TERM "$p" 2>/dev/null || true
+  set +e
+  wait "$p"
+  arc=$?
+  set -e
+  [ $arc -eq 130 ] || { tail -n 20 "$WORK/car$k.log"; fail "car $k's agent failed ($arc)"; }
 done
 kill -TERM $garbage 2>/dev/null || true
 wait $garbage || fail "og_garbage failed"
@@ -75,7 +84,10 @@ for k in 1 2; do
   grep -q "og/opinion in og_vehicle$k: 3 readers" "$WORK/garbage.log" ||
     fail "not every reader of vehicle $k's opinions got the malformed ones at once"
 done
-chk json "$out/summary.json" partial == false
-chk json "$out/summary.json" fallbacks == 0
-chk csv-equal "$WORK/sim/trajectory.csv" "$out/trajectory.csv" 1e-9
+for e in $(seq $episodes); do
+  rec="$out/$(printf 'episode-%04d' "$e")"
+  chk json "$rec/summary.json" partial == false
+  chk json "$rec/summary.json" fallbacks == 0
+  chk csv-equal "$WORK/sim/trajectory.csv" "$rec/trajectory.csv" 1e-9
+done
 echo "malformed opinions ($kinds) in flight: the episode started and equals og_sim's"
