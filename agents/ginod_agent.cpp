@@ -53,7 +53,7 @@ GinodAgent::GinodAgent(const Scenario& s, const AgentOptions& o, dds::Participan
   // endpoints first, announcement last: when the world sees us, we can talk
   Dds& d = *dds_;
   const std::string mine = dds::vehicle_partition(o.vehicle + 1);
-  d.p.size_for(n, core_.num_combos());
+  d.p.size_for(n, core_.shared_subgames());
   d.state_r = d.p.make_reader(dds::TopicKind::State, dds::kWorldPartition, &d.state_n);
   for (int v = 0; v < n; ++v) {
     const std::string part = dds::vehicle_partition(v + 1);

@@ -43,9 +43,10 @@ AgentCore::AgentCore(const Scenario& s, const AgentOptions& o, Now now)
   owner_.assign(n, "");
   owner_participant_.assign(n, EndpointKey{});
   solves_.assign(n, false);
-  early_.resize(layout_.num_combos());
   if (const auto why = cannot_share(layout_, s_.solver)) no_sharing_ = *why;
   if (!opt_.share_subgames) no_sharing_ = "off (--shared-solving off)";
+  // (with interaction groups there are no subgames of every car to share)
+  if (!planner_.games().grouped()) early_.resize(layout_.num_combos());
 }
 
 void AgentCore::note(Level level, std::string text) {
@@ -453,7 +454,7 @@ void AgentCore::begin_step_unchecked() {
     games.set_needed(std::move(need));
   }
   share_ = sharers();
-  for (int c = 0; c < games.num_combos(); ++c) {
+  for (int c = 0; c < static_cast<int>(early_.size()); ++c) {
     // solutions for this step that came while the last one was planned
     if (early_[c].step == k && !share_.empty()) {
       games.install(c, std::move(early_[c].solution));
@@ -522,7 +523,8 @@ void AgentCore::finish_step_unchecked() {
   SubgameSet& games = planner_.subgames();
   int taken = 0;
   std::set<int> late;
-  for (int c = 0; c < games.num_combos(); ++c) {
+  if (games.grouped()) games.solve_step(x_);  // every group game this agent needs
+  for (int c = 0; !games.grouped() && c < games.num_combos(); ++c) {
     if (games.has(c)) continue;
     if (!share_.empty()) {
       ++taken;

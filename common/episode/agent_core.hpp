@@ -159,7 +159,8 @@ class AgentCore {
   const SharingCounts& counts() const { return counts_; }
   OpinionSource source(int v) const { return source_[v]; }
   const OpinionBook& book() const { return book_; }
-  int num_combos() const { return layout_.num_combos(); }
+  // The subgames shared with the other agents (0 where they are not shared).
+  int shared_subgames() const { return no_sharing_.empty() ? layout_.num_combos() : 0; }
 
  private:
   void note(AgentNote::Level level, std::string text);

@@ -13,22 +13,34 @@ OptionLayout::OptionLayout(std::vector<int> m) : m_(std::move(m)) {
   const int n = num_players();
   if (n == 0) throw std::invalid_argument("OptionLayout: no players");
   offset_.resize(n);
-  stride_.resize(n);
-  int stride = 1;
-  for (int i = n - 1; i >= 0; --i) {
-    if (m_[i] < 1) throw std::invalid_argument("OptionLayout: a player has no option");
-    stride_[i] = stride;
-    stride *= m_[i];
-  }
+  stride_.assign(n, 0);
   for (int i = 0; i < n; ++i) {
+    if (m_[i] < 1) throw std::invalid_argument("OptionLayout: a player has no option");
     offset_[i] = total_;
     total_ += m_[i];
+    count_ = std::min(count_ * m_[i], kMaxCombos + 1);
+  }
+  if (!enumerated()) return;
+  int stride = 1;
+  for (int i = n - 1; i >= 0; --i) {
+    stride_[i] = stride;
+    stride *= m_[i];
   }
   combos_.resize(stride);
   for (int c = 0; c < stride; ++c) {
     combos_[c].resize(n);
     for (int i = 0; i < n; ++i) combos_[c][i] = (c / stride_[i]) % m_[i];
   }
+}
+
+int OptionLayout::num_combos() const {
+  if (!enumerated()) {
+    throw std::length_error("OptionLayout: " + std::to_string(num_players()) +
+                            " players have more than " + std::to_string(kMaxCombos) +
+                            " combinations of options; only interaction groups "
+                            "(solver.max_players) can plan for them");
+  }
+  return static_cast<int>(count_);
 }
 
 OptionLayout GameSpec::layout() const {
@@ -44,34 +56,47 @@ int OptionLayout::combo_index(const std::vector<int>& l) const {
 }
 
 SubgameSet::SubgameSet(const GameSpec& spec) : spec_(spec), layout_(spec.layout()) {
-  if (!grouped()) {
-    for (int c = 0; c < layout_.num_combos(); ++c) {
-      std::vector<PlayerCost> costs;
-      for (int i = 0; i < layout_.num_players(); ++i) {
-        costs.push_back(spec.option_costs[i][layout_.combo(c)[i]]);
-      }
-      solvers_.emplace_back(spec.settings, std::move(costs));
+  if (grouped()) return;  // no combinations of every car's options
+  if (!layout_.enumerated()) {
+    throw std::invalid_argument(
+        "SubgameSet: " + std::to_string(layout_.num_players()) +
+        " players have more than " + std::to_string(OptionLayout::kMaxCombos) +
+        " combinations of options to solve each step; use interaction groups "
+        "(solver.max_players)");
+  }
+  for (int c = 0; c < layout_.num_combos(); ++c) {
+    std::vector<PlayerCost> costs;
+    for (int i = 0; i < layout_.num_players(); ++i) {
+      costs.push_back(spec.option_costs[i][layout_.combo(c)[i]]);
     }
+    solvers_.emplace_back(spec.settings, std::move(costs));
   }
   results_.assign(layout_.num_combos(), nullptr);
   installed_.resize(layout_.num_combos());
   have_.assign(layout_.num_combos(), 0);
 }
 
+OptionLayout SubgameSet::group_layout(const std::vector<int>& members) const {
+  std::vector<int> m;
+  for (const int i : members) m.push_back(layout_.num_options(i));
+  return OptionLayout(std::move(m));
+}
+
 bool SubgameSet::solve_all(const JointState& x, int threads) {
   begin_step();
+  return solve_step(x, threads);
+}
+
+bool SubgameSet::solve_step(const JointState& x, int threads) {
   // exhaustive: subgame c on thread c mod threads; grouped: each needed
-  // group's own option combinations (its games) so, then every full
-  // combination assembled from them
+  // group's own option combinations (its games) so
   std::vector<UnitEntry*> work;
   if (grouped()) {
     plan_groups(x);
     for (int g = 0; g < static_cast<int>(groups_.size()); ++g) {
       if (!needed_group(g)) continue;
       const std::vector<int>& members = groups_[g];
-      std::vector<int> m;
-      for (const int i : members) m.push_back(layout_.num_options(i));
-      const OptionLayout local(std::move(m));
+      const OptionLayout local = group_layout(members);
       for (int lc = 0; lc < local.num_combos(); ++lc) {
         work.push_back(&unit(key_of(members, local.combo(lc))));
       }
@@ -105,10 +130,7 @@ bool SubgameSet::solve_all(const JointState& x, int threads) {
   for (const auto& e : errors) {
     if (e) std::rethrow_exception(e);
   }
-  if (grouped()) {
-    unit_solves_ += jobs;  // counted here: the jobs ran on several threads
-    for (int c = 0; c < num_combos(); ++c) assemble(c);
-  }
+  if (grouped()) unit_solves_ += jobs;  // counted here: the jobs ran on several threads
   return all_ok();
 }
 
@@ -124,17 +146,7 @@ void SubgameSet::begin_step() {
 
 const SubgameSolution& SubgameSet::solve(int c, const JointState& x) {
   if (grouped()) {
-    if (!groups_planned_) plan_groups(x);
-    for (int g = 0; g < static_cast<int>(groups_.size()); ++g) {
-      if (!needed_group(g)) continue;
-      UnitEntry& u = unit(unit_key(g, c));
-      if (u.second.solved_step != step_) {
-        solve_unit(u, x);
-        ++unit_solves_;
-      }
-    }
-    assemble(c);
-    return *results_[c];
+    throw std::logic_error("SubgameSet::solve: with interaction groups a step is solved by solve_all");
   }
   // the warm start is this subgame's last solution, whoever solved it
   results_[c] = &solvers_[c].solve(x, results_[c]);
@@ -146,7 +158,6 @@ void SubgameSet::plan_groups(const JointState& x) {
   groups_ =
       interaction_groups(x, spec_.settings.solver.max_players, spec_.settings.solver.group_gap);
   groups_planned_ = true;
-  x_ = x;
 }
 
 bool SubgameSet::needed_group(int g) const {
@@ -162,13 +173,6 @@ SubgameSet::UnitKey SubgameSet::key_of(const std::vector<int>& members,
   UnitKey key(members);
   key.insert(key.end(), options.begin(), options.end());
   return key;
-}
-
-SubgameSet::UnitKey SubgameSet::unit_key(int group, int c) const {
-  const std::vector<int>& members = groups_[group];
-  std::vector<int> options;
-  for (const int i : members) options.push_back(layout_.combo(c)[i]);
-  return key_of(members, options);
 }
 
 SubgameSet::UnitEntry& SubgameSet::unit(const UnitKey& key) {
@@ -195,71 +199,8 @@ void SubgameSet::solve_unit(UnitEntry& entry, const JointState& x) {
   u.solved_step = step_;
 }
 
-void SubgameSet::assemble(int c) {
-  const int n = layout_.num_players();
-  SubgameSolution& out = installed_[c];
-  out = SubgameSolution{};
-  out.ok = true;
-  const int K = spec_.settings.solver.horizon;
-  out.xs.assign(K + 1, JointState::Zero(kNx * n));
-  out.us.assign(K, JointControl::Zero(kNu * n));
-  out.cost = Eigen::VectorXd::Zero(n);
-  out.Z0.assign(n, Eigen::MatrixXd::Zero(kNx * n, kNx * n));
-  out.Z1 = out.Z0;
-  out.zeta0.assign(n, Eigen::VectorXd::Zero(kNx * n));
-  out.zeta1 = out.zeta0;
-  for (int g = 0; g < static_cast<int>(groups_.size()); ++g) {
-    const std::vector<int>& members = groups_[g];
-    const int m = static_cast<int>(members.size());
-    if (!needed_group(g)) {
-      // a placeholder: the cars held at x, no controls, zero cost and values
-      for (const int i : members) {
-        for (int k = 0; k <= K; ++k) out.xs[k].segment<kNx>(kNx * i) = x_.segment<kNx>(kNx * i);
-      }
-      continue;
-    }
-    const UnitKey key = unit_key(g, c);
-    const SubgameSolution& s = *units_.at(key).last;
-    out.iterations = std::max(out.iterations, s.iterations);
-    if (!s.ok || static_cast<int>(s.xs.size()) != K + 1 || static_cast<int>(s.us.size()) != K) {
-      if (out.ok) {
-        std::string who;
-        for (const int i : members) {
-          if (!who.empty()) who += ',';
-          who += std::to_string(i + 1);
-        }
-        out.error = "the game of cars " + who + ": " + (s.ok ? "no plan" : s.error);
-      }
-      out.ok = false;
-      continue;
-    }
-    for (int a = 0; a < m; ++a) {
-      const int i = members[a];
-      for (int k = 0; k <= K; ++k) {
-        out.xs[k].segment<kNx>(kNx * i) = s.xs[k].segment<kNx>(kNx * a);
-      }
-      for (int k = 0; k < K; ++k) {
-        out.us[k].segment<kNu>(kNu * i) = s.us[k].segment<kNu>(kNu * a);
-      }
-      out.cost(i) = s.cost(a);
-      // player i's value model lives on its group's states only
-      for (int b = 0; b < m; ++b) {
-        for (int b2 = 0; b2 < m; ++b2) {
-          const int j = members[b], j2 = members[b2];
-          out.Z0[i].block<kNx, kNx>(kNx * j, kNx * j2) = s.Z0[a].block<kNx, kNx>(kNx * b, kNx * b2);
-          out.Z1[i].block<kNx, kNx>(kNx * j, kNx * j2) = s.Z1[a].block<kNx, kNx>(kNx * b, kNx * b2);
-        }
-        out.zeta0[i].segment<kNx>(kNx * members[b]) = s.zeta0[a].segment<kNx>(kNx * b);
-        out.zeta1[i].segment<kNx>(kNx * members[b]) = s.zeta1[a].segment<kNx>(kNx * b);
-      }
-    }
-    out.social_cost += s.social_cost;
-  }
-  results_[c] = &installed_[c];
-  have_[c] = 1;
-}
-
 void SubgameSet::install(int c, SubgameSolution s) {
+  if (grouped()) throw std::logic_error("SubgameSet::install: not with interaction groups");
   installed_[c] = std::move(s);
   results_[c] = &installed_[c];
   have_[c] = 1;
@@ -269,7 +210,46 @@ int SubgameSet::missing() const {
   return static_cast<int>(std::count(have_.begin(), have_.end(), 0));
 }
 
+std::vector<GroupGames> SubgameSet::by_group() const {
+  std::vector<GroupGames> out;
+  if (!grouped()) {
+    GroupGames g;
+    for (int i = 0; i < layout_.num_players(); ++i) g.members.push_back(i);
+    g.layout = layout_;
+    g.every_car = true;
+    if (missing() == 0) g.solutions = results_;
+    out.push_back(std::move(g));
+    return out;
+  }
+  if (!groups_planned_) return out;
+  for (int gi = 0; gi < static_cast<int>(groups_.size()); ++gi) {
+    GroupGames g;
+    g.members = groups_[gi];
+    g.layout = group_layout(g.members);
+    if (needed_group(gi)) {
+      for (int lc = 0; lc < g.layout.num_combos(); ++lc) {
+        const auto it = units_.find(key_of(g.members, g.layout.combo(lc)));
+        if (it == units_.end() || it->second.solved_step != step_) {
+          g.solutions.clear();  // not solved this step
+          break;
+        }
+        g.solutions.push_back(it->second.last);
+      }
+    }
+    out.push_back(std::move(g));
+  }
+  return out;
+}
+
 bool SubgameSet::all_ok() const {
+  if (grouped()) {
+    const std::vector<GroupGames> gs = by_group();
+    if (gs.empty()) return false;
+    for (int g = 0; g < static_cast<int>(gs.size()); ++g) {
+      if (needed_group(g) && !gs[g].all_ok()) return false;
+    }
+    return true;
+  }
   for (int c = 0; c < num_combos(); ++c) {
     if (!have_[c] || !results_[c] || !results_[c]->ok) return false;
   }
@@ -277,6 +257,19 @@ bool SubgameSet::all_ok() const {
 }
 
 std::string SubgameSet::failures() const {
+  if (grouped()) {
+    const std::vector<GroupGames> gs = by_group();
+    if (gs.empty()) return "the groups' games were not solved this step";
+    std::string out;
+    for (int g = 0; g < static_cast<int>(gs.size()); ++g) {
+      if (!needed_group(g)) continue;
+      const std::string f = gs[g].failures();
+      if (f.empty()) continue;
+      if (!out.empty()) out += "; ";
+      out += f;
+    }
+    return out;
+  }
   std::string out;
   for (int c = 0; c < num_combos(); ++c) {
     const auto* r = have_[c] ? results_[c] : nullptr;
@@ -288,6 +281,76 @@ std::string SubgameSet::failures() const {
       out += std::to_string(layout_.combo(c)[i] + 1);
     }
     out += "): " + (r ? r->error : std::string("not solved this step"));
+  }
+  return out;
+}
+
+namespace {
+
+std::size_t solution_bytes(const SubgameSolution& s) {
+  std::size_t b = sizeof(SubgameSolution) + s.error.capacity();
+  for (const auto& x : s.xs) b += sizeof(double) * x.size();
+  for (const auto& u : s.us) b += sizeof(double) * u.size();
+  b += sizeof(double) * s.cost.size();
+  for (const auto* zs : {&s.Z0, &s.Z1}) {
+    for (const auto& z : *zs) b += sizeof(double) * z.size();
+  }
+  for (const auto* zs : {&s.zeta0, &s.zeta1}) {
+    for (const auto& z : *zs) b += sizeof(double) * z.size();
+  }
+  return b;
+}
+
+}  // namespace
+
+std::size_t SubgameSet::state_bytes() const {
+  std::size_t b = 0;
+  for (const auto& [key, u] : units_) {
+    if (u.last) b += solution_bytes(*u.last);
+  }
+  for (const auto* r : results_) {
+    if (r) b += solution_bytes(*r);
+  }
+  for (const auto& s : installed_) b += solution_bytes(s);
+  return b;
+}
+
+// ------------------------------------------------------------- GroupGames
+
+bool GroupGames::all_ok() const {
+  if (!solved()) return false;
+  for (const auto* s : solutions) {
+    if (!s || !s->ok) return false;
+  }
+  return true;
+}
+
+std::string GroupGames::failures() const {
+  std::string who;
+  for (const int i : members) {
+    if (!who.empty()) who += ',';
+    who += std::to_string(i + 1);
+  }
+  if (!solved()) return "the games of cars " + who + ": not solved this step";
+  std::string out;
+  for (int c = 0; c < num_combos(); ++c) {
+    const auto* r = solutions[c];
+    if (r && r->ok) continue;
+    if (!out.empty()) out += "; ";
+    out += every_car ? "subgame (" : "the game of cars " + who + " choosing (";
+    for (int a = 0; a < layout.num_players(); ++a) {
+      if (a > 0) out += ',';
+      out += std::to_string(layout.combo(c)[a] + 1);
+    }
+    out += "): " + (r ? r->error : std::string("no plan"));
+  }
+  return out;
+}
+
+JointState GroupGames::local(const JointState& x) const {
+  JointState out(kNx * static_cast<int>(members.size()));
+  for (int a = 0; a < static_cast<int>(members.size()); ++a) {
+    out.segment<kNx>(kNx * a) = x.segment<kNx>(kNx * members[a]);
   }
   return out;
 }

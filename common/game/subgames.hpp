@@ -1,12 +1,15 @@
 // Subgames: one iLQ game per combination of options (l_1, ..., l_N), player
 // i's cost being c_I + c_D(l_i) (model.md section 4). For N players with M_i
 // options each there are prod_i M_i of them. With solver.max_players > 0
-// they are assembled from the games of interaction groups
-// (game/interaction_groups.hpp) instead.
+// only the games of interaction groups (game/interaction_groups.hpp) are
+// solved: one per combination of each group's cars' options, and every
+// consumer (the opinions, the planners) reads them group by group
+// (GroupGames), never as combinations of every car's options.
 #pragma once
 
 #include <map>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "game/ilq_solver.hpp"
@@ -16,16 +19,24 @@ namespace og {
 // The option structure of a scenario: M_i per player, where each player's
 // opinion block sits in the stacked opinion vector z = (z^1, ..., z^N), and
 // the enumeration of option combinations (player 1's option varies slowest,
-// so two players with two options give (1,1), (1,2), (2,1), (2,2)).
+// so two players with two options give (1,1), (1,2), (2,1), (2,2)). The
+// combinations are enumerated only up to kMaxCombos of them: the layout of
+// every car of a large scenario has its offsets but no combinations (with
+// interaction groups nothing asks for them; GroupGames has each group's).
 class OptionLayout {
  public:
+  static constexpr long long kMaxCombos = 1 << 20;
   explicit OptionLayout(std::vector<int> options_per_player);
 
   int num_players() const { return static_cast<int>(m_.size()); }
   int num_options(int i) const { return m_[i]; }
   int offset(int i) const { return offset_[i]; }  // first entry of z^i in z
   int total() const { return total_; }            // sum_i M_i
-  int num_combos() const { return static_cast<int>(combos_.size()); }
+  // prod_i M_i, saturated at kMaxCombos + 1
+  long long count() const { return count_; }
+  bool enumerated() const { return count_ <= kMaxCombos; }
+  // the number of combinations; throws std::length_error past kMaxCombos
+  int num_combos() const;
   const std::vector<int>& combo(int c) const { return combos_[c]; }  // l_i per player
   int combo_index(const std::vector<int>& options) const;
   // the combination equal to c except that player i chooses option l
@@ -34,7 +45,32 @@ class OptionLayout {
  private:
   std::vector<int> m_, offset_, stride_;
   int total_ = 0;
+  long long count_ = 1;
   std::vector<std::vector<int>> combos_;
+};
+
+// The games one interaction group's cars play at one step: the group's
+// vehicles (0-based, ascending), their options, and one solution per
+// combination of them, in the group's own coordinates (its cars' states and
+// controls stacked in member order). Without groups there is one group of
+// every car, whose combinations are the subgames. The opinions and planners
+// of the group's cars read these alone (opinion/ginod.hpp,
+// planning/qmdp.hpp). The solutions belong to the SubgameSet that made the
+// view and hold until its next step.
+struct GroupGames {
+  std::vector<int> members;
+  OptionLayout layout{std::vector<int>{1}};
+  std::vector<const SubgameSolution*> solutions;  // per combination; empty: not solved
+  bool every_car = false;                         // the game of every car (no groups)
+
+  int num_combos() const { return layout.num_combos(); }
+  const SubgameSolution& solution(int c) const { return *solutions[c]; }
+  bool solved() const { return !solutions.empty(); }
+  bool all_ok() const;
+  // A readable list of the games that failed and why ("" if none).
+  std::string failures() const;
+  // The group's part of a state of every car (kNx per member, in order).
+  JointState local(const JointState& x) const;
 };
 
 // Everything that defines the subgames: the solver settings (with every
@@ -59,6 +95,9 @@ class SubgameSet {
   // thread c mod threads); each subgame's solver is its own, so the result
   // is the same bits as on one thread.
   bool solve_all(const JointState& x, int threads = 1);
+  // solve_all without begin_step(): the step's games after begin_step() and
+  // set_needed() (an agent with interaction groups).
+  bool solve_step(const JointState& x, int threads = 1);
 
   // The same step one subgame at a time, for agents that share the solving
   // (episode/shared_solving.hpp): begin_step() forgets the last step's
@@ -72,26 +111,36 @@ class SubgameSet {
   bool has(int c) const { return have_[c] != 0; }
   int missing() const;
 
+  // Exhaustive only: subgame c of the combinations of every car's options.
   const SubgameSolution& solution(int c) const { return *results_[c]; }
   bool all_ok() const;
   // A readable list of the subgames that failed and why ("" if none).
   std::string failures() const;
 
+  // This step's games by group, solved or not (GroupGames::solved): with
+  // interaction groups every group of the step (after the step's first
+  // solve), otherwise one group of every car.
+  std::vector<GroupGames> by_group() const;
+
   // Interaction groups (solver.max_players > 0): whether they are on, this
   // step's groups (after the first solve of the step), and how many group
-  // games the step has solved so far.
+  // games the step has solved so far. With groups there are no combinations
+  // of every car's options: num_combos(), solve(c), solution(c), install(c)
+  // and has(c) are for the exhaustive game (and shared solving) only, and
+  // the steps are solved by solve_all.
   bool grouped() const { return spec_.settings.solver.max_players > 0; }
   // With groups: solve only the games of the groups that hold a vehicle
-  // marked here (empty: all). The other groups' parts of every combination
-  // are left as placeholders: their cars held where they are, no controls,
-  // zero cost and value models. A car's plan and opinion read only its own
-  // group's parts (its value model has no entry for the other groups'
-  // cars), so an agent that needs only its own vehicle's plan and opinion
-  // can leave the other groups out and still decide the same bits.
+  // marked here (empty: all). The other groups are left unsolved: a car's
+  // plan and opinion read only its own group's games, so an agent that
+  // needs only its own vehicle's plan and opinion can leave the other
+  // groups out and still decide the same bits.
   void set_needed(std::vector<bool> vehicles) { needed_ = std::move(vehicles); }
   bool needed_group(int g) const;
   const std::vector<std::vector<int>>& groups() const { return groups_; }
   int group_games_solved() const { return unit_solves_; }
+  // Bytes of solver state and solutions this set holds (its games' warm
+  // starts and the exhaustive subgames' slots): what a step keeps in memory.
+  std::size_t state_bytes() const;
 
  private:
   // One game of a group's cars for one combination of their options: its
@@ -109,8 +158,8 @@ class SubgameSet {
   void solve_unit(UnitEntry& entry, const JointState& x);
   // the key of the game of `members` choosing `options` (one per member)
   static UnitKey key_of(const std::vector<int>& members, const std::vector<int>& options);
-  UnitKey unit_key(int group, int c) const;  // group's part of combination c
-  void assemble(int c);
+  // the option layout of a group's cars
+  OptionLayout group_layout(const std::vector<int>& members) const;
 
   GameSpec spec_;
   OptionLayout layout_;
@@ -122,7 +171,6 @@ class SubgameSet {
   std::map<UnitKey, Unit> units_;
   std::vector<std::vector<int>> groups_;
   std::vector<bool> needed_;
-  JointState x_;  // the state this step's groups were planned at
   bool groups_planned_ = false;
   int step_ = 0;  // counts begin_step()
   int unit_solves_ = 0;

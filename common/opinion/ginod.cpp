@@ -22,9 +22,9 @@ double subgame_value(const SubgameSolution& g, int player, const JointState& x, 
   return w + g.cost(player);
 }
 
-Eigen::MatrixXd subgame_values(const SubgameSet& games, const JointState& x, int lookahead,
+Eigen::MatrixXd subgame_values(const GroupGames& games, const JointState& x, int lookahead,
                                bool value_half) {
-  const int np = games.layout().num_players();
+  const int np = games.layout.num_players();
   Eigen::MatrixXd V(np, games.num_combos());
   for (int c = 0; c < games.num_combos(); ++c) {
     for (int i = 0; i < np; ++i) {

@@ -45,8 +45,9 @@ typename A::PlainObject value_gradient(double q, const A& Ze, const B& zeta) {
 double subgame_value(const SubgameSolution& g, int player, const JointState& x, int lookahead,
                      bool value_half, Eigen::VectorXd* grad = nullptr);
 
-// V(i, c) for every player i and combination c.
-Eigen::MatrixXd subgame_values(const SubgameSet& games, const JointState& x, int lookahead,
+// V(i, c) for every player i of a group and combination c of its options,
+// at the group's state x (GroupGames::local).
+Eigen::MatrixXd subgame_values(const GroupGames& games, const JointState& x, int lookahead,
                                bool value_half);
 
 // P_c(z) = prod_j softmax_{l_j}(z^j) for every combination c, with its

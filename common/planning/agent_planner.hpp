@@ -4,8 +4,17 @@
 // policy and step any agent's opinion and attention. The single-process
 // simulator runs this for every agent; an agent process runs it for itself
 // (and for agents that publish no opinion of their own).
+//
+// Everything after the games is done group by group (model.md section 4,
+// "Interaction groups"): a car's opinion, its QMDP objective and the values
+// they read are those of the game of its interaction group's cars alone
+// (GroupGames), so that a step costs what its groups cost and never touches
+// the combinations of every car's options. Without groups there is one group
+// of every car, and this is the paper's step. Only the safety filter sees
+// every car.
 #pragma once
 
+#include <map>
 #include <memory>
 
 #include "opinion/opinion_state.hpp"
@@ -23,6 +32,9 @@ struct PlanningProblem {
 class AgentPlanner {
  public:
   explicit AgentPlanner(const PlanningProblem& p);
+  ~AgentPlanner();
+  AgentPlanner(const AgentPlanner&) = delete;
+  AgentPlanner& operator=(const AgentPlanner&) = delete;
 
   // Solves every subgame at x and prepares the opinion quantities of this
   // step. Returns false if a subgame failed (failures() says which); the
@@ -42,22 +54,48 @@ class AgentPlanner {
   // z^j_{k+1}, lambda^j_{k+1} and PoI^j_k of agent j.
   OpinionUpdate opinion(int j) const;
 
+  // One interaction group's part of the step (the one group of every car
+  // without groups): its games, the planner and opinion dynamics of its
+  // cars alone, and what they read, all in the group's own coordinates.
+  struct Group {
+    Group(const QmdpSettings& s, GroupGames g, double dt);
+    GroupGames games;
+    QmdpPlanner qmdp;
+    Ginod ginod;
+    CombinationProbabilities probs_z, probs_zbar;
+    PlanningInput input;     // the group's x, z, zbar, lambda and reachable options
+    Eigen::MatrixXd values;  // V(a, c) of its cars at x_k
+    bool ok = false;
+    int used = 0;  // the last step (count of finish()) it was part of
+  };
+  // Vehicle i's group this step, and i's index in it; nullptr where its
+  // group's games were not solved (SubgameSet::set_needed).
+  const Group* group_of(int vehicle, int* index = nullptr) const;
+
   const SubgameSet& games() const { return games_; }
+  // The planner of the game of every car: the one control() uses where
+  // there are no groups (its safety filter is always the one control() uses).
   const QmdpPlanner& qmdp() const { return qmdp_; }
-  const Ginod& ginod() const { return ginod_; }
   const OptionLayout& layout() const { return games_.layout(); }
-  const Eigen::MatrixXd& values() const { return values_; }  // V(i, c) at x_k
   std::string failures() const { return games_.failures(); }
+  // Bytes the step holds in memory: the games' solutions and warm starts
+  // (SubgameSet::state_bytes) and every group's opinion and planning
+  // quantities.
+  std::size_t state_bytes() const;
 
  private:
   QmdpSettings s_;
   SubgameSet games_;
   QmdpPlanner qmdp_;
-  Ginod ginod_;
-  CombinationProbabilities probs_z_, probs_zbar_;
-  PlanningInput input_;
-  Eigen::MatrixXd values_;
-  bool ok_ = false;
+  SafetyFilter safety_;
+  // the groups' parts, kept from step to step while a group stays (by its
+  // vehicles); this step's, and per vehicle its group and index in it
+  std::map<std::vector<int>, std::unique_ptr<Group>> groups_;
+  std::vector<Group*> of_vehicle_;
+  std::vector<int> index_;
+  OpinionState o_;
+  JointState x_;
+  int step_ = 0;
   int threads_ = 1;
 };
 

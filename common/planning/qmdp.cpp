@@ -136,7 +136,7 @@ void QmdpPlanner::restrict_mixture(const OptionMask& reachable, Eigen::VectorXd&
 
 QmdpPlanner::L0Model QmdpPlanner::l0_model(int ego, const PlanningInput& in) const {
   L0Model m;
-  const SubgameSet& games = *in.games;
+  const GroupGames& games = *in.games;
   const int L = s_.ginod.lookahead;
   const int e = kNx * ego;
   m.xe = in.x.segment<kNx>(e);
@@ -188,7 +188,7 @@ double QmdpPlanner::l0_objective(int ego, const PlanningInput& in, const VehCont
 
 Eigen::VectorXd QmdpPlanner::predict_opinions(int ego, const PlanningInput& in,
                                               const JointState& x1, Eigen::MatrixXd* dz1_dy) const {
-  const SubgameSet& games = *in.games;
+  const GroupGames& games = *in.games;
   const int n = layout_.num_players(), t = layout_.total(), e = kNx * ego;
   const int L = s_.ginod.lookahead;
   // What drives every agent's opinion at (zbar, x1), with its derivatives
@@ -225,7 +225,7 @@ Eigen::VectorXd QmdpPlanner::predict_opinions(int ego, const PlanningInput& in,
 
 double QmdpPlanner::l1_objective(int ego, const PlanningInput& in, const L1Decision& u01,
                                  L1Decision* grad) const {
-  const SubgameSet& games = *in.games;
+  const GroupGames& games = *in.games;
   const int e = kNx * ego, L = s_.ginod.lookahead;
   const VehControl W(s_.planner.w_a, s_.planner.w_delta);
   const VehControl u0 = u01.head<kNu>(), u1 = u01.tail<kNu>();
@@ -374,7 +374,7 @@ PlanResult QmdpPlanner::plan_l1(int ego, const PlanningInput& in) const {
   return minimise<2 * kNu>(ego, in.x.segment<kNx>(kNx * ego), f, starts);
 }
 
-PlanResult QmdpPlanner::plan(int ego, Policy policy, const PlanningInput& in) const {
+PlanResult QmdpPlanner::decide(int ego, Policy policy, const PlanningInput& in) const {
   const VehState xe = in.x.segment<kNx>(kNx * ego);
   PlanResult r;
   if (!in.games || !in.games->all_ok()) {
@@ -385,18 +385,23 @@ PlanResult QmdpPlanner::plan(int ego, Policy policy, const PlanningInput& in) co
     r = policy == Policy::L1 ? plan_l1(ego, in) : plan_l0(ego, in);
     if (!r.fallback && r.u.allFinite()) {
       r.u = s_.vehicles[ego].clip(r.u, xe, s_.dt);
-      if (s_.planner.safety.enabled) {
-        const SafetyFilter::Result f = safety_.filter(
-            ego, in.x, r.u, VehControl(s_.planner.w_a, s_.planner.w_delta), heading_lane(ego, in));
-        r.u = f.u;
-        r.safety = f.action;
-      }
       return r;
     }
     if (r.error.empty()) r.error = "the planner returned a non-finite control";
   }
   r.fallback = true;
   r.u = safe_control(ego, xe.allFinite() ? xe : VehState::Zero());
+  return r;
+}
+
+PlanResult QmdpPlanner::plan(int ego, Policy policy, const PlanningInput& in) const {
+  PlanResult r = decide(ego, policy, in);
+  if (!r.fallback && s_.planner.safety.enabled) {
+    const SafetyFilter::Result f = safety_.filter(
+        ego, in.x, r.u, VehControl(s_.planner.w_a, s_.planner.w_delta), heading_lane(ego, in));
+    r.u = f.u;
+    r.safety = f.action;
+  }
   return r;
 }
 

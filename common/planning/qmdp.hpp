@@ -40,9 +40,11 @@ struct QmdpSettings {
   std::vector<std::vector<double>> option_lanes;
 };
 
-// What an agent knows when it plans step k.
+// What an agent knows when it plans step k, on the game of its interaction
+// group (without groups, of every car): the group's games, and the state,
+// opinions and attentions of the group's cars, in member order.
 struct PlanningInput {
-  const SubgameSet* games = nullptr;                     // solved at x
+  const GroupGames* games = nullptr;                     // solved at x
   JointState x;                                          // x_k
   Eigen::VectorXd z;                                     // z_k, stacked
   Eigen::VectorXd zbar;                                  // z_{k-1} (z_0 at k = 0)
@@ -76,7 +78,13 @@ class QmdpPlanner {
  public:
   QmdpPlanner(const QmdpSettings& s, const OptionLayout& layout);
 
+  // The ego's control: decide() and then the safety filter on in.x.
   PlanResult plan(int ego, Policy policy, const PlanningInput& in) const;
+  // The opinion-weighted plan of the policy clipped to the control box, or
+  // the safe control (fallback) when there is none: plan() without the
+  // safety filter. A planner on an interaction group's game leaves the
+  // filter to its caller, which sees every car (AgentPlanner::control).
+  PlanResult decide(int ego, Policy policy, const PlanningInput& in) const;
   PlanResult plan_l0(int ego, const PlanningInput& in) const;
   PlanResult plan_l1(int ego, const PlanningInput& in) const;
 

@@ -651,6 +651,14 @@ void check_across(const Scenario& s, const Reporter& rep) {
               "'lemma3' is defined for two vehicles with two options each (Lemma 3's 2 x 2 "
               "Gamma); use 'ginod'");
   }
+  // (a car's planner plays its interaction group's game, which may be a
+  // single car's)
+  if (s.solver.max_players > 0 &&
+      (s.options.swap_nominal_index || s.options.l1_opinion_step == L1OpinionStep::Lemma3)) {
+    rep.field(s.options.swap_nominal_index ? "options.swap_nominal_index" : "options.l1_opinion_step",
+              "is defined for the game of the two vehicles, not for interaction groups: it needs "
+              "solver.max_players 0");
+  }
   if (s.options.l1_opinion_step == L1OpinionStep::Lemma3 &&
       (s.ginod.substeps != 1 || s.ginod.value_bias != 0.0)) {
     rep.field("options.l1_opinion_step",

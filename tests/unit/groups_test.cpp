@@ -1,10 +1,12 @@
 // Interaction groups (solver.max_players, game/interaction_groups.hpp): how
-// the cars are split, that the subgames assembled from the groups' games are
-// those games exactly, that one group of every car is the exhaustive game to
-// the bit, and that five cars with groups of three are safe and live while
+// the cars are split, that a group's games are those of its cars alone, that
+// a car's opinion and plan are its group's alone, that one group of every
+// car is the exhaustive game to the bit, that a step's memory grows with the
+// groups, and that five cars with groups of three are safe and live while
 // solving 12 small games a step instead of 32 five-player ones.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 #include <string>
 
@@ -83,17 +85,21 @@ TEST(InteractionGroups, AStateThatIsNotFiniteIsOneGroup) {
   EXPECT_EQ(interaction_groups(x, 1, 20.0), (Groups{{0, 1}}));
 }
 
-// The subgame of each combination is the groups' games side by side: the
-// nominal plans, costs and value models of a group's cars are those of the
-// game of those cars alone, and a car's value model has no entry for the
-// cars of other groups.
-TEST(GroupedSubgames, AreTheGroupsGamesSideBySide) {
+// A group's games are the games of those cars alone: the first group's
+// solutions, combination by combination, are those of the exhaustive game
+// of the first two cars by themselves, in the group's own coordinates; and
+// a step holds no combination of every car's options.
+TEST(GroupedSubgames, AGroupsGamesAreThoseOfItsCarsAlone) {
   const Scenario s = load_shipped("five_cars_robust.yaml");
   const JointState x = initial_state(s);
   SubgameSet grouped(game_spec(s));
   ASSERT_TRUE(grouped.solve_all(x));
   ASSERT_EQ(grouped.groups(), (Groups{{0, 1}, {2, 3, 4}}));
   EXPECT_EQ(grouped.group_games_solved(), 4 + 8);
+  const std::vector<GroupGames> by = grouped.by_group();
+  ASSERT_EQ(by.size(), 2u);
+  EXPECT_EQ(by[1].members, (std::vector<int>{2, 3, 4}));
+  EXPECT_EQ(by[1].num_combos(), 8);
 
   // the first group's cars alone, exhaustively
   Scenario front = s;
@@ -101,51 +107,151 @@ TEST(GroupedSubgames, AreTheGroupsGamesSideBySide) {
   front.solver.max_players = 0;
   SubgameSet alone(game_spec(front));
   ASSERT_TRUE(alone.solve_all(x.head(2 * kNx)));
-  const OptionLayout& lay = grouped.layout();
-  for (int c = 0; c < lay.num_combos(); ++c) {
-    const std::vector<int>& l = lay.combo(c);
-    const SubgameSolution& g = grouped.solution(c);
-    const SubgameSolution& a = alone.solution(alone.layout().combo_index({l[0], l[1]}));
+  const GroupGames& g = by[0];
+  ASSERT_EQ(g.members, (std::vector<int>{0, 1}));
+  ASSERT_EQ(g.num_combos(), alone.num_combos());
+  for (int c = 0; c < g.num_combos(); ++c) {
+    const SubgameSolution& a = alone.solution(alone.layout().combo_index(g.layout.combo(c)));
+    const SubgameSolution& gs = g.solution(c);
+    ASSERT_EQ(gs.xs.size(), a.xs.size());
     for (std::size_t k = 0; k < a.xs.size(); ++k) {
-      ASSERT_EQ(g.xs[k].head(2 * kNx), a.xs[k]) << "combination " << c << ", stage " << k;
+      ASSERT_EQ(gs.xs[k], a.xs[k]) << "combination " << c << ", stage " << k;
     }
     for (int i = 0; i < 2; ++i) {
-      EXPECT_EQ(g.cost(i), a.cost(i));
-      EXPECT_EQ(g.Z0[i].topLeftCorner(2 * kNx, 2 * kNx), a.Z0[i]);
-      EXPECT_EQ(g.zeta1[i].head(2 * kNx), a.zeta1[i]);
-      // nothing of the rear group's cars in a front car's value model
-      EXPECT_TRUE(g.Z0[i].rightCols(3 * kNx).isZero(0.0));
-      EXPECT_TRUE(g.zeta0[i].tail(3 * kNx).isZero(0.0));
+      EXPECT_EQ(gs.cost(i), a.cost(i));
+      EXPECT_EQ(gs.Z0[i], a.Z0[i]);
+      EXPECT_EQ(gs.zeta1[i], a.zeta1[i]);
     }
   }
+  EXPECT_EQ(g.local(x), x.head(2 * kNx));
+  EXPECT_THROW(grouped.solve(0, x), std::logic_error);
 }
 
 // One group of every car (max_players >= cars, a gap nobody exceeds) is the
-// exhaustive game: the same episode to the bit, one step solved through
-// SubgameSet::solve as the agents do and the next through solve_all.
+// exhaustive game: the same episode to the bit; and a step solved as the
+// agents solve it (begin_step, solve_step) is the step solve_all solves,
+// on two threads, and the exhaustive game's.
 TEST(GroupedSubgames, OneGroupOfEveryCarIsTheExhaustiveGame) {
   Scenario s = load_shipped("e3_l1_vs_l0_robust.yaml");
   s.steps = 40;
   const EpisodeResult exhaustive = Simulator(s).run();
-  s.solver.max_players = 2;
-  s.solver.group_gap = 1e4;
-  const EpisodeResult grouped = Simulator(s).run();
+  Scenario g = s;
+  g.solver.max_players = 2;
+  g.solver.group_gap = 1e4;
+  const EpisodeResult grouped = Simulator(g).run();
   ASSERT_EQ(grouped.record.steps.size(), exhaustive.record.steps.size());
   for (std::size_t k = 0; k < exhaustive.record.steps.size(); ++k) {
     for (int i = 0; i < 2; ++i) {
       ASSERT_EQ(grouped.record.steps[k].x[i], exhaustive.record.steps[k].x[i]) << "step " << k;
       ASSERT_EQ(grouped.record.steps[k].z[i], exhaustive.record.steps[k].z[i]) << "step " << k;
+      ASSERT_EQ(grouped.record.steps[k].u[i], exhaustive.record.steps[k].u[i]) << "step " << k;
     }
   }
 
   const JointState x = initial_state(s);
-  SubgameSet one(game_spec(s)), all(game_spec(s));
+  SubgameSet one(game_spec(g)), all(game_spec(g)), full(game_spec(s));
   one.begin_step();
-  for (int c = 0; c < one.num_combos(); ++c) one.solve(c, x);
+  ASSERT_TRUE(one.solve_step(x));
   ASSERT_TRUE(all.solve_all(x, 2));
-  for (int c = 0; c < one.num_combos(); ++c) {
-    EXPECT_EQ(one.solution(c).xs.back(), all.solution(c).xs.back()) << "combination " << c;
+  ASSERT_TRUE(full.solve_all(x));
+  const GroupGames a = one.by_group()[0], b = all.by_group()[0];
+  ASSERT_EQ(a.num_combos(), full.num_combos());
+  for (int c = 0; c < full.num_combos(); ++c) {
+    EXPECT_EQ(a.solution(c).xs.back(), b.solution(c).xs.back()) << "combination " << c;
+    EXPECT_EQ(a.solution(c).xs.back(), full.solution(c).xs.back()) << "combination " << c;
+    EXPECT_EQ(a.solution(c).Z1[1], full.solution(c).Z1[1]) << "combination " << c;
   }
+}
+
+// A car's opinion and plan are those of its group's game alone: in five
+// cars with groups of at most three, each car's control (safety filter
+// off: it is the one part that sees every car) and its next opinion and
+// attention equal, to the bit, those of the same car in a scenario of its
+// group's cars only, without groups. (Before, every car's opinion rows were
+// standardised over every car's opinions, the other groups' zeros
+// included, so a car's opinion moved with cars it does not play with.)
+TEST(GroupedSubgames, ACarsOpinionAndPlanAreThoseOfItsGroupAlone) {
+  Scenario s = load_shipped("five_cars_robust.yaml");
+  s.planner.safety.enabled = false;
+  const EpisodeResult r = Simulator(s).run();
+  for (const int st : {0, 25, 50}) {
+    JointState x = initial_state(s);
+    OpinionState o = initial_opinion_state(s);
+    for (int i = 0; i < 5; ++i) {
+      x.segment<kNx>(kNx * i) = r.record.steps[st].x[i];
+      o.z.segment(2 * i, 2) = r.record.steps[st].z[i];
+      o.lambda(i) = r.record.steps[st].lambda[i];
+    }
+    o.zbar = o.z;
+    o.zbar(0) += 0.01;  // a z_{k-1} apart from z_k
+    AgentPlanner planner(planning_problem(s));
+    ASSERT_TRUE(planner.prepare(x, o)) << planner.failures();
+    for (const std::vector<int>& members : planner.games().groups()) {
+      Scenario alone = s;
+      alone.vehicles.clear();
+      alone.solver.max_players = 0;
+      for (const int i : members) alone.vehicles.push_back(s.vehicles[i]);
+      const int m = static_cast<int>(members.size());
+      JointState xa(kNx * m);
+      OpinionState oa{Eigen::VectorXd(2 * m), Eigen::VectorXd(2 * m), Eigen::VectorXd(m)};
+      for (int a = 0; a < m; ++a) {
+        xa.segment<kNx>(kNx * a) = x.segment<kNx>(kNx * members[a]);
+        oa.z.segment(2 * a, 2) = o.z.segment(2 * members[a], 2);
+        oa.zbar.segment(2 * a, 2) = o.zbar.segment(2 * members[a], 2);
+        oa.lambda(a) = o.lambda(members[a]);
+      }
+      AgentPlanner own(planning_problem(alone));
+      ASSERT_TRUE(own.prepare(xa, oa)) << own.failures();
+      for (int a = 0; a < m; ++a) {
+        const int i = members[a];
+        const OpinionUpdate u = planner.opinion(i), v = own.opinion(a);
+        EXPECT_EQ(u.z_next, v.z_next) << "step " << st << ", car " << i + 1;
+        EXPECT_EQ(u.lambda_next, v.lambda_next) << "step " << st << ", car " << i + 1;
+        EXPECT_EQ(u.poi, v.poi) << "step " << st << ", car " << i + 1;
+        for (const Policy pol : {Policy::L0, Policy::L1}) {
+          EXPECT_EQ(planner.control(i, pol).u, own.control(a, pol).u)
+              << "step " << st << ", car " << i + 1;
+        }
+      }
+    }
+  }
+}
+
+// What a step keeps in memory grows with the groups, not with the
+// combinations of every car's options: twenty cars in the same groups of
+// two and three as ten (the same five-car pattern repeated, 60 m apart,
+// farther than solver.group_gap) hold about twice the bytes, and a step of
+// forty cars (2^40 combinations) can be planned at all.
+TEST(GroupedSubgames, AStepsMemoryGrowsWithTheGroups) {
+  const Scenario five = load_shipped("five_cars_robust.yaml");
+  auto repeated = [&](int copies) {
+    Scenario s = five;
+    s.vehicles.clear();
+    for (int c = 0; c < copies; ++c) {
+      for (const auto& v : five.vehicles) {
+        auto w = v;
+        w.name = v.name + "_" + std::to_string(c);
+        w.x0(PX) -= 60.0 * c;
+        s.vehicles.push_back(w);
+      }
+    }
+    return s;
+  };
+  auto bytes = [&](int copies) {
+    const Scenario s = repeated(copies);
+    AgentPlanner p(planning_problem(s));
+    EXPECT_TRUE(p.prepare(initial_state(s), initial_opinion_state(s))) << p.failures();
+    EXPECT_EQ(static_cast<int>(p.games().groups().size()), 2 * copies);
+    for (int i = 0; i < s.num_vehicles(); ++i) {
+      EXPECT_FALSE(p.control(i, s.vehicles[i].policy).fallback) << "car " << i + 1;
+    }
+    return static_cast<double>(p.state_bytes());
+  };
+  const double b2 = bytes(2), b4 = bytes(4);
+  std::printf("[ memory ] a step's state: %.0f bytes at 10 cars, %.0f at 20\n", b2, b4);
+  EXPECT_GT(b4, 1.9 * b2);
+  EXPECT_LT(b4, 2.1 * b2);
+  EXPECT_GT(bytes(8), 0.0);  // 40 cars
 }
 
 // An L0 agent that solves only its own group's games (SubgameSet::set_needed,

@@ -308,37 +308,25 @@ GameFinding check_local_nash(const SolvedGame& g, std::mt19937_64& rng, bool dia
 }
 
 // Every game SubgameSet solves at x, as SolvedGames: with interaction groups
-// each group's game for each combination of its cars' options (read from the
-// assembled subgames), otherwise every whole subgame.
+// each group's game for each combination of its cars' options, otherwise
+// every whole subgame (SubgameSet::by_group either way).
 std::vector<SolvedGame> solved_games(const Scenario& s, const JointState& x,
                                      const std::string& where) {
   const GameSpec spec = game_spec(s);
   SubgameSet games(spec);
   EXPECT_TRUE(games.solve_all(x)) << games.failures();
-  const OptionLayout& layout = games.layout();
-  const std::vector<std::vector<int>> groups =
-      games.grouped() ? games.groups() : std::vector<std::vector<int>>{[&] {
-        std::vector<int> all(layout.num_players());
-        for (int i = 0; i < layout.num_players(); ++i) all[i] = i;
-        return all;
-      }()};
   std::vector<SolvedGame> out;
-  const int K = s.solver.horizon;
-  for (const std::vector<int>& members : groups) {
+  for (const GroupGames& gg : games.by_group()) {
+    const std::vector<int>& members = gg.members;
     const int m = static_cast<int>(members.size());
-    std::vector<int> mo;
-    for (const int i : members) mo.push_back(layout.num_options(i));
-    const OptionLayout local(mo);
-    for (int lc = 0; lc < local.num_combos(); ++lc) {
-      std::vector<int> full(layout.num_players(), 0);
+    for (int lc = 0; lc < gg.num_combos(); ++lc) {
       SolvedGame g;
       g.settings = spec.settings;
       g.settings.vehicles.clear();
       g.name = s.name + " " + where + " cars";
       std::string opts;
       for (int a = 0; a < m; ++a) {
-        const int i = members[a], l = local.combo(lc)[a];
-        full[i] = l;
+        const int i = members[a], l = gg.layout.combo(lc)[a];
         g.settings.vehicles.push_back(spec.settings.vehicles[i]);
         g.costs.push_back(spec.option_costs[i][l]);
         g.name += a ? ',' : ' ';
@@ -347,19 +335,12 @@ std::vector<SolvedGame> solved_games(const Scenario& s, const JointState& x,
         opts += std::to_string(l + 1);
       }
       g.name += " options " + opts;
-      const SubgameSolution& sol = games.solution(layout.combo_index(full));
+      const SubgameSolution& sol = gg.solution(lc);
       EXPECT_TRUE(sol.ok) << g.name << ": " << sol.error;
       g.iterations = sol.iterations;
-      g.xs.assign(K + 1, JointState(kNx * m));
-      g.us.assign(K, JointControl(kNu * m));
-      g.cost.resize(m);
-      for (int a = 0; a < m; ++a) {
-        const int i = members[a];
-        for (int k = 0; k <= K; ++k)
-          g.xs[k].segment<kNx>(kNx * a) = sol.xs[k].segment<kNx>(kNx * i);
-        for (int k = 0; k < K; ++k) g.us[k].segment<kNu>(kNu * a) = sol.us[k].segment<kNu>(kNu * i);
-        g.cost(a) = sol.cost(i);
-      }
+      g.xs = sol.xs;
+      g.us = sol.us;
+      g.cost = sol.cost;
       out.push_back(std::move(g));
     }
   }

@@ -50,7 +50,9 @@ struct Prepared {
     ok = planner.prepare(x, o);
     pz.evaluate(z, false);
     pzbar.evaluate(zbar, true);
-    in.games = &planner.games();
+    // (the scenarios here have no interaction groups: one group of every car)
+    const AgentPlanner::Group* g = planner.group_of(0);
+    in.games = g ? &g->games : nullptr;
     in.x = x;
     in.z = z;
     in.zbar = zbar;
