@@ -59,8 +59,8 @@ SubgameSet::SubgameSet(const GameSpec& spec) : spec_(spec), layout_(spec.layout(
   if (grouped()) return;  // no combinations of every car's options
   if (!layout_.enumerated()) {
     throw std::invalid_argument(
-        "SubgameSet: " + std::to_string(layout_.num_players()) +
-        " players have more than " + std::to_string(OptionLayout::kMaxCombos) +
+        "SubgameSet: " + std::to_string(layout_.num_players()) + " players have more than " +
+        std::to_string(OptionLayout::kMaxCombos) +
         " combinations of options to solve each step; use interaction groups "
         "(solver.max_players)");
   }
@@ -146,7 +146,8 @@ void SubgameSet::begin_step() {
 
 const SubgameSolution& SubgameSet::solve(int c, const JointState& x) {
   if (grouped()) {
-    throw std::logic_error("SubgameSet::solve: with interaction groups a step is solved by solve_all");
+    throw std::logic_error(
+        "SubgameSet::solve: with interaction groups a step is solved by solve_all");
   }
   // the warm start is this subgame's last solution, whoever solved it
   results_[c] = &solvers_[c].solve(x, results_[c]);

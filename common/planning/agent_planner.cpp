@@ -71,7 +71,8 @@ bool AgentPlanner::finish(const JointState& x, const OpinionState& o) {
     in.lambda.resize(m);
     for (int a = 0; a < m; ++a) {
       const int i = members[a];
-      in.z.segment(lay.offset(a), lay.num_options(a)) = o.z.segment(full.offset(i), full.num_options(i));
+      in.z.segment(lay.offset(a), lay.num_options(a)) =
+          o.z.segment(full.offset(i), full.num_options(i));
       in.zbar.segment(lay.offset(a), lay.num_options(a)) =
           o.zbar.segment(full.offset(i), full.num_options(i));
       in.lambda(a) = o.lambda(i);

@@ -655,9 +655,10 @@ void check_across(const Scenario& s, const Reporter& rep) {
   // single car's)
   if (s.solver.max_players > 0 &&
       (s.options.swap_nominal_index || s.options.l1_opinion_step == L1OpinionStep::Lemma3)) {
-    rep.field(s.options.swap_nominal_index ? "options.swap_nominal_index" : "options.l1_opinion_step",
-              "is defined for the game of the two vehicles, not for interaction groups: it needs "
-              "solver.max_players 0");
+    rep.field(
+        s.options.swap_nominal_index ? "options.swap_nominal_index" : "options.l1_opinion_step",
+        "is defined for the game of the two vehicles, not for interaction groups: it needs "
+        "solver.max_players 0");
   }
   if (s.options.l1_opinion_step == L1OpinionStep::Lemma3 &&
       (s.ginod.substeps != 1 || s.ginod.value_bias != 0.0)) {

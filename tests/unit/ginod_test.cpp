@@ -485,7 +485,8 @@ TEST(Corollary1, E1SubgamesAreEqualBeforePxLb) {
   JointState x(8);
   x << s.vehicles[0].x0, s.vehicles[1].x0;
   ASSERT_TRUE(games.solve_all(x)) << games.failures();
-  const MatrixXd V = subgame_values(games.by_group()[0], x, s.ginod.lookahead, s.options.value_half);
+  const MatrixXd V =
+      subgame_values(games.by_group()[0], x, s.ginod.lookahead, s.options.value_half);
   for (int c = 1; c < games.num_combos(); ++c) {
     EXPECT_EQ(V(0, c), V(0, 0));
     EXPECT_EQ(V(1, c), V(1, 0));
