@@ -62,7 +62,9 @@ done
 
 # The runs: id | quick (q or -) | section | run | model | scenario file |
 # variants (comma list: l0 = car 1's policy L0, ss=X = symmetry.start_sigma X,
-# std = ginod.value_bias_form standardised) | og_sim flags (a fixed word list).
+# std = ginod.value_bias_form standardised, steps=N = N steps instead of
+# --steps: a scenario whose last cars need longer) | og_sim flags (a fixed
+# word list).
 RUNS=(
   "e1_paper|q|two|E1|paper|e1_homogeneous.yaml||"
   "e1_robust|q|two|E1|robust|e1_homogeneous_robust.yaml||"
@@ -92,14 +94,19 @@ RUNS=(
   "three_robust_ss2|-|starts|three cars, start_sigma 2 m|robust|three_cars_robust.yaml|ss=2.0|"
   "level_robust|q|level|two cars level and converging|robust|level_converging_robust.yaml||"
   "level_robust_ss05|-|level|two cars level and converging, start_sigma 0.5 m|robust|level_converging_robust.yaml|ss=0.5|"
+  "eight_four_robust|-|traffic|eight cars in two waves, four booths|robust|eight_cars_four_booths_robust.yaml|steps=220|"
+  "eight_four_robust_ss1|-|traffic|eight cars in two waves, four booths, start_sigma 1 m|robust|eight_cars_four_booths_robust.yaml|ss=1.0,steps=220|"
+  "sixteen_four_robust|-|traffic|sixteen cars as a stream, four booths|robust|sixteen_cars_four_booths_robust.yaml|steps=300|"
+  "sixteen_four_robust_ss1|-|traffic|sixteen cars as a stream, four booths, start_sigma 1 m|robust|sixteen_cars_four_booths_robust.yaml|ss=1.0,steps=300|"
 )
-SECTIONS=(two more contested starts level)
+SECTIONS=(two more contested starts level traffic)
 declare -A TITLE=(
   [two]="E1, E2 and E3"
   [more]="Three, four and five cars"
   [contested]="The contested case (both cars prefer booth 2, level start)"
   [starts]="Other starts: symmetry.start_sigma"
   [level]="Level and converging: nobody is obliged to go first"
+  [traffic]="Traffic: four booths, eight and sixteen cars in interaction groups"
 )
 
 if [ "$list" = 1 ]; then
@@ -321,7 +328,7 @@ for r in "${RUNS[@]}"; do
   dir="$work/$id"
   rm -rf -- "$dir"
   read -r -a fl <<<"$flags"
-  f="$src" note="" err=""
+  f="$src" note="" err="" run_steps="$steps" copied=""
   if [ ! -f "$src" ]; then
     err="scenario $file not found"
   elif [ -n "$var" ]; then
@@ -330,20 +337,26 @@ for r in "${RUNS[@]}"; do
     IFS=',' read -r -a vs <<<"$var"
     words=()
     for v in "${vs[@]}"; do
+      if [[ "$v" =~ ^steps=[1-9][0-9]{0,5}$ ]]; then run_steps="${v#steps=}"; continue; fi
       if ! e=$(variant "$f" "$v"); then err="variant $v of $file: $e"; break; fi
       words+=("$(variant_words "$v")")
     done
-    note="a copy of \`$file\` with $(IFS=';'; echo "${words[*]}" | sed 's/;/ and /g')"
+    if [ ${#words[@]} -gt 0 ]; then
+      note="a copy of \`$file\` with $(IFS=';'; echo "${words[*]}" | sed 's/;/ and /g')"
+      copied=1
+    else
+      f="$src"  # only steps=N: the shipped file itself
+    fi
   fi
   kind=sweep
   if [ -z "$err" ] && [ -z "$flags" ] && ! seeded "$f"; then kind=one; fi
   if [ "$kind" = one ]; then
-    args=(--scenario "$f" --steps "$steps" --out "$dir" --quiet)
+    args=(--scenario "$f" --steps "$run_steps" --out "$dir" --quiet)
   else
-    args=(--scenario "$f" --seeds "$seeds" --steps "$steps" --out "$dir" --quiet ${jobs:+--jobs "$jobs"} "${fl[@]}")
+    args=(--scenario "$f" --seeds "$seeds" --steps "$run_steps" --out "$dir" --quiet ${jobs:+--jobs "$jobs"} "${fl[@]}")
   fi
-  shown="og_sim --scenario ${var:+<copy of }deploy/scenarios/$file${var:+>}"
-  [ "$kind" = one ] && shown="$shown --steps $steps" || shown="$shown --seeds $seeds --steps $steps${flags:+ $flags}"
+  shown="og_sim --scenario ${copied:+<copy of }deploy/scenarios/$file${copied:+>}"
+  [ "$kind" = one ] && shown="$shown --steps $run_steps" || shown="$shown --seeds $seeds --steps $run_steps${flags:+ $flags}"
   CMD[$id]="$shown" NOTE[$id]="$note" KIND[$id]="$kind"
   printf 'report: [%d/%d] %s (%s) ... ' "$i" "$selected" "$id" \
     "$([ "$kind" = one ] && echo "one episode" || echo "$seeds seeds")" >&2

@@ -153,7 +153,7 @@ inline constexpr std::size_t kMaxTrajectoryCellBytes = 32;
 std::uintmax_t max_trajectory_bytes(const Scenario& s);
 
 // The largest summary.json a reader of one takes (og_bridge --replay): 1 MiB,
-// about a hundred times that of an episode of kMaxVehicles cars (some 10 KB;
+// about twenty times that of an episode of 64 cars (some 45 KB; 16 cars' is 11 KB,
 // E1's is 1.7 KB).
 inline constexpr std::uintmax_t kMaxSummaryBytes = std::uintmax_t{1} << 20;
 

@@ -23,9 +23,11 @@
 
 namespace og {
 
-inline constexpr int kMaxVehicles = 16;
-inline constexpr int kMaxOptions = 16;        // the IDL's opinion sequences hold 16
-inline constexpr int kMaxCombinations = 256;  // subgames: the product of the option counts
+inline constexpr int kMaxVehicles = 64;  // the IDL's world state holds 64
+inline constexpr int kMaxOptions = 16;   // the IDL's opinion sequences hold 16
+// subgames of a step (the product of the option counts), or with interaction
+// groups the games of a group
+inline constexpr int kMaxCombinations = 256;
 inline constexpr int kMaxSteps = 100000;
 // The largest scenario file (or text) the loader parses: 1 MiB, over a
 // hundred times the largest shipped scenario (7.4 KB). A larger one is

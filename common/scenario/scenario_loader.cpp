@@ -20,6 +20,7 @@
 // a default).
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cinttypes>
 #include <cmath>
@@ -623,10 +624,31 @@ void check_across(const Scenario& s, const Reporter& rep) {
                                               short_double(d.a_max) + "], got " +
                                               short_double(s.planner.fallback.accel));
     }
-    combos *= static_cast<long long>(v.options.size());
-    if (combos > kMaxCombinations) {
-      rep.field("vehicles", "the option counts give more than " + std::to_string(kMaxCombinations) +
-                                " subgames (the product over the vehicles of their options)");
+    if (s.solver.max_players <= 0) {
+      combos *= static_cast<long long>(v.options.size());
+      if (combos > kMaxCombinations) {
+        rep.field("vehicles", "the option counts give more than " +
+                                  std::to_string(kMaxCombinations) +
+                                  " subgames (the product over the vehicles of their options; "
+                                  "interaction groups, solver.max_players, bound it per group)");
+      }
+    }
+  }
+  if (s.solver.max_players > 0) {
+    // the games of the largest group: its cars' option counts, the largest first
+    std::vector<long long> counts;
+    for (const VehicleSpec& v : s.vehicles)
+      counts.push_back(static_cast<long long>(v.options.size()));
+    std::sort(counts.rbegin(), counts.rend());
+    long long worst = 1;
+    for (int k = 0; k < s.solver.max_players && k < static_cast<int>(counts.size()); ++k) {
+      worst *= counts[k];
+    }
+    if (worst > kMaxCombinations) {
+      rep.field("solver.max_players", "a group of " + std::to_string(s.solver.max_players) +
+                                          " of these cars has " + std::to_string(worst) +
+                                          " combinations of options, more than " +
+                                          std::to_string(kMaxCombinations) + " games a group");
     }
   }
   const int max_lookahead = s.solver.horizon - 2;

@@ -532,6 +532,42 @@ TEST(ScenarioErrors, OptionsForOneShapeOfTheGameAreRefusedElsewhere) {
             "");
   EXPECT_THAT(load_error(kMinimal + "options: {l1_opinion_step: lemma3}\n"),
               HasSubstr("'lemma3' is the authors' one-step shortcut"));
+  // with interaction groups a car may play a game of its own: both are refused
+  EXPECT_THAT(load_error(kMinimal + "options: {swap_nominal_index: true}\n"
+                                    "solver: {max_players: 2}\n"),
+              HasSubstr("field 'options.swap_nominal_index': is defined for the game of the two "
+                        "vehicles, not for interaction groups"));
+  EXPECT_THAT(
+      load_error(kMinimal + "options: {l1_opinion_step: lemma3}\n"
+                            "ginod: {value_bias: 0, substeps: 1}\nsolver: {max_players: 1}\n"),
+      HasSubstr("field 'options.l1_opinion_step': is defined for the game of the two"));
+}
+
+// The subgames a step solves are bounded: every car's combinations without
+// groups, the largest group's with them (so a scenario of many cars needs
+// interaction groups, and a group of too many cars is refused).
+TEST(ScenarioErrors, TheGamesOfAStepAreBounded) {
+  const Scenario eight = load_scenario_file(scenario_path("eight_cars_four_booths_robust.yaml"));
+  ASSERT_EQ(eight.num_vehicles(), 8);
+  EXPECT_NO_THROW(validate_scenario(eight));  // groups of two: at most 9 games a group
+  Scenario t = eight;
+  t.solver.max_players = 0;  // 2^4 3^4 = 1296 subgames
+  try {
+    validate_scenario(t);
+    ADD_FAILURE() << "1296 subgames accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("field 'vehicles': the option counts give more than 256"));
+  }
+  t.solver.max_players = 6;  // 3^4 2^2 = 324 games in a group of six
+  try {
+    validate_scenario(t);
+    ADD_FAILURE() << "groups of 324 games accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("field 'solver.max_players': a group of 6 of these cars has "
+                                    "324 combinations of options"));
+  }
+  t.solver.max_players = 5;  // 3^4 2 = 162
+  EXPECT_NO_THROW(validate_scenario(t));
 }
 
 TEST(ScenarioErrors, CountsAndMagnitudesHaveBounds) {
