@@ -446,8 +446,9 @@ void AgentCore::begin_step_unchecked() {
   games.begin_step();
   if (games.grouped()) {
     // interaction groups: the games of the groups that hold my vehicle or a
-    // vehicle whose opinion I model (an L1 planner predicts every agent's
-    // opinion: all of them)
+    // vehicle whose opinion I model (an L1 planner predicts the opinions of
+    // its own group's cars only); under solver.warm_start every group's, so
+    // that each game's warm start is the one og_sim has
     std::vector<bool> need(n, !own_group_only());
     need[opt_.vehicle] = true;
     for (int j = 0; j < n; ++j) need[j] = need[j] || source_[j] != OpinionSource::OwnAgent;

@@ -172,9 +172,7 @@ class AgentCore {
   std::vector<int> sharers() const;
   bool solutions_in() const;
   bool opinions_in() const;
-  bool own_group_only() const {
-    return opt_.share_subgames && opt_.policy == Policy::L0 && !s_.solver.warm_start;
-  }
+  bool own_group_only() const { return opt_.share_subgames && !s_.solver.warm_start; }
   void begin_step_unchecked();
   void finish_step_unchecked();
   void note_sharing();

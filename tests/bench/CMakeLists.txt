@@ -13,3 +13,7 @@ add_executable(og_bench_comm bench_comm.cpp)
 target_link_libraries(og_bench_comm PRIVATE og_dds CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(og_bench_comm PRIVATE
   OG_SOURCE_DIR="${PROJECT_SOURCE_DIR}" OG_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+# og_bench_state: the bytes one planning step holds (tests/bench/scaling.sh --traffic)
+add_executable(og_bench_state bench_state.cpp)
+target_link_libraries(og_bench_state PRIVATE og_episode CLI11::CLI11)

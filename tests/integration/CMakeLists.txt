@@ -26,6 +26,9 @@ og_process_test(lockstep_equivalence_e1_alone lockstep_equivalence.sh e1_homogen
 # five cars in interaction groups of at most three (solver.max_players 3)
 og_process_test(lockstep_equivalence_five_cars_groups lockstep_equivalence.sh
   five_cars_robust.yaml 61 groups)
+# eight cars on four booths in groups of at most two
+og_process_test(lockstep_equivalence_eight_cars_four_booths lockstep_equivalence.sh
+  eight_cars_four_booths_robust.yaml 82 groups)
 og_process_test(external_agent external_agent.sh 34)
 # E1 in real time: where og_bridge is built, bridge_realtime (below) runs this
 # episode with the bridge and a client watching and checks the same, so the

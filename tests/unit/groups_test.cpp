@@ -254,9 +254,9 @@ TEST(GroupedSubgames, AStepsMemoryGrowsWithTheGroups) {
   EXPECT_GT(bytes(8), 0.0);  // 40 cars
 }
 
-// An L0 agent that solves only its own group's games (SubgameSet::set_needed,
-// what the agents do with shared solving on) plans the same control and
-// steps its opinion to the same bits as one that solves every group's,
+// An agent that solves only its own group's games (SubgameSet::set_needed,
+// what the agents do with shared solving on) plans the same control, L0 or
+// L1, and steps its opinion to the same bits as one that solves every group's,
 // along an episode of five cars; and it solves fewer games.
 TEST(GroupedSubgames, AnAgentNeedsOnlyItsOwnGroupsGames) {
   const Scenario s = load_shipped("five_cars_robust.yaml");
@@ -278,8 +278,10 @@ TEST(GroupedSubgames, AnAgentNeedsOnlyItsOwnGroupsGames) {
       ASSERT_TRUE(all.prepare(x, o));
       ASSERT_TRUE(own.prepare(x, o));
       EXPECT_LT(own.games().group_games_solved(), all.games().group_games_solved());
-      const PlanResult a = all.control(ego, Policy::L0), b = own.control(ego, Policy::L0);
-      EXPECT_EQ(a.u, b.u) << "step " << st << ", car " << ego + 1;
+      for (const Policy pol : {Policy::L0, Policy::L1}) {
+        const PlanResult a = all.control(ego, pol), b = own.control(ego, pol);
+        EXPECT_EQ(a.u, b.u) << "step " << st << ", car " << ego + 1;
+      }
       EXPECT_EQ(all.opinion(ego).z_next, own.opinion(ego).z_next)
           << "step " << st << ", car " << ego + 1;
     }
