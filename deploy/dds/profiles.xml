@@ -17,8 +17,8 @@
                  solutions the GiNOD agents share within a step
 
   Every queue is bounded (resourceLimitsQos): keys are instances, each keeps
-  its history depth. The values here are for the largest scenario (16
-  vehicles: 4 announcing agents per vehicle partition, 16 control and
+  its history depth. The values here are for the largest scenario (64
+  vehicles: 4 announcing agents per vehicle partition, 64 control and
   opinion instances, as those are keyed by vehicle); every reader has one
   instance more, for the samples it refuses (malformed, or keyed by no
   vehicle or subgame of the scenario). The processes tighten them to their
@@ -160,8 +160,8 @@
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>128</max_samples>
-          <max_instances>16</max_instances>
+          <max_samples>512</max_samples>
+          <max_instances>64</max_instances>
           <max_samples_per_instance>8</max_samples_per_instance>
           <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
@@ -175,8 +175,8 @@
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>544</max_samples>
-          <max_instances>17</max_instances>
+          <max_samples>2080</max_samples>
+          <max_instances>65</max_instances>
           <max_samples_per_instance>32</max_samples_per_instance>
           <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
@@ -191,8 +191,8 @@
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>128</max_samples>
-          <max_instances>16</max_instances>
+          <max_samples>512</max_samples>
+          <max_instances>64</max_instances>
           <max_samples_per_instance>8</max_samples_per_instance>
           <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
@@ -206,8 +206,8 @@
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>544</max_samples>
-          <max_instances>17</max_instances>
+          <max_samples>2080</max_samples>
+          <max_instances>65</max_instances>
           <max_samples_per_instance>32</max_samples_per_instance>
           <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>

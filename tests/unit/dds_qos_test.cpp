@@ -63,7 +63,7 @@ TEST(DdsQos, ProfilesFileMatchesBuiltInDefaults) {
 }
 
 // Every queue and table is bounded, and sized for the scenario: a profiles
-// file sized for 16 vehicles is tightened to the scenario's, never loosened.
+// file sized for 64 vehicles is tightened to the scenario's, never loosened.
 TEST(DdsQos, EveryQueueIsBoundedAndSizedForTheScenario) {
   DdsOptions from_file;
   from_file.domain = 97;
