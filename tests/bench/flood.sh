@@ -23,19 +23,12 @@
 #   tests/bench/flood.sh -h | --help             this text
 # Run it with nothing else on the machine; the figures are this machine's.
 set -euo pipefail
-case "${1:-}" in
-  -h|--help) sed -n '2,/^set -euo/{/^set -euo/d;s/^# \{0,1\}//;p}' "${BASH_SOURCE[0]}"; exit 0 ;;
-esac
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-bin="${OG_BUILD_DIR:-$root/build}"
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 domain="${DOMAIN:-79}"
 scale="${TIME_SCALE:-1}"
 rate="${RATE:-15000}"
 burst=$(( rate / 1000 > 0 ? rate / 1000 : 1 ))
 scen="$root/deploy/scenarios/e1_homogeneous.yaml"
-work="$(mktemp -d "${TMPDIR:-/tmp}/og-flood.XXXXXX")"
-flooder=""
-trap '[ -n "$flooder" ] && kill "$flooder" 2>/dev/null; rm -rf "$work"' EXIT
 floods=("$@")
 [ ${#floods[@]} -gt 0 ] || floods=(none ahead controls)
 sec=()
@@ -43,10 +36,6 @@ if [ "${SECURE:-0}" = 1 ]; then
   "$root/deploy/security/make_security.sh" "$work/sec" --vehicles 2 >"$work/sec.log" 2>&1
   sec=(--secure "$work/sec")
 fi
-field() {  # FILE KEY: a number from a JSON file (no jq on a fresh machine)
-  python3 -c 'import json,sys
-d=json.load(open(sys.argv[1]))
-for k in sys.argv[2].split("."): d=d.get(k, {}) if isinstance(d, dict) else {}
 print(d if d != {} else "-")' "$1" "$2"
 }
 probe="$bin/tests/integration/og_dds_probe"
@@ -59,17 +48,17 @@ for f in "${floods[@]}"; do
   common=(--domain "$domain" --vehicle 2 --scenario "$scen" --period-ms 1 --burst "$burst"
     --seconds 600 --report "$rep")
   case "$f" in
-    none) flooder="" ;;
+    none) background="" ;;
     ahead) "$probe" "${common[@]}" --subscribe-state --impersonate --forge opinion \
-             --step-ahead 1000 >"$work/$f.log" 2>&1 & flooder=$! ;;
+             --step-ahead 1000 >"$work/$f.log" 2>&1 & background=$! ;;
     controls) "$probe" "${common[@]}" --subscribe-state --vary-id --forge control \
-                >"$work/$f.log" 2>&1 & flooder=$! ;;
+                >"$work/$f.log" 2>&1 & background=$! ;;
     garbage) "$garbage" --domain "$domain" --vehicle 1 2 --period-ms 1 \
                --burst "$(( burst / 10 > 0 ? burst / 10 : 1 ))" --seconds 600 --report "$rep" \
-               >"$work/$f.log" 2>&1 & flooder=$! ;;
+               >"$work/$f.log" 2>&1 & background=$! ;;
     spray) "$garbage" --domain "$domain" --vehicle 2 --topics opinion --opinion-kinds empty \
              --period-ms 1 --spray "$(( burst / 17 > 0 ? burst / 17 : 1 ))" --seconds 600 \
-             --report "$rep" >"$work/$f.log" 2>&1 & flooder=$! ;;
+             --report "$rep" >"$work/$f.log" 2>&1 & background=$! ;;
     *) echo "unknown flood '$f'" >&2; exit 2 ;;
   esac
   sleep 2  # the flooder up and discovered before the run starts
@@ -79,11 +68,11 @@ for f in "${floods[@]}"; do
            --clock realtime --time-scale "$scale" "${sec[@]}" >"$work/$f.run.log" 2>&1 || true; } 2>&1 )
   run_cpu=$(echo "$t" | awk '{ printf "%.1f s", $1 + $2 }')
   wrote="-" cpu="-"
-  if [ -n "$flooder" ]; then
-    ticks=$(awk '{ print $14 + $15 }' "/proc/$flooder/stat" 2>/dev/null || echo 0)
-    kill -TERM "$flooder" 2>/dev/null || true
-    wait "$flooder" 2>/dev/null || true
-    flooder=""
+  if [ -n "$background" ]; then
+    ticks=$(awk '{ print $14 + $15 }' "/proc/$background/stat" 2>/dev/null || echo 0)
+    kill -TERM "$background" 2>/dev/null || true
+    wait "$background" 2>/dev/null || true
+    background=""
     cpu="$(awk -v t="$ticks" -v hz="$(getconf CLK_TCK)" 'BEGIN { printf "%.1f s", t / hz }')"
     case "$f" in
       ahead) wrote="$(field "$rep" writers.opinion.written)" ;;

@@ -25,21 +25,8 @@
 #                                                 step (og_bench_state)
 #   tests/bench/scaling.sh -h | --help            this text
 set -euo pipefail
-case "${1:-}" in
-  -h|--help) sed -n '2,/^set -euo/{/^set -euo/d;s/^# \{0,1\}//;p}' "${BASH_SOURCE[0]}"; exit 0 ;;
-esac
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-bin="${OG_BUILD_DIR:-$root/build}"
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 domain="${DOMAIN:-93}"
-work="$(mktemp -d "${TMPDIR:-/tmp}/og-scaling.XXXXXX")"
-busy=""
-trap '[ -n "$busy" ] && kill "$busy" 2>/dev/null; rm -rf "$work"' EXIT
-field() {  # FILE KEY.SUB: a number from summary.json (no jq on a fresh machine)
-  python3 -c 'import json,sys
-d=json.load(open(sys.argv[1]))
-for k in sys.argv[2].split("."): d=d[k]
-print(d if not isinstance(d,float) else round(d,1))' "$1" "$2"
-}
 
 if [ "${1:-}" = --traffic ]; then
   shift
@@ -91,7 +78,7 @@ scenarios=("$@")
 [ ${#scenarios[@]} -gt 0 ] || scenarios=(e1_homogeneous.yaml three_cars.yaml four_cars.yaml five_cars_robust.yaml)
 if [ "${BUSY:-0}" = 1 ]; then
   taskset -c 1 bash -c 'while :; do :; done' &
-  busy=$!
+  background=$!
 fi
 printf '| %-22s | %-7s | %-18s | %-12s | %-14s | %s |\n' scenario sharing \
   "agent step med (p99)" "CPU per step" "og_sim step" "misses / fallbacks"
