@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "model/road.hpp"
+#include "planning/reachability.hpp"
 #include "util/rng.hpp"
 
 namespace og {
@@ -15,6 +16,21 @@ OptionLayout option_layout(const Scenario& s) {
   for (const VehicleSpec& v : s.vehicles) m.push_back(static_cast<int>(v.options.size()));
   return OptionLayout(std::move(m));
 }
+
+namespace {
+
+// each option's booth lane y, [vehicle][option]
+std::vector<std::vector<double>> option_lanes(const Scenario& s) {
+  std::vector<std::vector<double>> lanes;
+  for (const VehicleSpec& v : s.vehicles) {
+    std::vector<double> y;
+    for (const OptionSpec& o : v.options) y.push_back(s.geometry.booth_y.at(o.booth));
+    lanes.push_back(std::move(y));
+  }
+  return lanes;
+}
+
+}  // namespace
 
 GameSpec game_spec(const Scenario& s) {
   GameSpec g;
@@ -27,16 +43,18 @@ GameSpec game_spec(const Scenario& s) {
     }
     g.option_costs.push_back(std::move(costs));
   }
+  if (s.planner.reach.games) {
+    // planner.reachable_games: a car's games have the booths it can still reach
+    g.options_at = [lanes = option_lanes(s), vehicles = s.dynamics(),
+                    circles = s.geometry.all_circles(), reach = s.planner.reach,
+                    dt = s.dt](int i, const VehState& xi) {
+      return reachable_lanes(vehicles[i], xi, lanes[i], circles, reach, dt);
+    };
+  }
   return g;
 }
 
 QmdpSettings qmdp_settings(const Scenario& s) {
-  std::vector<std::vector<double>> lanes;
-  for (const VehicleSpec& v : s.vehicles) {
-    std::vector<double> y;
-    for (const OptionSpec& o : v.options) y.push_back(s.geometry.booth_y.at(o.booth));
-    lanes.push_back(std::move(y));
-  }
   return QmdpSettings{s.planner,
                       s.options,
                       s.ginod,
@@ -46,7 +64,7 @@ QmdpSettings qmdp_settings(const Scenario& s) {
                       s.geometry.road_y_min,
                       s.geometry.road_y_max,
                       s.geometry.station_x_min,
-                      std::move(lanes)};
+                      option_lanes(s)};
 }
 
 PlanningProblem planning_problem(const Scenario& s) {

@@ -76,10 +76,16 @@ SubgameSet::SubgameSet(const GameSpec& spec) : spec_(spec), layout_(spec.layout(
   have_.assign(layout_.num_combos(), 0);
 }
 
-OptionLayout SubgameSet::group_layout(const std::vector<int>& members) const {
+GroupGames SubgameSet::group_view(int g) const {
+  GroupGames v;
+  v.members = groups_[g];
   std::vector<int> m;
-  for (const int i : members) m.push_back(layout_.num_options(i));
-  return OptionLayout(std::move(m));
+  for (const int i : v.members) {
+    v.options.push_back(options_[i]);
+    m.push_back(static_cast<int>(options_[i].size()));
+  }
+  v.layout = OptionLayout(std::move(m));
+  return v;
 }
 
 bool SubgameSet::solve_all(const JointState& x, int threads) {
@@ -95,10 +101,9 @@ bool SubgameSet::solve_step(const JointState& x, int threads) {
     plan_groups(x);
     for (int g = 0; g < static_cast<int>(groups_.size()); ++g) {
       if (!needed_group(g)) continue;
-      const std::vector<int>& members = groups_[g];
-      const OptionLayout local = group_layout(members);
-      for (int lc = 0; lc < local.num_combos(); ++lc) {
-        work.push_back(&unit(key_of(members, local.combo(lc))));
+      const GroupGames& v = views_[g];
+      for (int lc = 0; lc < v.num_combos(); ++lc) {
+        work.push_back(&unit(key_of(v.members, v.scenario_combo(lc))));
       }
     }
   }
@@ -130,7 +135,17 @@ bool SubgameSet::solve_step(const JointState& x, int threads) {
   for (const auto& e : errors) {
     if (e) std::rethrow_exception(e);
   }
-  if (grouped()) unit_solves_ += jobs;  // counted here: the jobs ran on several threads
+  if (grouped()) {
+    unit_solves_ += jobs;  // counted here: the jobs ran on several threads
+    // the step's solutions, in its views
+    for (int g = 0; g < static_cast<int>(groups_.size()); ++g) {
+      if (!needed_group(g)) continue;
+      GroupGames& v = views_[g];
+      for (int lc = 0; lc < v.num_combos(); ++lc) {
+        v.solutions.push_back(units_.find(key_of(v.members, v.scenario_combo(lc)))->second.last);
+      }
+    }
+  }
   return all_ok();
 }
 
@@ -138,6 +153,7 @@ void SubgameSet::begin_step() {
   std::fill(have_.begin(), have_.end(), 0);
   ++step_;
   groups_planned_ = false;
+  views_.clear();
   // group games not solved last step are gone with their group
   for (auto it = units_.begin(); it != units_.end();) {
     it = it->second.solved_step < step_ - 1 ? units_.erase(it) : std::next(it);
@@ -158,6 +174,28 @@ const SubgameSolution& SubgameSet::solve(int c, const JointState& x) {
 void SubgameSet::plan_groups(const JointState& x) {
   groups_ =
       interaction_groups(x, spec_.settings.solver.max_players, spec_.settings.solver.group_gap);
+  const int n = layout_.num_players();
+  options_.assign(n, {});
+  for (int g = 0; g < static_cast<int>(groups_.size()); ++g) {
+    for (const int i : groups_[g]) {
+      std::vector<int>& o = options_[i];
+      // only the cars whose games are solved need the check
+      if (spec_.options_at && needed_group(g) && x.allFinite()) {
+        o = spec_.options_at(i, x.segment<kNx>(kNx * i));
+        const bool valid = !o.empty() && std::is_sorted(o.begin(), o.end()) &&
+                           std::adjacent_find(o.begin(), o.end()) == o.end() && o.front() >= 0 &&
+                           o.back() < layout_.num_options(i);
+        if (!valid) {
+          throw std::logic_error("SubgameSet: options_at gave vehicle " + std::to_string(i + 1) +
+                                 " no valid set of options");
+        }
+      } else {
+        for (int l = 0; l < layout_.num_options(i); ++l) o.push_back(l);
+      }
+    }
+  }
+  views_.clear();
+  for (int g = 0; g < static_cast<int>(groups_.size()); ++g) views_.push_back(group_view(g));
   groups_planned_ = true;
 }
 
@@ -215,7 +253,11 @@ std::vector<GroupGames> SubgameSet::by_group() const {
   std::vector<GroupGames> out;
   if (!grouped()) {
     GroupGames g;
-    for (int i = 0; i < layout_.num_players(); ++i) g.members.push_back(i);
+    for (int i = 0; i < layout_.num_players(); ++i) {
+      g.members.push_back(i);
+      g.options.emplace_back();
+      for (int l = 0; l < layout_.num_options(i); ++l) g.options.back().push_back(l);
+    }
     g.layout = layout_;
     g.every_car = true;
     if (missing() == 0) g.solutions = results_;
@@ -223,29 +265,13 @@ std::vector<GroupGames> SubgameSet::by_group() const {
     return out;
   }
   if (!groups_planned_) return out;
-  for (int gi = 0; gi < static_cast<int>(groups_.size()); ++gi) {
-    GroupGames g;
-    g.members = groups_[gi];
-    g.layout = group_layout(g.members);
-    if (needed_group(gi)) {
-      for (int lc = 0; lc < g.layout.num_combos(); ++lc) {
-        const auto it = units_.find(key_of(g.members, g.layout.combo(lc)));
-        if (it == units_.end() || it->second.solved_step != step_) {
-          g.solutions.clear();  // not solved this step
-          break;
-        }
-        g.solutions.push_back(it->second.last);
-      }
-    }
-    out.push_back(std::move(g));
-  }
-  return out;
+  return views_;
 }
 
 bool SubgameSet::all_ok() const {
   if (grouped()) {
-    const std::vector<GroupGames> gs = by_group();
-    if (gs.empty()) return false;
+    const std::vector<GroupGames>& gs = views_;
+    if (!groups_planned_ || gs.empty()) return false;
     for (int g = 0; g < static_cast<int>(gs.size()); ++g) {
       if (needed_group(g) && !gs[g].all_ok()) return false;
     }
@@ -259,8 +285,8 @@ bool SubgameSet::all_ok() const {
 
 std::string SubgameSet::failures() const {
   if (grouped()) {
-    const std::vector<GroupGames> gs = by_group();
-    if (gs.empty()) return "the groups' games were not solved this step";
+    const std::vector<GroupGames>& gs = views_;
+    if (!groups_planned_ || gs.empty()) return "the groups' games were not solved this step";
     std::string out;
     for (int g = 0; g < static_cast<int>(gs.size()); ++g) {
       if (!needed_group(g)) continue;
@@ -318,6 +344,12 @@ std::size_t SubgameSet::state_bytes() const {
 
 // ------------------------------------------------------------- GroupGames
 
+std::vector<int> GroupGames::scenario_combo(int c) const {
+  std::vector<int> l = layout.combo(c);
+  for (int a = 0; a < static_cast<int>(l.size()); ++a) l[a] = options[a][l[a]];
+  return l;
+}
+
 bool GroupGames::all_ok() const {
   if (!solved()) return false;
   for (const auto* s : solutions) {
@@ -339,9 +371,10 @@ std::string GroupGames::failures() const {
     if (r && r->ok) continue;
     if (!out.empty()) out += "; ";
     out += every_car ? "subgame (" : "the game of cars " + who + " choosing (";
+    const std::vector<int> l = scenario_combo(c);
     for (int a = 0; a < layout.num_players(); ++a) {
       if (a > 0) out += ',';
-      out += std::to_string(layout.combo(c)[a] + 1);
+      out += std::to_string(l[a] + 1);
     }
     out += "): " + (r ? r->error : std::string("no plan"));
   }

@@ -7,6 +7,7 @@
 // (GroupGames), never as combinations of every car's options.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -50,15 +51,18 @@ class OptionLayout {
 };
 
 // The games one interaction group's cars play at one step: the group's
-// vehicles (0-based, ascending), their options, and one solution per
-// combination of them, in the group's own coordinates (its cars' states and
-// controls stacked in member order). Without groups there is one group of
+// vehicles (0-based, ascending), the options each of them has in these games
+// (every option of its scenario, or under planner.reachable_games those it
+// can still reach), and one solution per combination of them, in the group's
+// own coordinates (its cars' states and controls stacked in member order;
+// option a of member k is its scenario option options[k][a]). Without groups there is one group of
 // every car, whose combinations are the subgames. The opinions and planners
 // of the group's cars read these alone (opinion/ginod.hpp,
 // planning/qmdp.hpp). The solutions belong to the SubgameSet that made the
 // view and hold until its next step.
 struct GroupGames {
   std::vector<int> members;
+  std::vector<std::vector<int>> options;  // per member: its scenario options, ascending
   OptionLayout layout{std::vector<int>{1}};
   std::vector<const SubgameSolution*> solutions;  // per combination; empty: not solved
   bool every_car = false;                         // the game of every car (no groups)
@@ -66,6 +70,8 @@ struct GroupGames {
   int num_combos() const { return layout.num_combos(); }
   const SubgameSolution& solution(int c) const { return *solutions[c]; }
   bool solved() const { return !solutions.empty(); }
+  // combination c as each member's scenario option
+  std::vector<int> scenario_combo(int c) const;
   bool all_ok() const;
   // A readable list of the games that failed and why ("" if none).
   std::string failures() const;
@@ -78,6 +84,11 @@ struct GroupGames {
 struct GameSpec {
   IlqSettings settings;
   std::vector<std::vector<PlayerCost>> option_costs;  // [player][option]
+  // With interaction groups, the options vehicle i has in a step's games at
+  // its state then: ascending indices into option_costs[i], at least one
+  // (planner.reachable_games: the booths it can still reach,
+  // episode/problem.cpp). Unset: every option.
+  std::function<std::vector<int>(int vehicle, const VehState& xi)> options_at;
 
   OptionLayout layout() const;
 };
@@ -118,8 +129,8 @@ class SubgameSet {
   std::string failures() const;
 
   // This step's games by group, solved or not (GroupGames::solved): with
-  // interaction groups every group of the step (after the step's first
-  // solve), otherwise one group of every car.
+  // interaction groups every group of the step (after the step's solve;
+  // made once per step), otherwise one group of every car.
   std::vector<GroupGames> by_group() const;
 
   // Interaction groups (solver.max_players > 0): whether they are on, this
@@ -152,14 +163,15 @@ class SubgameSet {
   };
   using UnitKey = std::vector<int>;  // the group's vehicles, then their options
   using UnitEntry = std::map<UnitKey, Unit>::value_type;
+  // this step's groups and the options of their cars at x
   void plan_groups(const JointState& x);
+  // group g of this step without its solutions
+  GroupGames group_view(int g) const;
   UnitEntry& unit(const UnitKey& key);  // made on first use
   // solves it from x (touches only this entry: safe on a worker thread)
   void solve_unit(UnitEntry& entry, const JointState& x);
   // the key of the game of `members` choosing `options` (one per member)
   static UnitKey key_of(const std::vector<int>& members, const std::vector<int>& options);
-  // the option layout of a group's cars
-  OptionLayout group_layout(const std::vector<int>& members) const;
 
   GameSpec spec_;
   OptionLayout layout_;
@@ -170,6 +182,8 @@ class SubgameSet {
   // interaction groups
   std::map<UnitKey, Unit> units_;
   std::vector<std::vector<int>> groups_;
+  std::vector<std::vector<int>> options_;  // per vehicle: its options this step
+  std::vector<GroupGames> views_;          // this step's groups, after solve_step
   std::vector<bool> needed_;
   bool groups_planned_ = false;
   int step_ = 0;  // counts begin_step()

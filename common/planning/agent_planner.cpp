@@ -5,14 +5,18 @@ namespace og {
 namespace {
 
 // The settings of the planner of a group's game: those of every car, with
-// the vehicles and booth lanes of the group's cars only.
-QmdpSettings group_settings(const QmdpSettings& s, const std::vector<int>& members) {
+// the vehicles and booth lanes of the group's cars and options only.
+QmdpSettings group_settings(const QmdpSettings& s, const GroupGames& games) {
   QmdpSettings g = s;
   g.vehicles.clear();
   g.option_lanes.clear();
-  for (const int i : members) {
+  for (std::size_t a = 0; a < games.members.size(); ++a) {
+    const int i = games.members[a];
     g.vehicles.push_back(s.vehicles[i]);
-    if (!s.option_lanes.empty()) g.option_lanes.push_back(s.option_lanes[i]);
+    if (s.option_lanes.empty()) continue;
+    std::vector<double> lanes;
+    for (const int l : games.options[a]) lanes.push_back(s.option_lanes[i][l]);
+    g.option_lanes.push_back(std::move(lanes));
   }
   return g;
 }
@@ -22,7 +26,7 @@ std::size_t bytes(const Eigen::MatrixXd& m) { return sizeof(double) * m.size(); 
 }  // namespace
 
 AgentPlanner::Group::Group(const QmdpSettings& s, GroupGames g, double dt)
-    : games(std::move(g)), qmdp(group_settings(s, games.members), games.layout),
+    : games(std::move(g)), qmdp(group_settings(s, games), games.layout),
       ginod(games.layout, s.ginod, dt), probs_z(games.layout), probs_zbar(games.layout) {}
 
 AgentPlanner::AgentPlanner(const PlanningProblem& p)
@@ -52,7 +56,7 @@ bool AgentPlanner::finish(const JointState& x, const OpinionState& o) {
   bool ok = x.allFinite();
   for (GroupGames& gg : games_.by_group()) {
     if (!gg.solved()) continue;
-    std::unique_ptr<Group>& slot = groups_[gg.members];
+    std::unique_ptr<Group>& slot = groups_[{gg.members, gg.options}];
     if (!slot) {
       slot = std::make_unique<Group>(s_, std::move(gg), s_.dt);
     } else {
@@ -71,10 +75,12 @@ bool AgentPlanner::finish(const JointState& x, const OpinionState& o) {
     in.lambda.resize(m);
     for (int a = 0; a < m; ++a) {
       const int i = members[a];
-      in.z.segment(lay.offset(a), lay.num_options(a)) =
-          o.z.segment(full.offset(i), full.num_options(i));
-      in.zbar.segment(lay.offset(a), lay.num_options(a)) =
-          o.zbar.segment(full.offset(i), full.num_options(i));
+      // the entries of the options the car has in these games
+      for (int l = 0; l < lay.num_options(a); ++l) {
+        const int at = full.offset(i) + g.games.options[a][l];
+        in.z(lay.offset(a) + l) = o.z(at);
+        in.zbar(lay.offset(a) + l) = o.zbar(at);
+      }
       in.lambda(a) = o.lambda(i);
       of_vehicle_[i] = &g;
       index_[i] = a;
@@ -132,7 +138,10 @@ OpinionUpdate AgentPlanner::opinion(int j) const {
   int a = -1;
   const Group* g = group_of(j, &a);
   if (g && g->ok) {
-    OpinionUpdate u = g->ginod.step(a, g->probs_zbar, g->values, g->input.z, g->input.lambda(a));
+    const OptionLayout& full = games_.layout();
+    const OpinionUpdate u = g->scenario_update(
+        a, g->ginod.step(a, g->probs_zbar, g->values, g->input.z, g->input.lambda(a)),
+        o_.z.segment(full.offset(j), full.num_options(j)));
     if (u.z_next.allFinite() && std::isfinite(u.lambda_next)) return u;
   }
   // no trustworthy values this step: hold the opinion and the attention
@@ -142,6 +151,17 @@ OpinionUpdate AgentPlanner::opinion(int j) const {
   held.lambda_next = o_.lambda(j);
   held.poi = 1.0;
   return held;
+}
+
+OpinionUpdate AgentPlanner::Group::scenario_update(int a, OpinionUpdate u,
+                                                   const Eigen::VectorXd& z_full) const {
+  if (u.z_next.size() == z_full.size()) return u;
+  // planner.reachable_games: the options outside the car's games this step
+  // hold their entries
+  Eigen::VectorXd z = z_full;
+  for (int l = 0; l < games.layout.num_options(a); ++l) z(games.options[a][l]) = u.z_next(l);
+  u.z_next = std::move(z);
+  return u;
 }
 
 std::size_t AgentPlanner::state_bytes() const {

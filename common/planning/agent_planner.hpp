@@ -67,6 +67,9 @@ class AgentPlanner {
     Eigen::MatrixXd values;  // V(a, c) of its cars at x_k
     bool ok = false;
     int used = 0;  // the last step (count of finish()) it was part of
+    // member a's opinion update u, over the options it has in these games,
+    // as one over all of its scenario options (z_full: its opinion z_k)
+    OpinionUpdate scenario_update(int a, OpinionUpdate u, const Eigen::VectorXd& z_full) const;
   };
   // Vehicle i's group this step, and i's index in it; nullptr where its
   // group's games were not solved (SubgameSet::set_needed).
@@ -89,8 +92,10 @@ class AgentPlanner {
   QmdpPlanner qmdp_;
   SafetyFilter safety_;
   // the groups' parts, kept from step to step while a group stays (by its
-  // vehicles); this step's, and per vehicle its group and index in it
-  std::map<std::vector<int>, std::unique_ptr<Group>> groups_;
+  // vehicles and their options); this step's, and per vehicle its group and
+  // index in it
+  using GroupKey = std::pair<std::vector<int>, std::vector<std::vector<int>>>;
+  std::map<GroupKey, std::unique_ptr<Group>> groups_;
   std::vector<Group*> of_vehicle_;
   std::vector<int> index_;
   OpinionState o_;

@@ -96,6 +96,10 @@ struct ReachConfig {
   double margin = 6.0;      // m of slack: the circles as if they began this much earlier
   double clearance = -0.2;  // m beyond each circle's radius (as safety_circle_clearance)
   double speed = 2.0;       // m/s of the rollout (the path hardly depends on it)
+  // with interaction groups: each step a car's games have only the options it
+  // can still reach by this check (planner.reachable_games); false: every
+  // option of every car in every game (the paper)
+  bool games = false;
 };
 
 struct PlannerConfig {
@@ -213,6 +217,12 @@ struct PlannerConfig {
       s.reach.clearance);
     v({"reach_speed", "reachability: speed of the lane-change rollout (m/s)", positive(50.0)},
       s.reach.speed);
+    v({"reachable_games",
+       "scale, with solver.max_players > 0: each step a car's games have only the booths it can "
+       "still reach (the check of reachable_only), so a station of many booths does not give "
+       "every car every booth in every game; false = every option of every car in every game "
+       "(the paper)"},
+      s.reach.games);
   }
 };
 

@@ -26,23 +26,33 @@ bool lane_reachable(const VehicleParams& p, const VehState& x, double lane_y,
   return true;
 }
 
+std::vector<int> reachable_lanes(const VehicleParams& p, const VehState& x,
+                                 const std::vector<double>& lanes,
+                                 const std::vector<Circle>& circles, const ReachConfig& cfg,
+                                 double dt) {
+  std::vector<int> out;
+  // with the margin; failing every option, without it; failing that, all
+  for (const double margin : {cfg.margin, 0.0}) {
+    for (int l = 0; l < static_cast<int>(lanes.size()); ++l) {
+      if (lane_reachable(p, x, lanes[l], circles, cfg, margin, dt)) out.push_back(l);
+    }
+    if (!out.empty()) return out;
+  }
+  for (int l = 0; l < static_cast<int>(lanes.size()); ++l) out.push_back(l);
+  return out;
+}
+
 OptionMask reachable_options(const OptionLayout& layout, const JointState& x,
                              const std::vector<std::vector<double>>& option_lanes,
                              const std::vector<VehicleParams>& vehicles,
                              const std::vector<Circle>& circles, const ReachConfig& cfg,
                              double dt) {
-  OptionMask m = OptionMask::Constant(layout.total(), true);
+  OptionMask m = OptionMask::Constant(layout.total(), false);
   for (int i = 0; i < layout.num_players(); ++i) {
     const VehState xi = x.segment<kNx>(kNx * i);
-    const int o = layout.offset(i), mi = layout.num_options(i);
-    // with the margin; failing every option, without it; failing that, all
-    for (const double margin : {cfg.margin, 0.0}) {
-      for (int l = 0; l < mi; ++l) {
-        m(o + l) = lane_reachable(vehicles[i], xi, option_lanes[i][l], circles, cfg, margin, dt);
-      }
-      if (m.segment(o, mi).any()) break;
+    for (const int l : reachable_lanes(vehicles[i], xi, option_lanes[i], circles, cfg, dt)) {
+      m(layout.offset(i) + l) = true;
     }
-    if (!m.segment(o, mi).any()) m.segment(o, mi) = true;
   }
   return m;
 }

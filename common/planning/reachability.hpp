@@ -35,9 +35,16 @@ bool lane_reachable(const VehicleParams& p, const VehState& x, double lane_y,
                     const std::vector<Circle>& circles, const ReachConfig& cfg, double margin,
                     double dt);
 
-// Every option of every car: reachable with cfg.margin of slack; for a car
-// with no such option, reachable at all (margin 0); a car with neither keeps
-// all of its options (the check then says nothing about its choice).
+// The options (indices into `lanes`, ascending) vehicle p at x can still
+// reach: those reachable with cfg.margin of slack; for a car with no such
+// option, those reachable at all (margin 0); for a car with neither, all of
+// them (the check then says nothing about its choice). Never empty.
+std::vector<int> reachable_lanes(const VehicleParams& p, const VehState& x,
+                                 const std::vector<double>& lanes,
+                                 const std::vector<Circle>& circles, const ReachConfig& cfg,
+                                 double dt);
+
+// reachable_lanes() of every car, as a mask over the stacked options.
 OptionMask reachable_options(const OptionLayout& layout, const JointState& x,
                              const std::vector<std::vector<double>>& option_lanes,
                              const std::vector<VehicleParams>& vehicles,

@@ -682,6 +682,15 @@ void check_across(const Scenario& s, const Reporter& rep) {
         "is defined for the game of the two vehicles, not for interaction groups: it needs "
         "solver.max_players 0");
   }
+  if (s.planner.reach.games && s.solver.max_players <= 0) {
+    rep.field("planner.reachable_games",
+              "restricts the games of interaction groups: it needs solver.max_players > 0");
+  }
+  if (s.planner.reach.games && s.ginod.form == GinodForm::Paper) {
+    rep.field("planner.reachable_games",
+              "gives the cars of a game different numbers of options, which ginod.form 'paper' "
+              "cannot match across them; use ginod.form 'operational'");
+  }
   if (s.options.l1_opinion_step == L1OpinionStep::Lemma3 &&
       (s.ginod.substeps != 1 || s.ginod.value_bias != 0.0)) {
     rep.field("options.l1_opinion_step",

@@ -37,6 +37,11 @@ EpisodeResult Simulator::run(const std::function<void(const StepRecord&)>& on_st
   res.summary = episode_.summary(true);
   res.record = episode_.record();
   res.summary.extra_counters.emplace_back("nlopt_errors", res.solver_errors);
+  if (planner_.games().grouped()) {
+    // what the episode solved: interaction groups' games of every step
+    res.summary.extra_counters.emplace_back("group_games_solved",
+                                            planner_.games().group_games_solved());
+  }
   res.fallbacks = episode_.fallbacks();
   return res;
 }

@@ -40,6 +40,8 @@ endif()
 og_process_test(separate_hosts_netns netns_hosts.sh 36)
 # timing-sensitive: never beside another test
 set_tests_properties(separate_hosts_netns PROPERTIES RUN_SERIAL TRUE)
+# planner.reachable_games: eight cars with every booth an option
+og_process_test(reachable_games reachable_games.sh)
 
 # DDS Security (deploy/security): a probe participant that subscribes and
 # forges samples with any identity, and the secure runs. Domains 50-59.

@@ -288,6 +288,73 @@ TEST(GroupedSubgames, AnAgentNeedsOnlyItsOwnGroupsGames) {
   }
 }
 
+// planner.reachable_games (eight_cars_every_booth_robust.yaml, every booth an
+// option of every car): car 1 just before the station in the top lane can
+// reach booth 1 only, so its games have that booth alone, while the cars far
+// behind keep all four. Each game is the one of the same booths without the
+// option, to the bit; a car's opinion keeps the entries of the booths out of
+// its games; off, every car has every booth in every game.
+TEST(GroupedSubgames, ACarsGamesHaveOnlyTheBoothsItCanStillReach) {
+  const Scenario s = load_shipped("eight_cars_every_booth_robust.yaml");
+  ASSERT_TRUE(s.planner.reach.games);
+  Scenario every = s;
+  every.planner.reach.games = false;
+  // car 1 (0-based 0) 5 m before the station in booth 1's lane, car 2 beside
+  // it in booth 2's; the others 100 m and more behind
+  JointState x = initial_state(s);
+  const std::vector<std::pair<double, double>> xy = {{45, 18},   {44, 12},   {-60, 6},  {-61, 0},
+                                                     {-100, 18}, {-101, 12}, {-102, 6}, {-103, 0}};
+  for (int i = 0; i < 8; ++i) {
+    x(kNx * i + PX) = xy[i].first;
+    x(kNx * i + PY) = xy[i].second;
+  }
+  SubgameSet reach(game_spec(s)), all(game_spec(every));
+  ASSERT_TRUE(reach.solve_all(x));
+  ASSERT_TRUE(all.solve_all(x));
+  ASSERT_EQ(reach.groups(), all.groups());
+  const std::vector<GroupGames> r = reach.by_group(), a = all.by_group();
+  ASSERT_EQ(r[0].members, (std::vector<int>{0, 1}));
+  EXPECT_EQ(r[0].options, (std::vector<std::vector<int>>{{0}, {1}}));
+  EXPECT_EQ(r[0].num_combos(), 1);
+  int solved = 0;
+  for (std::size_t g = 0; g < r.size(); ++g) {
+    solved += r[g].num_combos();
+    EXPECT_EQ(a[g].num_combos(), 1 << (2 * static_cast<int>(a[g].members.size())));
+    if (g == 0) continue;
+    for (const auto& o : r[g].options) EXPECT_EQ(o, (std::vector<int>{0, 1, 2, 3}));
+  }
+  EXPECT_EQ(reach.group_games_solved(), solved);
+  EXPECT_LT(reach.group_games_solved(), all.group_games_solved());
+  for (std::size_t g = 0; g < r.size(); ++g) {
+    for (int c = 0; c < r[g].num_combos(); ++c) {
+      const SubgameSolution& mine = r[g].solution(c);
+      const SubgameSolution& full = a[g].solution(a[g].layout.combo_index(r[g].scenario_combo(c)));
+      ASSERT_EQ(mine.xs.size(), full.xs.size());
+      for (std::size_t k = 0; k < full.xs.size(); ++k) {
+        ASSERT_EQ(mine.xs[k], full.xs[k]) << "group " << g << ", combination " << c;
+      }
+    }
+  }
+
+  // the opinions: car 1's entries of booths 2 to 4 held, over all four
+  OpinionState o = initial_opinion_state(s);
+  o.z.segment(0, 4) << 0.3, -0.2, 0.1, 0.05;
+  o.z.segment(4, 4) << -0.1, 0.4, 0.2, 0.0;
+  o.zbar = o.z;
+  AgentPlanner pr(planning_problem(s)), pa(planning_problem(every));
+  ASSERT_TRUE(pr.prepare(x, o));
+  ASSERT_TRUE(pa.prepare(x, o));
+  const OpinionUpdate ur = pr.opinion(0), ua = pa.opinion(0);
+  ASSERT_EQ(ur.z_next.size(), 4);
+  EXPECT_EQ(ur.z_next.tail(3), o.z.segment(1, 3));
+  EXPECT_NE(ua.z_next.tail(3), o.z.segment(1, 3));
+  EXPECT_TRUE(ur.z_next.allFinite());
+  // a car far behind has the same games either way, and so the same opinion
+  // and plan as without the option
+  EXPECT_EQ(pr.opinion(4).z_next, pa.opinion(4).z_next);
+  EXPECT_EQ(pr.control(4, Policy::L0).u, pa.control(4, Policy::L0).u);
+}
+
 // five_cars_robust.yaml: with groups of at most three cars the five cars take
 // alternate booths in driving order, safely, and every car passes; a step
 // never needs more than 2^3 + 2^2 games of at most three players (exhaustive

@@ -570,6 +570,27 @@ TEST(ScenarioErrors, TheGamesOfAStepAreBounded) {
   EXPECT_NO_THROW(validate_scenario(t));
 }
 
+// planner.reachable_games restricts the games of interaction groups and
+// gives the cars of a game different numbers of options: refused without
+// groups and with the paper's GiNOD form, naming the field.
+TEST(ScenarioErrors, ReachableGamesNeedGroupsAndTheOperationalForm) {
+  const Scenario every = load_scenario_file(scenario_path("eight_cars_every_booth_robust.yaml"));
+  EXPECT_TRUE(every.planner.reach.games);
+  EXPECT_NO_THROW(validate_scenario(every));
+  EXPECT_THAT(load_error(kMinimal + "planner: {reachable_games: true}\n"),
+              HasSubstr("field 'planner.reachable_games': restricts the games of interaction "
+                        "groups: it needs solver.max_players > 0"));
+  Scenario t = every;
+  t.ginod.form = GinodForm::Paper;
+  try {
+    validate_scenario(t);
+    ADD_FAILURE() << "reachable_games with ginod.form paper accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("field 'planner.reachable_games': gives the cars of a game "
+                                    "different numbers of options"));
+  }
+}
+
 TEST(ScenarioErrors, CountsAndMagnitudesHaveBounds) {
   EXPECT_THAT(load_error(kMinimal + "solver: {iterations: 2000000000}\n"),
               HasSubstr("field 'solver.iterations': must be at most 1000"));
