@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Sixteen cars over five "hosts": network namespaces joined by veth pairs to
+# a bridge in a sixth (a private subnet that exists only inside them). Host
+# A runs a Fast DDS discovery server and the world; hosts B to E run four
+# agents each. The episode (sixteen_cars_four_booths_robust.yaml, interaction
+# groups) has every step once, and its record equals the lockstep run of the
+# same processes in one namespace (over loopback) to the bit, and og_sim's
+# to 1e-9.
+#   netns_traffic.sh DOMAIN   (the domain of the one-namespace run)
+source "$(dirname "$0")/lib.sh"
+[ "$(id -u)" -eq 0 ] || skip "network namespaces need root (running as uid $(id -u))"
+command -v ip >/dev/null || skip "iproute2 (ip) is not installed"
+command -v fastdds >/dev/null || skip "fastdds (fastdds-tools) is not installed"
+domain="$1"
+scenario="$SCEN/sixteen_cars_four_booths_robust.yaml"
+cars=16
+steps=$(sed -n 's/^steps: *\([0-9]*\).*/\1/p' "$scenario")
+[ -n "$steps" ] || fail "no steps in $scenario"
+
+# the same processes in one namespace first: the record to match
+"$ROOT/deploy/launch.sh" --scenario "$scenario" --out "$WORK/one" --domain "$domain" \
+  >"$WORK/one.log" 2>&1 || { tail -n 30 "$WORK/one.log"; fail "the one-namespace run failed"; }
+
+tag="og$$"
+HOSTS=(a b c d e)
+pids=()
+cleanup_net() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  sleep 0.2
+  delete_hosts "$tag"
+}
+trap 'rc=$?; cleanup_net; [ $rc -eq 0 ] && rm -rf "$WORK" || keep_work; exit $rc' EXIT
+make_hosts "$tag" 10.78.0
+ds="10.78.0.1:11811"
+ip netns exec "${tag}a" fastdds discovery -i 0 -l 10.78.0.1 -p 11811 >"$WORK/ds.log" 2>&1 &
+pids+=($!)
+sleep 0.5
+ip netns exec "${tag}a" "$WORLD" --scenario "$scenario" --out "$WORK/net" \
+  --discovery-server "$ds" --join-timeout 120 >"$WORK/world.log" 2>&1 &
+world=$!
+pids+=($world)
+for v in $(seq "$cars"); do
+  host=${HOSTS[$(((v - 1) / 4 + 1))]}  # cars 1-4 on b, 5-8 on c, ...
+  ip netns exec "${tag}$host" "$AGENT" --scenario "$scenario" --vehicle "$v" \
+    --discovery-server "$ds" >"$WORK/car$v.log" 2>&1 &
+  pids+=($!)
+done
+wait_world "$world" "$WORK/world.log"
+"$CHECK" csv-rows "$WORK/net/trajectory.csv" "$steps"
+"$CHECK" csv-equal "$WORK/one/trajectory.csv" "$WORK/net/trajectory.csv" 0
+# and both are the single-process simulator's episode
+"$SIM" --scenario "$scenario" --out "$WORK/sim" --quiet
+"$CHECK" csv-equal "$WORK/sim/trajectory.csv" "$WORK/net/trajectory.csv" 1e-9
+for f in fallbacks rejected_samples deadline_misses; do
+  "$CHECK" json "$WORK/net/summary.json" "$f" == 0
+done
+"$CHECK" json "$WORK/net/summary.json" passed_all == true
+"$CHECK" json "$WORK/net/summary.json" collision == false
+echo "sixteen cars: world on 10.78.0.1, four agents on each of 10.78.0.2 to .5: the one-namespace record"
