@@ -62,7 +62,8 @@ done
 
 # The runs: id | quick (q or -) | section | run | model | scenario file |
 # variants (comma list: l0 = car 1's policy L0, ss=X = symmetry.start_sigma X,
-# std = ginod.value_bias_form standardised, steps=N = N steps instead of
+# std = ginod.value_bias_form standardised, allgames = planner.reachable_games
+# false, steps=N = N steps instead of
 # --steps: a scenario whose last cars need longer) | og_sim flags (a fixed
 # word list).
 RUNS=(
@@ -98,6 +99,9 @@ RUNS=(
   "eight_four_robust_ss1|-|traffic|eight cars in two waves, four booths, start_sigma 1 m|robust|eight_cars_four_booths_robust.yaml|ss=1.0,steps=220|"
   "sixteen_four_robust|-|traffic|sixteen cars as a stream, four booths|robust|sixteen_cars_four_booths_robust.yaml|steps=300|"
   "sixteen_four_robust_ss1|-|traffic|sixteen cars as a stream, four booths, start_sigma 1 m|robust|sixteen_cars_four_booths_robust.yaml|ss=1.0,steps=300|"
+  "eight_every_robust|-|traffic|eight cars, every booth an option of every car|robust|eight_cars_every_booth_robust.yaml|steps=220|"
+  "eight_every_robust_ss1|-|traffic|eight cars, every booth an option of every car, start_sigma 1 m|robust|eight_cars_every_booth_robust.yaml|ss=1.0,steps=220|"
+  "eight_every_allgames_ss1|-|traffic|eight cars, every booth an option of every car, start_sigma 1 m|robust with \`reachable_games: false\`|eight_cars_every_booth_robust.yaml|allgames,ss=1.0,steps=220|"
 )
 SECTIONS=(two more contested starts level traffic)
 declare -A TITLE=(
@@ -177,6 +181,10 @@ variant() {
       [ "$(grep -c '^  value_bias_form: best_rival$' "$f")" -eq 1 ] ||
         { echo "no 'value_bias_form: best_rival' line to change"; return 1; }
       sed -i 's/^  value_bias_form: best_rival$/  value_bias_form: standardised/' "$f" ;;
+    allgames)
+      [ "$(grep -c '^  reachable_games: true' "$f")" -eq 1 ] ||
+        { echo "no 'reachable_games: true' line to change"; return 1; }
+      sed -i 's/^  reachable_games: true/  reachable_games: false/' "$f" ;;
     *) echo "unknown variant '$v'"; return 1 ;;
   esac
 }
@@ -185,6 +193,7 @@ variant_words() {
     l0) echo "car 1's \`policy: L1\` changed to \`L0\`" ;;
     ss=*) echo "\`symmetry.start_sigma: ${1#ss=}\` added" ;;
     std) echo "\`ginod.value_bias_form: best_rival\` changed to \`standardised\`" ;;
+    allgames) echo "\`planner.reachable_games: true\` changed to \`false\`" ;;
   esac
 }
 
