@@ -38,11 +38,11 @@ if(NOT TARGET og_bridge)
   set_tests_properties(realtime_e1 PROPERTIES RUN_SERIAL TRUE LABELS system TIMEOUT 900)
 endif()
 og_process_test(separate_hosts_netns netns_hosts.sh 36)
-# sixteen cars, the world on one host and four agents on each of four more
-og_process_test(separate_hosts_netns_sixteen_cars netns_traffic.sh 83)
 # timing-sensitive: never beside another test
-set_tests_properties(separate_hosts_netns separate_hosts_netns_sixteen_cars
-  PROPERTIES RUN_SERIAL TRUE)
+set_tests_properties(separate_hosts_netns PROPERTIES RUN_SERIAL TRUE)
+# sixteen cars, the world on one host and four agents on each of four more;
+# lockstep, so it may run beside another test
+og_process_test(separate_hosts_netns_sixteen_cars netns_traffic.sh 83)
 # planner.reachable_games: eight cars with every booth an option
 og_process_test(reachable_games reachable_games.sh)
 
