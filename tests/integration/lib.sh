@@ -68,6 +68,37 @@ delete_hosts() {
   ip netns del "$1sw" 2>/dev/null || true
 }
 
+# netns_test TAG PREFIX: for a test of hosts in network namespaces: skips
+# unless this machine can make them (root, iproute2) and has fastdds (the
+# discovery server), makes the hosts (make_hosts TAG PREFIX), and at exit
+# stops every process whose pid is in NETNS_PIDS and removes the hosts.
+# discovery_server HOST: a Fast DDS discovery server on HOST's address
+# (PREFIX.1 for host a), port 11811, its log ds.log; DS is its locator.
+NETNS_PIDS=()
+netns_test() {
+  [ "$(id -u)" -eq 0 ] || skip "network namespaces need root (running as uid $(id -u))"
+  command -v ip >/dev/null || skip "iproute2 (ip) is not installed"
+  command -v fastdds >/dev/null || skip "fastdds (fastdds-tools) is not installed"
+  NETNS_TAG="$1" NETNS_PREFIX="$2"
+  trap 'rc=$?; netns_cleanup; [ $rc -eq 0 ] && rm -rf "$WORK" || keep_work; exit $rc' EXIT
+  make_hosts "$NETNS_TAG" "$NETNS_PREFIX"
+}
+netns_cleanup() {
+  local p
+  for p in "${NETNS_PIDS[@]}"; do kill "$p" 2>/dev/null || true; done
+  sleep 0.2
+  delete_hosts "$NETNS_TAG"
+}
+discovery_server() {
+  local i=1 h
+  for h in "${HOSTS[@]}"; do [ "$h" = "$1" ] && break; i=$((i + 1)); done
+  DS="$NETNS_PREFIX.$i:11811"
+  ip netns exec "$NETNS_TAG$1" fastdds discovery -i 0 -l "$NETNS_PREFIX.$i" -p 11811 \
+    >"$WORK/ds.log" 2>&1 &
+  NETNS_PIDS+=($!)
+  sleep 0.5
+}
+
 # wait_world PID LOG: wait for the world process; fail (with its log's tail)
 # unless it completed its episode
 wait_world() {

@@ -8,42 +8,31 @@
 # to 1e-9.
 #   netns_traffic.sh DOMAIN   (the domain of the one-namespace run)
 source "$(dirname "$0")/lib.sh"
-[ "$(id -u)" -eq 0 ] || skip "network namespaces need root (running as uid $(id -u))"
-command -v ip >/dev/null || skip "iproute2 (ip) is not installed"
-command -v fastdds >/dev/null || skip "fastdds (fastdds-tools) is not installed"
 domain="$1"
 scenario="$SCEN/sixteen_cars_four_booths_robust.yaml"
 cars=16
 steps=$(sed -n 's/^steps: *\([0-9]*\).*/\1/p' "$scenario")
 [ -n "$steps" ] || fail "no steps in $scenario"
 
+tag="og$$"
+HOSTS=(a b c d e)
+netns_test "$tag" 10.79.0
+
 # the same processes in one namespace first: the record to match
 "$ROOT/deploy/launch.sh" --scenario "$scenario" --out "$WORK/one" --domain "$domain" \
   >"$WORK/one.log" 2>&1 || { tail -n 30 "$WORK/one.log"; fail "the one-namespace run failed"; }
 
-tag="og$$"
-HOSTS=(a b c d e)
-pids=()
-cleanup_net() {
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-  sleep 0.2
-  delete_hosts "$tag"
-}
-trap 'rc=$?; cleanup_net; [ $rc -eq 0 ] && rm -rf "$WORK" || keep_work; exit $rc' EXIT
-make_hosts "$tag" 10.78.0
-ds="10.78.0.1:11811"
-ip netns exec "${tag}a" fastdds discovery -i 0 -l 10.78.0.1 -p 11811 >"$WORK/ds.log" 2>&1 &
-pids+=($!)
-sleep 0.5
+discovery_server a
+ds="$DS"
 ip netns exec "${tag}a" "$WORLD" --scenario "$scenario" --out "$WORK/net" \
   --discovery-server "$ds" --join-timeout 120 >"$WORK/world.log" 2>&1 &
 world=$!
-pids+=($world)
+NETNS_PIDS+=($world)
 for v in $(seq "$cars"); do
   host=${HOSTS[$(((v - 1) / 4 + 1))]}  # cars 1-4 on b, 5-8 on c, ...
   ip netns exec "${tag}$host" "$AGENT" --scenario "$scenario" --vehicle "$v" \
     --discovery-server "$ds" >"$WORK/car$v.log" 2>&1 &
-  pids+=($!)
+  NETNS_PIDS+=($!)
 done
 wait_world "$world" "$WORK/world.log"
 "$CHECK" csv-rows "$WORK/net/trajectory.csv" "$steps"
@@ -56,4 +45,4 @@ for f in fallbacks rejected_samples deadline_misses; do
 done
 "$CHECK" json "$WORK/net/summary.json" passed_all == true
 "$CHECK" json "$WORK/net/summary.json" collision == false
-echo "sixteen cars: world on 10.78.0.1, four agents on each of 10.78.0.2 to .5: the one-namespace record"
+echo "sixteen cars: world on 10.79.0.1, four agents on each of 10.79.0.2 to .5: the one-namespace record"
