@@ -9,6 +9,17 @@
 
 namespace og {
 
+namespace {
+
+// options 0 .. m - 1
+std::vector<int> every_option(int m) {
+  std::vector<int> o(m);
+  for (int l = 0; l < m; ++l) o[l] = l;
+  return o;
+}
+
+}  // namespace
+
 OptionLayout::OptionLayout(std::vector<int> m) : m_(std::move(m)) {
   const int n = num_players();
   if (n == 0) throw std::invalid_argument("OptionLayout: no players");
@@ -76,18 +87,6 @@ SubgameSet::SubgameSet(const GameSpec& spec) : spec_(spec), layout_(spec.layout(
   have_.assign(layout_.num_combos(), 0);
 }
 
-GroupGames SubgameSet::group_view(int g) const {
-  GroupGames v;
-  v.members = groups_[g];
-  std::vector<int> m;
-  for (const int i : v.members) {
-    v.options.push_back(options_[i]);
-    m.push_back(static_cast<int>(options_[i].size()));
-  }
-  v.layout = OptionLayout(std::move(m));
-  return v;
-}
-
 bool SubgameSet::solve_all(const JointState& x, int threads) {
   begin_step();
   return solve_step(x, threads);
@@ -137,13 +136,13 @@ bool SubgameSet::solve_step(const JointState& x, int threads) {
   }
   if (grouped()) {
     unit_solves_ += jobs;  // counted here: the jobs ran on several threads
-    // the step's solutions, in its views
+    // the step's solutions, in its views: `work` holds the needed groups'
+    // games in group and combination order
+    auto next = work.begin();
     for (int g = 0; g < static_cast<int>(groups_.size()); ++g) {
       if (!needed_group(g)) continue;
       GroupGames& v = views_[g];
-      for (int lc = 0; lc < v.num_combos(); ++lc) {
-        v.solutions.push_back(units_.find(key_of(v.members, v.scenario_combo(lc)))->second.last);
-      }
+      for (int lc = 0; lc < v.num_combos(); ++lc) v.solutions.push_back((*next++)->second.last);
     }
   }
   return all_ok();
@@ -174,14 +173,15 @@ const SubgameSolution& SubgameSet::solve(int c, const JointState& x) {
 void SubgameSet::plan_groups(const JointState& x) {
   groups_ =
       interaction_groups(x, spec_.settings.solver.max_players, spec_.settings.solver.group_gap);
-  const int n = layout_.num_players();
-  options_.assign(n, {});
+  views_.clear();
   for (int g = 0; g < static_cast<int>(groups_.size()); ++g) {
-    for (const int i : groups_[g]) {
-      std::vector<int>& o = options_[i];
+    GroupGames v;
+    v.members = groups_[g];
+    std::vector<int> counts;
+    for (const int i : v.members) {
       // only the cars whose games are solved need the check
       if (spec_.options_at && needed_group(g) && x.allFinite()) {
-        o = spec_.options_at(i, x.segment<kNx>(kNx * i));
+        std::vector<int> o = spec_.options_at(i, x.segment<kNx>(kNx * i));
         const bool valid = !o.empty() && std::is_sorted(o.begin(), o.end()) &&
                            std::adjacent_find(o.begin(), o.end()) == o.end() && o.front() >= 0 &&
                            o.back() < layout_.num_options(i);
@@ -189,13 +189,15 @@ void SubgameSet::plan_groups(const JointState& x) {
           throw std::logic_error("SubgameSet: options_at gave vehicle " + std::to_string(i + 1) +
                                  " no valid set of options");
         }
+        v.options.push_back(std::move(o));
       } else {
-        for (int l = 0; l < layout_.num_options(i); ++l) o.push_back(l);
+        v.options.push_back(every_option(layout_.num_options(i)));
       }
+      counts.push_back(static_cast<int>(v.options.back().size()));
     }
+    v.layout = OptionLayout(std::move(counts));
+    views_.push_back(std::move(v));
   }
-  views_.clear();
-  for (int g = 0; g < static_cast<int>(groups_.size()); ++g) views_.push_back(group_view(g));
   groups_planned_ = true;
 }
 
@@ -255,8 +257,7 @@ std::vector<GroupGames> SubgameSet::by_group() const {
     GroupGames g;
     for (int i = 0; i < layout_.num_players(); ++i) {
       g.members.push_back(i);
-      g.options.emplace_back();
-      for (int l = 0; l < layout_.num_options(i); ++l) g.options.back().push_back(l);
+      g.options.push_back(every_option(layout_.num_options(i)));
     }
     g.layout = layout_;
     g.every_car = true;

@@ -163,10 +163,9 @@ class SubgameSet {
   };
   using UnitKey = std::vector<int>;  // the group's vehicles, then their options
   using UnitEntry = std::map<UnitKey, Unit>::value_type;
-  // this step's groups and the options of their cars at x
+  // this step's groups and the options of their cars at x, as views
+  // without their solutions
   void plan_groups(const JointState& x);
-  // group g of this step without its solutions
-  GroupGames group_view(int g) const;
   UnitEntry& unit(const UnitKey& key);  // made on first use
   // solves it from x (touches only this entry: safe on a worker thread)
   void solve_unit(UnitEntry& entry, const JointState& x);
@@ -182,8 +181,7 @@ class SubgameSet {
   // interaction groups
   std::map<UnitKey, Unit> units_;
   std::vector<std::vector<int>> groups_;
-  std::vector<std::vector<int>> options_;  // per vehicle: its options this step
-  std::vector<GroupGames> views_;          // this step's groups, after solve_step
+  std::vector<GroupGames> views_;  // this step's groups, after solve_step
   std::vector<bool> needed_;
   bool groups_planned_ = false;
   int step_ = 0;  // counts begin_step()
