@@ -89,7 +89,9 @@ bool AgentPlanner::finish(const JointState& x, const OpinionState& o) {
     g.probs_zbar.evaluate(in.zbar, true);
     in.probs_z = &g.probs_z;
     in.probs_zbar = &g.probs_zbar;
-    in.reachable = g.qmdp.reachable(in.x);
+    // under planner.reachable_games the group's options are already the
+    // reachable ones (the same check), so every one of them would pass
+    in.reachable = s_.planner.reach.games ? OptionMask() : g.qmdp.reachable(in.x);
     g.ok = x.allFinite() && g.games.all_ok();
     if (g.ok) {
       g.values = subgame_values(g.games, in.x, s_.ginod.lookahead, s_.options.value_half);
