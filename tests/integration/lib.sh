@@ -74,6 +74,9 @@ delete_hosts() {
 # stops every process whose pid is in NETNS_PIDS and removes the hosts.
 # discovery_server HOST: a Fast DDS discovery server on HOST's address
 # (PREFIX.1 for host a), port 11811, its log ds.log; DS is its locator.
+# netns_world HOST SCENARIO OUT JOIN_TIMEOUT: og_world in HOST through that
+# server (log world.log), its pid in WORLD_PID; netns_agent HOST SCENARIO V:
+# vehicle V's og_agent in HOST through it (log carV.log).
 NETNS_PIDS=()
 netns_test() {
   [ "$(id -u)" -eq 0 ] || skip "network namespaces need root (running as uid $(id -u))"
@@ -97,6 +100,17 @@ discovery_server() {
     >"$WORK/ds.log" 2>&1 &
   NETNS_PIDS+=($!)
   sleep 0.5
+}
+netns_world() {
+  ip netns exec "$NETNS_TAG$1" "$WORLD" --scenario "$2" --out "$3" --discovery-server "$DS" \
+    --join-timeout "$4" >"$WORK/world.log" 2>&1 &
+  WORLD_PID=$!
+  NETNS_PIDS+=($WORLD_PID)
+}
+netns_agent() {
+  ip netns exec "$NETNS_TAG$1" "$AGENT" --scenario "$2" --vehicle "$3" --discovery-server "$DS" \
+    >"$WORK/car$3.log" 2>&1 &
+  NETNS_PIDS+=($!)
 }
 
 # wait_world PID LOG: wait for the world process; fail (with its log's tail)

@@ -10,18 +10,10 @@ declare -A ipof=([a]=10.77.0.1 [b]=10.77.0.2 [c]=10.77.0.3)
 netns_test "$tag" 10.77.0
 scenario="$SCEN/e1_homogeneous.yaml"
 discovery_server a
-ds="$DS"
-ip netns exec "${tag}a" "$WORLD" --scenario "$scenario" --out "$WORK/net" \
-  --discovery-server "$ds" --join-timeout 60 >"$WORK/world.log" 2>&1 &
-world=$!
-NETNS_PIDS+=($world)
-ip netns exec "${tag}b" "$AGENT" --scenario "$scenario" --vehicle 1 --discovery-server "$ds" \
-  >"$WORK/car1.log" 2>&1 &
-NETNS_PIDS+=($!)
-ip netns exec "${tag}c" "$AGENT" --scenario "$scenario" --vehicle 2 --discovery-server "$ds" \
-  >"$WORK/car2.log" 2>&1 &
-NETNS_PIDS+=($!)
-wait_world "$world" "$WORK/world.log"
+netns_world a "$scenario" "$WORK/net" 60
+netns_agent b "$scenario" 1
+netns_agent c "$scenario" 2
+wait_world "$WORLD_PID" "$WORK/world.log"
 "$SIM" --scenario "$scenario" --out "$WORK/sim" --quiet
 "$CHECK" csv-equal "$WORK/sim/trajectory.csv" "$WORK/net/trajectory.csv" 1e-9
 "$CHECK" json "$WORK/net/summary.json" fallbacks == 0

@@ -23,18 +23,11 @@ netns_test "$tag" 10.79.0
   >"$WORK/one.log" 2>&1 || { tail -n 30 "$WORK/one.log"; fail "the one-namespace run failed"; }
 
 discovery_server a
-ds="$DS"
-ip netns exec "${tag}a" "$WORLD" --scenario "$scenario" --out "$WORK/net" \
-  --discovery-server "$ds" --join-timeout 120 >"$WORK/world.log" 2>&1 &
-world=$!
-NETNS_PIDS+=($world)
+netns_world a "$scenario" "$WORK/net" 120
 for v in $(seq "$cars"); do
-  host=${HOSTS[$(((v - 1) / 4 + 1))]}  # cars 1-4 on b, 5-8 on c, ...
-  ip netns exec "${tag}$host" "$AGENT" --scenario "$scenario" --vehicle "$v" \
-    --discovery-server "$ds" >"$WORK/car$v.log" 2>&1 &
-  NETNS_PIDS+=($!)
+  netns_agent "${HOSTS[$(((v - 1) / 4 + 1))]}" "$scenario" "$v"  # cars 1-4 on b, 5-8 on c, ...
 done
-wait_world "$world" "$WORK/world.log"
+wait_world "$WORLD_PID" "$WORK/world.log"
 "$CHECK" csv-rows "$WORK/net/trajectory.csv" "$steps"
 "$CHECK" csv-equal "$WORK/one/trajectory.csv" "$WORK/net/trajectory.csv" 0
 # and both are the single-process simulator's episode
